@@ -1,0 +1,156 @@
+# metricframe: one project, two builds.
+#   native (default):  cmake -S . -B build/native -DCMAKE_BUILD_TYPE=Release
+#   wasm:              emcmake cmake -S . -B build/wasm -DOPENMESH_SOURCE_DIR=<openmesh-9.0>
+# scripts/build.sh runs both. Core is split into one static library per stage folder
+# (core/<module>/*.cpp → mf_<module>), so a module's tests link only what they need.
+cmake_minimum_required(VERSION 3.20)
+project(metricframe CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MF_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(MF_FUZZ "Build libFuzzer harnesses (clang only)" OFF)
+option(MF_TESTS "Build the GoogleTest suites" ON)
+
+# ---------------------------------------------------------------- dependencies
+if(EMSCRIPTEN)
+  set(Eigen3_DIR /usr/share/eigen3/cmake CACHE PATH "")
+endif()
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+
+if(EMSCRIPTEN)
+  # OpenMesh Core from Debian's source package, compiled into this build tree.
+  set(OPENMESH_SOURCE_DIR "" CACHE PATH "OpenMesh 9 source tree (apt-get source openmesh)")
+  if(NOT EXISTS "${OPENMESH_SOURCE_DIR}/src/OpenMesh/Core")
+    message(FATAL_ERROR "OPENMESH_SOURCE_DIR='${OPENMESH_SOURCE_DIR}' has no src/OpenMesh/Core; run scripts/setup.sh")
+  endif()
+  file(GLOB_RECURSE OPENMESH_CORE_SOURCES "${OPENMESH_SOURCE_DIR}/src/OpenMesh/Core/*.cc")
+  add_library(OpenMeshCore STATIC ${OPENMESH_CORE_SOURCES})
+  target_include_directories(OpenMeshCore SYSTEM PUBLIC "${OPENMESH_SOURCE_DIR}/src")
+  target_compile_definitions(OpenMeshCore PUBLIC OM_STATIC_BUILD _USE_MATH_DEFINES)
+  target_compile_options(OpenMeshCore PRIVATE -w -fexceptions)
+  set(MF_OPENMESH OpenMeshCore)
+else()
+  find_package(OpenMesh REQUIRED)
+  set(MF_OPENMESH OpenMeshCore)
+endif()
+
+# ---------------------------------------------------------------- flags
+set(MF_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(EMSCRIPTEN)
+  set(MF_WASM_FLAGS -fexceptions)
+  add_compile_options(-fexceptions)
+  add_link_options(-fexceptions)
+endif()
+if(MF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------- core modules
+# mf_module(name DEPS ...): every core/<name>/*.cpp becomes the static library mf_<name>.
+function(mf_module name)
+  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/core/${name}/*.cpp")
+  if(srcs)
+    add_library(mf_${name} STATIC ${srcs})
+    set(kind PUBLIC)
+  else()
+    add_library(mf_${name} INTERFACE)
+    set(kind INTERFACE)
+  endif()
+  target_include_directories(mf_${name} ${kind} "${CMAKE_SOURCE_DIR}")
+  target_link_libraries(mf_${name} ${kind} Eigen3::Eigen nlohmann_json::nlohmann_json ${M_DEPS})
+  if(srcs)
+    target_compile_options(mf_${name} PRIVATE ${MF_WARNINGS})
+  endif()
+endfunction()
+
+mf_module(common)
+mf_module(mesh DEPS mf_common ${MF_OPENMESH})
+mf_module(geometry DEPS mf_mesh)
+mf_module(design DEPS mf_geometry)
+mf_module(metric DEPS mf_design)
+mf_module(field DEPS mf_geometry)                 # takes a Connection (core/field/connection.h) as input
+mf_module(connection DEPS mf_metric mf_field)     # builds the g-connection the field stage reads
+mf_module(quads DEPS mf_field)
+mf_module(pipeline DEPS mf_quads mf_connection mf_design)
+
+# ---------------------------------------------------------------- native tools
+if(NOT EMSCRIPTEN)
+  file(GLOB cli_srcs CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/cli/*.cpp")
+  if(cli_srcs)
+    add_executable(metricframe ${cli_srcs})
+    target_link_libraries(metricframe PRIVATE mf_pipeline)
+    target_compile_options(metricframe PRIVATE ${MF_WARNINGS})
+  endif()
+  file(GLOB bench_srcs CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/bench/*.cpp")
+  foreach(src ${bench_srcs})
+    get_filename_component(n ${src} NAME_WE)
+    add_executable(${n} ${src})
+    target_link_libraries(${n} PRIVATE mf_pipeline)
+  endforeach()
+endif()
+
+# ---------------------------------------------------------------- wasm module
+if(EMSCRIPTEN)
+  add_subdirectory(wasm)
+endif()
+
+# ---------------------------------------------------------------- tests
+# tests/core/<module>/*.cpp → executable test_<module> linking mf_<module>; one ctest entry per
+# GoogleTest case. The same suites compile to wasm and run under node (ctest in build/wasm).
+if(MF_TESTS)
+  enable_testing()
+  if(EMSCRIPTEN)
+    set(GTEST_SRC /usr/src/googletest/googletest)
+    add_library(gtest_wasm STATIC ${GTEST_SRC}/src/gtest-all.cc ${GTEST_SRC}/src/gtest_main.cc)
+    target_include_directories(gtest_wasm SYSTEM PUBLIC ${GTEST_SRC}/include ${GTEST_SRC})
+    set(MF_GTEST gtest_wasm)
+  else()
+    find_package(GTest REQUIRED)
+    set(MF_GTEST GTest::gtest_main)
+  endif()
+  set(MF_SHARED_MESHES "${CMAKE_SOURCE_DIR}/../shared/meshes" CACHE PATH "extended test meshes (optional)")
+  file(GLOB test_dirs LIST_DIRECTORIES true "${CMAKE_SOURCE_DIR}/tests/core/*")
+  foreach(dir ${test_dirs})
+    if(IS_DIRECTORY ${dir})
+      get_filename_component(module ${dir} NAME)
+      file(GLOB tsrcs CONFIGURE_DEPENDS "${dir}/*.cpp")
+      if(tsrcs AND TARGET mf_${module})
+        add_executable(test_${module} ${tsrcs} "${CMAKE_SOURCE_DIR}/tests/core/test_meshes.cpp")
+        target_link_libraries(test_${module} PRIVATE mf_${module} ${MF_GTEST})
+        target_include_directories(test_${module} PRIVATE "${CMAKE_SOURCE_DIR}/tests/core")
+        target_compile_definitions(test_${module} PRIVATE
+          MF_EXAMPLES_DIR="${CMAKE_SOURCE_DIR}/examples/meshes"
+          MF_SHARED_MESHES_DIR="${MF_SHARED_MESHES}")
+        if(EMSCRIPTEN)
+          # NODERAWFS: the test reads the real file system under node, as the native test does.
+          target_link_options(test_${module} PRIVATE -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sEXIT_RUNTIME=1
+            -sINITIAL_MEMORY=64MB -O2)
+          add_test(NAME wasm_${module} COMMAND /usr/bin/node $<TARGET_FILE:test_${module}>)
+        else()
+          include(GoogleTest)
+          gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+        endif()
+      endif()
+    endif()
+  endforeach()
+  if(MF_FUZZ AND NOT EMSCRIPTEN)
+    file(GLOB fuzz_srcs CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/fuzz/*_fuzzer.cpp")
+    foreach(src ${fuzz_srcs})
+      get_filename_component(n ${src} NAME_WE)
+      add_executable(${n} ${src})
+      target_link_libraries(${n} PRIVATE mf_pipeline)
+      target_compile_options(${n} PRIVATE -fsanitize=fuzzer,address,undefined)
+      target_link_options(${n} PRIVATE -fsanitize=fuzzer,address,undefined)
+    endforeach()
+  endif()
+endif()

@@ -1,0 +1,82 @@
+// Design: what the user asks for, as read from a design file (format "metricframe-design",
+// version 1; schema/design.schema.json). Plain data: every stage reads it, none changes it.
+// Directions are 3D world vectors (projected onto the face plane when used).
+#pragma once
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/types.h"
+
+namespace mf {
+
+struct DesignParameters {
+  double lambda_star = 0.95;   // λ*: smoothness balance (covariant vs Laplacian), paper default
+  double omega_c = 0;          // ω_c: geodesic-curvature enforcement, λ = (1 − ω_c/100) λ*
+  double w_s = 0.01;           // uniform scaling weight
+  double w_d = 0.01;           // directional length / angle weight
+  double w_c = 0.01;           // curve constraint weight
+  double w_a = 1e3;            // field alignment weight (Sec. 4.3)
+  int symmetry = 4;            // N of the N-RoSy / N-vector field
+  double feature_angle_deg = 45;  // dihedral threshold for feature edges
+  std::optional<long> target_quads;  // quad density: number of quads, or
+  std::optional<double> quad_size;   // target edge length (world units)
+};
+
+struct AutoConstraints {
+  bool curvature = false;      // principal-curvature double constraints on every face
+  double curvature_ratio_max = 5;   // clamp of |kmax|/|kmin|-derived length ratio
+  bool features = false;       // align to feature curves (A_c with r = κ) and size them (Eq. 4)
+  bool boundary = false;       // same for boundary curves
+  bool feature_sizing = false; // Eq. 4 lengths along features / boundaries
+  double epsilon_rel = 1e-4;   // ε = epsilon_rel · bbox diagonal (Eq. 4)
+  std::optional<double> s_min, s_max;  // clamp of sizes (world units); default from bbox
+};
+
+struct ScaleConstraint {          // S_s: g_t = I / s² on these faces (Eq. 2)
+  std::vector<int> faces;
+  double s = 1;
+};
+
+struct DirectionPrimitive {       // A_d (no length) or S_d (with length): one direction on a face
+  int face = -1;
+  Vec3 direction{1, 0, 0};
+  std::optional<double> length;
+};
+
+struct AnglePrimitive {           // two directions on one face: d1ᵀ g d2 = 0 (Eq. 1) or Eq. 10's angle
+  int face = -1;
+  Vec3 d1{1, 0, 0}, d2{0, 1, 0};
+};
+
+struct FramePrimitive {           // double constraint (Eq. 5 / Eq. 10): two directions with lengths
+  int face = -1;
+  Vec3 d1{1, 0, 0}, d2{0, 1, 0};
+  double l1 = 1, l2 = 1;
+  int k = 1;                      // Eq. 10: angle 2kπ/N between the two vectors (k = N/4 → orthogonal for N = 4)
+};
+
+struct SurfacePoint {
+  int face = -1;
+  std::array<double, 3> bary{1.0 / 3, 1.0 / 3, 1.0 / 3};  // weights of the face's vertices in fv order
+};
+
+struct CurvePrimitive {           // user-drawn curve: A_c on the strip of faces along it
+  std::vector<SurfacePoint> points;
+  std::optional<double> rate;     // r; default: the curve's geodesic curvature κ
+  std::optional<double> length;   // optional tangential length
+  bool cut_smoothness = false;    // treat like a feature: cut E_s across it
+};
+
+struct Design {
+  DesignParameters params;
+  AutoConstraints autos;
+  std::vector<ScaleConstraint> scales;
+  std::vector<DirectionPrimitive> directions;
+  std::vector<AnglePrimitive> angles;
+  std::vector<FramePrimitive> frames;
+  std::vector<CurvePrimitive> curves;
+};
+
+}  // namespace mf

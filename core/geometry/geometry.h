@@ -1,0 +1,98 @@
+// computeGeometry: the Euclidean (reference metric g-bar) geometry every later stage reads.
+//
+// Conventions (fixed for the whole project, DESIGN.md):
+//  * Face t has the orthonormal reference frame B̄_t = (e1, e2): e1 along its first halfedge
+//    (from the vertex of fh(t) to the next vertex), e2 = n × e1, n the unit face normal.
+//    Tangent vectors and 2x2 tensors of face t are stored in B̄_t coordinates.
+//  * Edge e has halfedges h0 = halfedge(e,0), h1 = halfedge(e,1) and faces f0 = face(h0),
+//    f1 = face(h1). thetaBar[e] is the hinge-map rotation from B̄_f0 to B̄_f1: a tangent vector
+//    with angle phi in B̄_f0 coordinates has angle phi + thetaBar[e] in B̄_f1 coordinates after
+//    unfolding the pair into a plane. From f1 to f0 the angle is -thetaBar[e].
+//  * Angle defect: 2π − Σ corner angles at an interior vertex, π − Σ corner angles at a boundary
+//    vertex (the boundary's turning), so Σ_v defect = 2πχ exactly (Gauss–Bonnet).
+//  * Around an interior vertex, transporting by thetaBar across its edges in counter-clockwise
+//    order gives a total rotation equal to the angle defect modulo 2π.
+//
+// Feature curves: edges whose dihedral angle (between face normals) exceeds
+// options.feature_angle_deg, plus all boundary edges, chained into curves that stop at corners.
+// Curvature tensor: per face, principal curvatures and directions (estimator named in
+// curvature_tensor.h).
+#pragma once
+#include <array>
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/common/types.h"
+#include "core/mesh/mesh.h"
+
+namespace mf {
+
+struct GeometryOptions {
+  double feature_angle_deg = 45;   // dihedral angle above which an interior edge is a feature
+  double corner_angle_deg = 45;    // a curve vertex where the curve turns more than this is a corner
+  bool detect_features = true;     // false: only boundary edges become curves
+};
+
+// One polyline of feature or boundary edges, oriented: halfedges[i] is followed by halfedges[i+1]
+// (to_vertex(halfedges[i]) == from_vertex(halfedges[i+1])). For a boundary curve the halfedges are
+// the interior-side ones (face(h) valid), so the surface lies on the left of the curve.
+struct FeatureCurve {
+  std::vector<int> halfedges;
+  bool closed = false;    // the last halfedge ends where the first starts, with no corner there
+  bool boundary = false;  // true: boundary edges; false: sharp feature edges
+};
+
+struct PrincipalCurvature {
+  double kmin = 0, kmax = 0;   // kmin <= kmax (signed, outward normals: a sphere has k > 0)
+  Vec2 dmin{1, 0}, dmax{0, 1}; // unit principal directions in B̄_t coordinates
+};
+
+struct Geometry {
+  // --- per face (#F) ---
+  FaceData<double> area;
+  FaceData<Vec3> normal, e1, e2, centroid;    // B̄_t = (e1, e2)
+  FaceData<std::array<Vec2, 3>> cornerUV;      // the face's vertices (fv order starting at from_vertex(fh)) in B̄_t coordinates, corner 0 at the origin
+  FaceData<PrincipalCurvature> curvature;
+
+  // --- per edge (#E) ---
+  EdgeData<double> thetaBar;      // see conventions; 0 on boundary edges
+  EdgeData<double> dihedral;      // signed angle between the normals (rad), > 0 convex; 0 on boundary
+  EdgeData<double> length;
+  EdgeData<double> dualLength;    // |centroid f0 − midpoint| + |midpoint − centroid f1| after unfolding; 0 on boundary
+  EdgeData<bool> boundary, feature;  // feature: sharp interior edge (not boundary)
+
+  // --- per halfedge (#H) ---
+  // Geodesic curvature of the curve through halfedge h, seen from face(h): positive when the curve
+  // turns toward face(h) (the boundary of a disk, seen from inside, has kappa = 1/R > 0).
+  // NaN for halfedges not on a curve or without a face.
+  HalfedgeData<double> curveKappa;
+
+  // --- per vertex (#V) ---
+  VertexData<double> angleDefect;
+  VertexData<bool> boundaryVertex;
+  VertexData<bool> corner;        // curve endpoint or sharp turn of a curve
+
+  std::vector<FeatureCurve> curves;
+  double totalArea = 0;
+  double bboxDiagonal = 0;
+  double meanEdgeLength = 0;
+};
+
+struct GeometryResult {
+  Status status;
+  Geometry geometry;
+};
+
+GeometryResult computeGeometry(const Mesh& mesh, const GeometryOptions& options = {});
+
+// Rotation matrix by angle a (counter-clockwise).
+inline Mat2 rotation(double a) {
+  Mat2 r;
+  r << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+  return r;
+}
+
+// Transport angle across edge e from face `from` to the other face (thetaBar or its negative).
+double transportAngle(const Mesh& mesh, const EdgeData<double>& edgeAngle, int edge, int fromFace);
+
+}  // namespace mf

@@ -1,0 +1,42 @@
+// runPipeline: mesh + design → geometry → constraints → metric → connection → field → (quads).
+// The one call the CLI, the wasm module and the tests make. Each stage's Status stops the chain
+// with its message; the report (DESIGN.md "Report JSON keys") holds every stage that ran, and
+// omits the ones that did not.
+#pragma once
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/common/progress.h"
+#include "core/common/status.h"
+#include "core/design/design.h"
+#include "core/field/solve_field.h"
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+#include "core/metric/metric.h"
+
+namespace mf {
+
+struct PipelineOptions {
+  bool metric = true;     // false: Euclidean metric (g = I), skip the metric stage
+  bool quads = false;     // run parameterization and quad extraction
+};
+
+struct PipelineResult {
+  Status status;
+  nlohmann::json report;    // DESIGN.md report keys; always an object
+  Geometry geometry;
+  Metric metric;            // logG per face (zero when the metric stage did not run)
+  FrameField field;
+  bool hasField = false;
+};
+
+PipelineResult runPipeline(const Mesh& mesh, const Design& design, const PipelineOptions& options,
+                           const ProgressCallback& progress = {});
+
+// The field file (docs/field-format.md): per face the N vectors of the frame as 3D world vectors,
+// their lengths, the metric as 3 numbers, and the singularities.
+nlohmann::json fieldToJson(const Mesh& mesh, const PipelineResult& result);
+
+}  // namespace mf

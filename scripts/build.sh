@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Builds native (CLI, tests, benchmarks), wasm (module + wasm test suites) and the web app.
+# Incremental: a second run with nothing changed takes seconds.
+#   scripts/build.sh            everything
+#   scripts/build.sh native     only the native build
+set -euo pipefail
+cd "$(dirname "$0")/.."
+say() { echo "[build] $*"; }
+die() { echo "[build] FAILED: $*" >&2; exit 1; }
+what=${1:-all}
+JOBS=${MF_JOBS:-$(nproc)}
+export NODE_PATH=/usr/share/nodejs   # Debian's emscripten 3.1.6 needs it for -O2 links
+
+if [ "$what" = all ] || [ "$what" = native ]; then
+  say "native (Release) in build/native"
+  [ -f build/native/CMakeCache.txt ] || cmake -S . -B build/native -DCMAKE_BUILD_TYPE=Release >/dev/null \
+    || die "cmake configure (native) failed; run scripts/setup.sh"
+  cmake --build build/native -j"$JOBS" || die "native build failed (compiler errors above)"
+fi
+if [ "$what" = all ] || [ "$what" = wasm ]; then
+  say "wasm in build/wasm"
+  [ -f build/wasm/CMakeCache.txt ] || emcmake cmake -S . -B build/wasm -DCMAKE_BUILD_TYPE=Release \
+      -DOPENMESH_SOURCE_DIR="$PWD/build/deps/openmesh-9.0" -DCMAKE_CROSSCOMPILING_EMULATOR=/usr/bin/node >/dev/null \
+    || die "cmake configure (wasm) failed; run scripts/setup.sh"
+  cmake --build build/wasm -j"$JOBS" || die "wasm build failed (compiler errors above)"
+fi
+if [ "$what" = all ] || [ "$what" = web ]; then
+  say "web app in web/dist"
+  npx vite build --config web/vite.config.js --logLevel warn || die "vite build failed"
+fi
+say "done"

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# npm test: set-up, build, then every test layer, each printing its runner's summary:
+#   1. native GoogleTest suites (ctest)          build/native
+#   2. the same suites compiled to wasm (ctest)  build/wasm, under node
+#   3. the JS API of the wasm module (node --test) tests/wasm
+#   4. the browser app end to end (Playwright)   tests/e2e
+# The extended suite over ../shared/meshes runs when that folder exists (each suite prints how many
+# meshes it covered).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh || exit 1
+bash scripts/build.sh || exit 1
+failed=()
+echo "== native tests (ctest)"
+ctest --test-dir build/native --output-on-failure -j"$(nproc)" || failed+=(native)
+echo "== wasm tests (ctest, node)"
+ctest --test-dir build/wasm --output-on-failure || failed+=(wasm)
+echo "== JS API tests (node --test)"
+node --test tests/wasm/ || failed+=(js-api)
+echo "== browser tests (Playwright)"
+npx playwright test --config tests/e2e/playwright.config.js || failed+=(e2e)
+if [ ${#failed[@]} -gt 0 ]; then echo "FAILED layers: ${failed[*]}"; exit 1; fi
+echo "all test layers passed"
