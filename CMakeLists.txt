@@ -21,6 +21,8 @@ option(MF_TESTS "Build the GoogleTest suites" ON)
 # ---------------------------------------------------------------- dependencies
 if(EMSCRIPTEN)
   set(Eigen3_DIR /usr/share/eigen3/cmake CACHE PATH "")
+  # Debian's nlohmann_json config adds /usr/include (host libc headers) to em++: use wasm/cmake's.
+  set(nlohmann_json_DIR "${CMAKE_SOURCE_DIR}/wasm/cmake" CACHE PATH "")
 endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -51,6 +53,16 @@ if(EMSCRIPTEN)
 endif()
 if(MF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MF_FUZZ AND NOT EMSCRIPTEN)
+  # libFuzzer (scripts/fuzz.sh): every library is built with coverage instrumentation and the
+  # sanitizers (fuzzer-no-link); only the harnesses link libFuzzer's main (-fsanitize=fuzzer).
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MF_FUZZ needs clang with libFuzzer: CXX=clang++ cmake -DMF_FUZZ=ON ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -135,7 +147,11 @@ if(MF_TESTS)
           # NODERAWFS: the test reads the real file system under node, as the native test does.
           target_link_options(test_${module} PRIVATE -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sEXIT_RUNTIME=1
             -sINITIAL_MEMORY=64MB -O2)
-          add_test(NAME wasm_${module} COMMAND /usr/bin/node $<TARGET_FILE:test_${module}>)
+          # .cjs: package.json says "type": "module", and emscripten's node output is CommonJS.
+          # --no-experimental-fetch: node 20's fetch breaks the 3.1.6 loader (TOOLCHAIN.md).
+          set_target_properties(test_${module} PROPERTIES SUFFIX ".cjs")
+          add_test(NAME wasm_${module} COMMAND /usr/bin/node --no-experimental-fetch $<TARGET_FILE:test_${module}>)
+          set_tests_properties(wasm_${module} PROPERTIES TIMEOUT 900)
         else()
           include(GoogleTest)
           gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -144,13 +160,23 @@ if(MF_TESTS)
     endif()
   endforeach()
   if(MF_FUZZ AND NOT EMSCRIPTEN)
+    # tests/fuzz/<module>_<what>_fuzzer.cpp links only mf_<module> (mesh_loader_fuzzer → mf_mesh),
+    # so a fuzz build compiles what it exercises and nothing more.
     file(GLOB fuzz_srcs CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/fuzz/*_fuzzer.cpp")
     foreach(src ${fuzz_srcs})
       get_filename_component(n ${src} NAME_WE)
+      string(REGEX MATCH "^[a-z]+" fuzz_module ${n})
+      if(NOT TARGET mf_${fuzz_module})
+        message(FATAL_ERROR "${src}: no core module '${fuzz_module}' (name harnesses <module>_<what>_fuzzer.cpp)")
+      endif()
       add_executable(${n} ${src})
-      target_link_libraries(${n} PRIVATE mf_pipeline)
+      target_link_libraries(${n} PRIVATE mf_${fuzz_module})
       target_compile_options(${n} PRIVATE -fsanitize=fuzzer,address,undefined)
       target_link_options(${n} PRIVATE -fsanitize=fuzzer,address,undefined)
+      # Inputs that once failed (tests/fuzz/regressions/<harness>/) are replayed by ctest in build/fuzz.
+      if(IS_DIRECTORY "${CMAKE_SOURCE_DIR}/tests/fuzz/regressions/${n}")
+        add_test(NAME fuzz_regressions_${n} COMMAND ${n} -runs=0 "${CMAKE_SOURCE_DIR}/tests/fuzz/regressions/${n}")
+      endif()
     endforeach()
   endif()
 endif()

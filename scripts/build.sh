@@ -20,7 +20,8 @@ fi
 if [ "$what" = all ] || [ "$what" = wasm ]; then
   say "wasm in build/wasm"
   [ -f build/wasm/CMakeCache.txt ] || emcmake cmake -S . -B build/wasm -DCMAKE_BUILD_TYPE=Release \
-      -DOPENMESH_SOURCE_DIR="$PWD/build/deps/openmesh-9.0" -DCMAKE_CROSSCOMPILING_EMULATOR=/usr/bin/node >/dev/null \
+      -DOPENMESH_SOURCE_DIR="$PWD/build/deps/openmesh-9.0" -DCMAKE_CROSSCOMPILING_EMULATOR=/usr/bin/node \
+      -DMF_WASM_DIST="$PWD/build/wasm-dist" >/dev/null \
     || die "cmake configure (wasm) failed; run scripts/setup.sh"
   cmake --build build/wasm -j"$JOBS" || die "wasm build failed (compiler errors above)"
 fi

@@ -2,7 +2,7 @@
 // Data is typed by where it lives so a signature says what it holds: FaceData<double> has one
 // entry per face, indexed by the OpenMesh face index; EdgeData by edge index; VertexData by vertex index.
 #pragma once
-#include <Eigen/Core>
+#include <Eigen/Dense>
 #include <cmath>
 #include <vector>
 

@@ -59,7 +59,7 @@ struct FramePrimitive {           // double constraint (Eq. 5 / Eq. 10): two dir
 
 struct SurfacePoint {
   int face = -1;
-  std::array<double, 3> bary{1.0 / 3, 1.0 / 3, 1.0 / 3};  // weights of the face's vertices in fv order
+  std::array<double, 3> bary{1.0 / 3, 1.0 / 3, 1.0 / 3};  // weights of the face's corners (faceCorners order, core/mesh/mesh.h)
 };
 
 struct CurvePrimitive {           // user-drawn curve: A_c on the strip of faces along it
@@ -78,5 +78,38 @@ struct Design {
   std::vector<FramePrimitive> frames;
   std::vector<CurvePrimitive> curves;
 };
+
+
+// Field-by-field equality (exact on doubles): parseDesign(designToJson(d)).design == d.
+inline bool operator==(const DesignParameters& a, const DesignParameters& b) {
+  return a.lambda_star == b.lambda_star && a.omega_c == b.omega_c && a.w_s == b.w_s && a.w_d == b.w_d &&
+         a.w_c == b.w_c && a.w_a == b.w_a && a.symmetry == b.symmetry &&
+         a.feature_angle_deg == b.feature_angle_deg && a.target_quads == b.target_quads &&
+         a.quad_size == b.quad_size;
+}
+inline bool operator==(const AutoConstraints& a, const AutoConstraints& b) {
+  return a.curvature == b.curvature && a.curvature_ratio_max == b.curvature_ratio_max &&
+         a.features == b.features && a.boundary == b.boundary && a.feature_sizing == b.feature_sizing &&
+         a.epsilon_rel == b.epsilon_rel && a.s_min == b.s_min && a.s_max == b.s_max;
+}
+inline bool operator==(const ScaleConstraint& a, const ScaleConstraint& b) { return a.faces == b.faces && a.s == b.s; }
+inline bool operator==(const DirectionPrimitive& a, const DirectionPrimitive& b) {
+  return a.face == b.face && a.direction == b.direction && a.length == b.length;
+}
+inline bool operator==(const AnglePrimitive& a, const AnglePrimitive& b) {
+  return a.face == b.face && a.d1 == b.d1 && a.d2 == b.d2;
+}
+inline bool operator==(const FramePrimitive& a, const FramePrimitive& b) {
+  return a.face == b.face && a.d1 == b.d1 && a.d2 == b.d2 && a.l1 == b.l1 && a.l2 == b.l2 && a.k == b.k;
+}
+inline bool operator==(const SurfacePoint& a, const SurfacePoint& b) { return a.face == b.face && a.bary == b.bary; }
+inline bool operator==(const CurvePrimitive& a, const CurvePrimitive& b) {
+  return a.points == b.points && a.rate == b.rate && a.length == b.length && a.cut_smoothness == b.cut_smoothness;
+}
+inline bool operator==(const Design& a, const Design& b) {
+  return a.params == b.params && a.autos == b.autos && a.scales == b.scales && a.directions == b.directions &&
+         a.angles == b.angles && a.frames == b.frames && a.curves == b.curves;
+}
+inline bool operator!=(const Design& a, const Design& b) { return !(a == b); }
 
 }  // namespace mf

@@ -1,6 +1,27 @@
 // solveField: the smoothest N-RoSy field (paper Sec. 4.3, N-vector fields Sec. 5.2) in a given
 // connection, with soft alignment constraints.
+//
+// Representation (Sec. 4.3 with Sec. 5.2's ×N): per face t one complex number z_t = exp(i N α_t)
+// in the field basis of t (Connection::toBasis), α_t the angle of the field's first vector.
+// Energy, minimised over z ∈ C^F:
+//   E(z) = Σ_{interior e}  w_e |z_f1 − e^{i N angle_e} z_f0|²          (smoothness in the connection)
+//        + w_a Σ_{constraints (t, d, w)} w |z_t − c_t|²,  c_t = (toBasis_t d / |toBasis_t d|)^N
+//   with w_e = ℓ_e / ℓ*_e (primal over dual edge length: the discrete Dirichlet energy of a
+//   piecewise-constant field, dimensionless and scale invariant, so w_a needs no rescaling with the
+//   mesh size; clamped to [kMinEdgeWeight, kMaxEdgeWeight] against slivers). The unit-norm term of
+//   Sec. 4.3 is replaced by normalising z_t after the solve (DESIGN.md allows either).
+//  * With constraints: one sparse Hermitian positive definite solve (A + w_a W) z = w_a W c
+//    (complex F×F, SimplicialLDLT).
+//  * Without constraints: the smoothest non-trivial field, the eigenvector of the smallest
+//    eigenvalue of A z = λ M z (M = face areas / mean area), found by inverse power iteration with
+//    the factorised A + εM (Knöppel, Crane, Pinkall, Schröder 2013, "Globally Optimal Direction
+//    Fields", Sec. 6); ε = kEigenShift · trace(A)/trace(M) keeps the factorisation definite when A
+//    is singular (flat connection with trivial holonomy, e.g. a flat disk or torus).
+//  Both are done per connected component: a component without constraints gets its own smoothest
+//  field, never the zero field.
+// Singularities and indices: see field_indices.h.
 #pragma once
+#include <array>
 #include <vector>
 
 #include "core/common/progress.h"
@@ -18,10 +39,14 @@ struct DirectionConstraint {
 };
 
 struct FieldOptions {
-  int symmetry = 4;                 // N >= 1
-  double alignment_weight = 1e3;    // w_a, relative to the (area-normalised) smoothness term
-  bool align_boundary = false;      // add boundary-tangent constraints on boundary faces
+  int symmetry = 4;                 // N >= 1 (at most kMaxSymmetry)
+  double alignment_weight = 1e3;    // w_a, relative to the per-edge smoothness weights w_e = ℓ/ℓ* (≈ √3 on equilateral triangles)
+  bool align_boundary = false;      // add boundary-tangent constraints (weight 1) on the faces along the boundary
+  int max_eigen_iterations = 30;    // inverse power iterations (unconstrained components)
+  double eigen_tolerance = 1e-8;    // stop when the Rayleigh quotient (the energy) changes by less than this (relative)
 };
+
+constexpr int kMaxSymmetry = 64;
 
 struct Singularity {
   int vertex = -1;
@@ -41,8 +66,12 @@ struct FrameField {
 struct FieldResult {
   Status status;
   FrameField field;
-  double energy = 0;
+  double energy = 0;            // E(z) of the normalised field
   double seconds = 0;
+  int constraints = 0;          // alignment constraints used (given + boundary)
+  int iterations = 0;           // inverse power iterations (0 when every component is constrained)
+  int zeroFaces = 0;            // faces where the solve gave z_t = 0 exactly (α_t set to 0)
+  double alignmentErrorMaxRad = 0;  // max over constraints of the angle between d and the nearest field vector (in g)
 };
 
 FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connection& connection,

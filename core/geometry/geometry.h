@@ -1,4 +1,8 @@
 // computeGeometry: the Euclidean (reference metric g-bar) geometry every later stage reads.
+// Paper (Jiang et al. 2015), Sec. 2.3 "Discrete metrics" / "Discrete connections": per-triangle
+// orthonormal bases B̄_t and the hinge-map rotations R̄_{t1 t2} (angle θ̄) of the Levi-Civita
+// connection of ḡ [Ray et al. 2009; Crane et al. 2010]; Sec. 3.1 / Eq. 4 read curveKappa and
+// bboxDiagonal, App. B the curve geodesic curvature.
 //
 // Conventions (fixed for the whole project, DESIGN.md):
 //  * Face t has the orthonormal reference frame B̄_t = (e1, e2): e1 along its first halfedge
@@ -14,10 +18,14 @@
 //    order gives a total rotation equal to the angle defect modulo 2π.
 //
 // Feature curves: edges whose dihedral angle (between face normals) exceeds
-// options.feature_angle_deg, plus all boundary edges, chained into curves that stop at corners.
-// Curvature tensor: per face, principal curvatures and directions (estimator named in
-// curvature_tensor.h).
+// options.feature_angle_deg, plus all boundary edges, chained into curves that stop at corners;
+// corners and the discrete geodesic curvature curveKappa are defined in feature_curves.h.
+// Curvature tensor: per face, principal curvatures and directions (the Cohen-Steiner & Morvan 2003
+// normal-cycle estimator, curvature_tensor.h).
+// Refused (Status InvalidInput, naming the element): no faces, deleted elements, non-triangle
+// faces, non-finite coordinates, zero-area faces, option angles outside [0, 180].
 #pragma once
+#include <Eigen/Geometry>
 #include <array>
 #include <vector>
 
@@ -52,6 +60,7 @@ struct Geometry {
   FaceData<double> area;
   FaceData<Vec3> normal, e1, e2, centroid;    // B̄_t = (e1, e2)
   FaceData<std::array<Vec2, 3>> cornerUV;      // the face's vertices (fv order starting at from_vertex(fh)) in B̄_t coordinates, corner 0 at the origin
+                                               // (order: from(fh), to(fh), to(next(fh)); corner 1 on the +e1 axis)
   FaceData<PrincipalCurvature> curvature;
 
   // --- per edge (#E) ---
@@ -62,6 +71,7 @@ struct Geometry {
   EdgeData<bool> boundary, feature;  // feature: sharp interior edge (not boundary)
 
   // --- per halfedge (#H) ---
+  HalfedgeData<double> cornerAngle;  // interior angle of face(h) at from_vertex(h) (rad); NaN when h has no face
   // Geodesic curvature of the curve through halfedge h, seen from face(h): positive when the curve
   // turns toward face(h) (the boundary of a disk, seen from inside, has kappa = 1/R > 0).
   // NaN for halfedges not on a curve or without a face.
@@ -76,6 +86,7 @@ struct Geometry {
   double totalArea = 0;
   double bboxDiagonal = 0;
   double meanEdgeLength = 0;
+  double angleDefectSum = 0;      // Σ_v angleDefect (= 2πχ up to rounding)
 };
 
 struct GeometryResult {
@@ -92,7 +103,10 @@ inline Mat2 rotation(double a) {
   return r;
 }
 
-// Transport angle across edge e from face `from` to the other face (thetaBar or its negative).
+// Transport angle across edge e from face `from` to the other face (thetaBar or its negative):
+// edgeAngle[edge] when fromFace = f0, −edgeAngle[edge] when fromFace = f1, NaN when fromFace is not
+// a face of the edge (or the edge is a boundary edge). Works for any per-edge angle with the
+// thetaBar orientation, e.g. Connection::angle.
 double transportAngle(const Mesh& mesh, const EdgeData<double>& edgeAngle, int edge, int fromFace);
 
 }  // namespace mf

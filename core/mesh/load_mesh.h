@@ -44,7 +44,12 @@ struct MeshProblem {
   std::string kind;          // one of the kinds listed above
   std::string message;       // human readable, names where
   std::size_t count = 0;     // how many elements have it
-  std::vector<long> where;   // up to 20 element indices (input numbering) for tools to highlight
+  // Up to 20 element indices in input numbering for tools to highlight: 0-based vertex ids
+  // (nonfinite_coordinate, nonmanifold_vertex, unreferenced_vertex), vertex pairs lo, hi
+  // (nonmanifold_edge), 0-based input face numbers (bad_index, degenerate_face, duplicate_face,
+  // polygon, nonorientable, inconsistent_orientation), 1-based text lines (parse_error in text)
+  // or 0-based element numbers (parse_error in binary, truncated).
+  std::vector<long> where;
 };
 
 struct MeshReport {

@@ -4,6 +4,7 @@
 // Element indices (face.idx(), edge.idx(), vertex.idx(), halfedge.idx()) index FaceData etc.
 #pragma once
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <array>
 
 namespace mf {
 
@@ -17,5 +18,15 @@ struct MeshTraits : public OpenMesh::DefaultTraits {
 };
 
 using Mesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
+
+// The three vertices of face f in corner order: corner k is from_vertex of the k-th halfedge
+// starting at halfedge(f). Every per-corner array (Geometry::cornerUV, SeamlessMap::uv, barycentric
+// coordinates in designs, the index buffer handed to the browser) uses this order. Note that
+// OpenMesh's fv_range starts one corner later (at to_vertex(halfedge(f))).
+inline std::array<int, 3> faceCorners(const Mesh& mesh, Mesh::FaceHandle f) {
+  auto h0 = mesh.halfedge_handle(f);
+  auto h1 = mesh.next_halfedge_handle(h0);
+  return {mesh.from_vertex_handle(h0).idx(), mesh.from_vertex_handle(h1).idx(), mesh.to_vertex_handle(h1).idx()};
+}
 
 }  // namespace mf

@@ -11,6 +11,7 @@
 #include "core/common/progress.h"
 #include "core/common/status.h"
 #include "core/design/design.h"
+#include "core/field/connection.h"
 #include "core/field/solve_field.h"
 #include "core/geometry/geometry.h"
 #include "core/mesh/mesh.h"
@@ -28,6 +29,7 @@ struct PipelineResult {
   nlohmann::json report;    // DESIGN.md report keys; always an object
   Geometry geometry;
   Metric metric;            // logG per face (zero when the metric stage did not run)
+  Connection connection;    // the connection the field was solved in (Euclidean until the metric stage lands)
   FrameField field;
   bool hasField = false;
 };

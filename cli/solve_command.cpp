@@ -1,0 +1,150 @@
+// `metricframe solve MESH [--design D.json] [--auto curvature,features,boundary] [--symmetry N]
+//  [--out-field F.json] [--report R.json] [--quads] [--out-quads Q.obj] [--out-uv UV.obj]`:
+// load MESH, read the design, run the pipeline (core/pipeline/run_pipeline.h), write the field
+// (docs/field-format.md) and the report (docs/report-format.md), print a one-line summary.
+// Exit 0 ok; 2 bad input with one line on stderr ("metricframe: <file>: <reason>"); 3 internal.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "core/common/timer.h"
+#include "core/design/parse_design.h"
+#include "core/field/solve_field.h"
+#include "core/mesh/load_mesh.h"
+#include "core/pipeline/run_pipeline.h"
+
+namespace {
+
+void printUsage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: metricframe solve MESH [options]\n"
+               "  --design D.json       design file (format metricframe-design, version 1)\n"
+               "  --auto LIST           automatic constraints, comma separated: features, boundary\n"
+               "                        (curvature needs the metric stage: accepted, not used yet)\n"
+               "  --symmetry N          N of the N-RoSy field (default: the design's, 4)\n"
+               "  --out-field F.json    write the field (docs/field-format.md)\n"
+               "  --report R.json       write the report (docs/report-format.md)\n"
+               "  --quads, --out-quads Q.obj, --out-uv UV.obj   not available yet (exit 2)\n"
+               "prints one line: faces, singularities, index sum (= Euler characteristic), time\n");
+}
+
+int bad(const std::string& where, const std::string& why) {
+  std::fprintf(stderr, "metricframe: %s: %s\n", where.c_str(), why.c_str());
+  return mf::cli::kExitBadInput;
+}
+
+int fromStatus(const std::string& where, const mf::Status& s) {
+  std::fprintf(stderr, "metricframe: %s: %s\n", where.c_str(), s.message.c_str());
+  return s.code == mf::StatusCode::InvalidInput ? mf::cli::kExitBadInput : mf::cli::kExitInternal;
+}
+
+bool writeFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  return static_cast<bool>(out);
+}
+
+}  // namespace
+
+int runSolveCommand(int argc, char** argv) {
+  std::string meshPath, designPath, autoList, outField, outReport, symmetryText;
+  bool haveSymmetry = false;
+  auto value = [&](int& i, std::string& into) {
+    if (i + 1 >= argc) return false;
+    into = argv[++i];
+    return true;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      printUsage(stdout);
+      return mf::cli::kExitOk;
+    } else if (a == "--design") {
+      if (!value(i, designPath)) return bad("--design", "needs a file name");
+    } else if (a == "--auto") {
+      if (!value(i, autoList)) return bad("--auto", "needs a list (features,boundary)");
+    } else if (a == "--symmetry") {
+      if (!value(i, symmetryText)) return bad("--symmetry", "needs a number");
+      haveSymmetry = true;
+    } else if (a == "--out-field") {
+      if (!value(i, outField)) return bad("--out-field", "needs a file name");
+    } else if (a == "--report") {
+      if (!value(i, outReport)) return bad("--report", "needs a file name");
+    } else if (a == "--quads" || a == "--out-quads" || a == "--out-uv") {
+      return bad(a, "quad meshing is not available yet");
+    } else if (a.size() > 1 && a[0] == '-') {
+      return bad(a, "unknown option (try metricframe solve --help)");
+    } else if (meshPath.empty()) {
+      meshPath = a;
+    } else {
+      return bad(a, "one mesh only (already have '" + meshPath + "')");
+    }
+  }
+  if (meshPath.empty()) return bad("solve", "no mesh given (try metricframe solve --help)");
+
+  mf::Timer total;
+  mf::Timer tLoad;
+  mf::LoadMeshResult loaded = mf::loadMeshFromFile(meshPath);
+  const double loadSeconds = tLoad.seconds();
+  if (!loaded.status.ok()) return fromStatus(meshPath, loaded.status);
+  const long faces = static_cast<long>(loaded.mesh.n_faces());
+
+  mf::Design design;
+  if (!designPath.empty()) {
+    std::ifstream in(designPath, std::ios::binary);
+    if (!in) return bad(designPath, "cannot read the design file");
+    std::stringstream text;
+    text << in.rdbuf();
+    mf::DesignResult parsed = mf::parseDesign(text.str(), faces);
+    if (!parsed.status.ok()) return fromStatus(designPath, parsed.status);
+    design = parsed.design;
+  }
+  if (!autoList.empty()) {
+    std::stringstream list(autoList);
+    std::string item;
+    while (std::getline(list, item, ',')) {
+      if (item == "features") {
+        design.autos.features = true;
+      } else if (item == "boundary") {
+        design.autos.boundary = true;
+      } else if (item == "curvature") {
+        design.autos.curvature = true;
+        std::fprintf(stderr, "metricframe: warning: --auto curvature needs the metric stage, not built yet: ignored\n");
+      } else {
+        return bad("--auto", "unknown item '" + item + "' (features, boundary, curvature)");
+      }
+    }
+  }
+  if (haveSymmetry) {
+    char* end = nullptr;
+    const long n = std::strtol(symmetryText.c_str(), &end, 10);
+    if (symmetryText.empty() || *end != '\0' || n < 1 || n > mf::kMaxSymmetry)
+      return bad("--symmetry", "'" + symmetryText + "' is not an integer in [1, " + std::to_string(mf::kMaxSymmetry) + "]");
+    design.params.symmetry = static_cast<int>(n);
+  }
+
+  mf::PipelineOptions options;
+  options.metric = true;  // ignored until the metric stage lands (run_pipeline.cpp)
+  mf::PipelineResult result = mf::runPipeline(loaded.mesh, design, options);
+  if (!result.status.ok()) return fromStatus(meshPath, result.status);
+
+  nlohmann::json report = result.report;
+  report["timings_s"]["load"] = loadSeconds;
+  report["timings_s"]["total"] = total.seconds();
+  if (!outField.empty() && !writeFile(outField, mf::fieldToJson(loaded.mesh, result).dump()))
+    return bad(outField, "cannot write the field file");
+  if (!outReport.empty() && !writeFile(outReport, report.dump(2) + "\n"))
+    return bad(outReport, "cannot write the report file");
+
+  const nlohmann::json& f = report["field"];
+  std::printf("%s: %ld faces, N=%d, %zu singularities (%d on the boundary), index sum %g, %.3f s\n",
+              meshPath.c_str(), faces, result.field.symmetry, result.field.singularities.size(),
+              f.value("boundary_singularities", 0), f.value("index_sum", 0.0), total.seconds());
+  return mf::cli::kExitOk;
+}

@@ -1,0 +1,344 @@
+#include "core/field/solve_field.h"
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <exception>
+#include <string>
+
+#include "core/common/timer.h"
+#include "core/field/field_indices.h"
+
+namespace mf {
+
+namespace {
+
+using Complex = std::complex<double>;
+using SparseMatrix = Eigen::SparseMatrix<Complex>;
+using Triplet = Eigen::Triplet<Complex>;
+
+// Edge weights w_e = ℓ/ℓ* are clamped to this range: a sliver triangle has ℓ* → 0 on its long edge,
+// and an unbounded weight would make the smoothness term ill-conditioned without changing the field.
+constexpr double kMinEdgeWeight = 1e-6;
+constexpr double kMaxEdgeWeight = 1e6;
+// Relative shift ε of the inverse power iteration: far below the smallest non-zero eigenvalue of the
+// connection Laplacian of any mesh we handle (≈ 1/F relative to trace(A)/trace(M), F ≤ 2e7), so the
+// iteration converges to the smallest eigenvector; large enough that A + εM factorises when A is
+// singular.
+constexpr double kEigenShift = 1e-10;
+
+Vec2 halfedgeInFace(const Mesh& mesh, const Geometry& geometry, Mesh::HalfedgeHandle h, int t) {
+  const auto d = mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h));
+  const Vec3 v(d[0], d[1], d[2]);
+  return Vec2(v.dot(geometry.e1[t]), v.dot(geometry.e2[t]));
+}
+
+bool finite(const Mat2& m) { return m.allFinite(); }
+
+}  // namespace
+
+FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connection& connection,
+                       const std::vector<DirectionConstraint>& constraints, const FieldOptions& options,
+                       const ProgressCallback& progress) {
+  Timer timer;
+  FieldResult r;
+  const int N = options.symmetry;
+  r.field.symmetry = N;
+  try {
+    const int F = static_cast<int>(mesh.n_faces());
+    const int E = static_cast<int>(mesh.n_edges());
+    // ---------------------------------------------------------------- validation
+    if (N < 1 || N > kMaxSymmetry) {
+      r.status = Status::invalid("symmetry: " + std::to_string(N) + " is not in [1, " +
+                                 std::to_string(kMaxSymmetry) + "]");
+      return r;
+    }
+    if (!(std::isfinite(options.alignment_weight) && options.alignment_weight >= 0)) {
+      r.status = Status::invalid("alignment weight w_a must be finite and >= 0");
+      return r;
+    }
+    if (F == 0) {
+      r.status = Status::invalid("field: the mesh has no faces");
+      return r;
+    }
+    if (static_cast<int>(geometry.area.size()) != F || static_cast<int>(geometry.e1.size()) != F ||
+        static_cast<int>(geometry.length.size()) != E || static_cast<int>(geometry.dualLength.size()) != E) {
+      r.status = Status::internal("field: geometry does not match the mesh");
+      return r;
+    }
+    if (static_cast<int>(connection.toBasis.size()) != F || static_cast<int>(connection.angle.size()) != E) {
+      r.status = Status::internal("field: connection does not match the mesh");
+      return r;
+    }
+    for (int t = 0; t < F; ++t) {
+      const Mat2& G = connection.toBasis[t];
+      if (!finite(G) || !(G.determinant() > 0)) {
+        r.status = Status::internal("field: connection basis of face " + std::to_string(t) +
+                                    " is not finite or not orientation preserving");
+        return r;
+      }
+    }
+    for (int e = 0; e < E; ++e)
+      if (!std::isfinite(connection.angle[e])) {
+        r.status = Status::internal("field: connection angle of edge " + std::to_string(e) + " is not finite");
+        return r;
+      }
+    if (reportProgress(progress, "field", 0, "assembling")) {
+      r.status = Status::cancelled();
+      return r;
+    }
+
+    // ---------------------------------------------------------------- constraints
+    // Per face: W_t = Σ w (the weight of |z_t|²) and b_t = Σ w c (linear term), so that several
+    // constraints on one face act as their least-squares combination.
+    std::vector<double> W(F, 0.0);
+    std::vector<Complex> b(F, Complex(0, 0));
+    struct Used { int face; Complex c; };
+    std::vector<Used> used;
+    auto addConstraint = [&](int t, const Vec2& dBar, double weight) {
+      const Vec2 u = connection.toBasis[t] * dBar;
+      const Complex c = std::polar(1.0, N * std::atan2(u.y(), u.x()));
+      W[t] += options.alignment_weight * weight;
+      b[t] += options.alignment_weight * weight * c;
+      used.push_back({t, c});
+    };
+    for (std::size_t i = 0; i < constraints.size(); ++i) {
+      const DirectionConstraint& k = constraints[i];
+      const std::string where = "constraint " + std::to_string(i);
+      if (k.face < 0 || k.face >= F) {
+        r.status = Status::invalid(where + ": face " + std::to_string(k.face) + " is not a face (mesh has " +
+                                   std::to_string(F) + ")");
+        return r;
+      }
+      if (!k.direction.allFinite() || !(k.direction.norm() > 0)) {
+        r.status = Status::invalid(where + " on face " + std::to_string(k.face) + ": direction is zero or not finite");
+        return r;
+      }
+      if (!(std::isfinite(k.weight) && k.weight >= 0)) {
+        r.status = Status::invalid(where + ": weight must be finite and >= 0");
+        return r;
+      }
+      addConstraint(k.face, k.direction, k.weight);
+    }
+    if (options.align_boundary) {
+      for (int e = 0; e < E; ++e) {
+        const auto eh = mesh.edge_handle(e);
+        if (!mesh.is_boundary(eh)) continue;
+        auto h = mesh.halfedge_handle(eh, 0);
+        if (mesh.is_boundary(h)) h = mesh.opposite_halfedge_handle(h);  // interior side: surface on the left
+        const int t = mesh.face_handle(h).idx();
+        addConstraint(t, halfedgeInFace(mesh, geometry, h, t), 1.0);
+      }
+    }
+    r.constraints = static_cast<int>(used.size());
+
+    // ---------------------------------------------------------------- components
+    // Faces joined through interior edges; each component is solved on its own (block diagonal).
+    std::vector<int> component(F, -1);
+    int components = 0;
+    {
+      std::vector<int> stack;
+      for (int s = 0; s < F; ++s) {
+        if (component[s] >= 0) continue;
+        component[s] = components;
+        stack.push_back(s);
+        while (!stack.empty()) {
+          const int t = stack.back();
+          stack.pop_back();
+          for (auto h : mesh.fh_range(mesh.face_handle(t))) {
+            const auto o = mesh.opposite_face_handle(h);
+            if (o.is_valid() && component[o.idx()] < 0) {
+              component[o.idx()] = components;
+              stack.push_back(o.idx());
+            }
+          }
+        }
+        ++components;
+      }
+    }
+    std::vector<bool> constrained(components, false);
+    for (int t = 0; t < F; ++t)
+      if (W[t] > 0) constrained[component[t]] = true;
+
+    // ---------------------------------------------------------------- assembly
+    // Hermitian F×F system: the edge residual z_f1 − r z_f0 with r = e^{i N angle_e} contributes
+    // w [1, −r̄; −r, 1] to the (f0, f1) entries (z^H A z = Σ w |z_f1 − r z_f0|²).
+    std::vector<Triplet> trip;
+    trip.reserve(static_cast<std::size_t>(E) * 4 + static_cast<std::size_t>(F));
+    EdgeData<double> w(E, 0.0);
+    double traceA = 0;
+    for (int e = 0; e < E; ++e) {
+      const auto eh = mesh.edge_handle(e);
+      if (mesh.is_boundary(eh)) continue;
+      const int f0 = mesh.face_handle(mesh.halfedge_handle(eh, 0)).idx();
+      const int f1 = mesh.face_handle(mesh.halfedge_handle(eh, 1)).idx();
+      const double ratio = geometry.length[e] / geometry.dualLength[e];
+      w[e] = std::isfinite(ratio) ? std::clamp(ratio, kMinEdgeWeight, kMaxEdgeWeight) : kMaxEdgeWeight;
+      const Complex rN = std::polar(1.0, N * connection.angle[e]);
+      trip.emplace_back(f0, f0, Complex(w[e], 0));
+      trip.emplace_back(f1, f1, Complex(w[e], 0));
+      trip.emplace_back(f1, f0, -w[e] * rN);
+      trip.emplace_back(f0, f1, -w[e] * std::conj(rN));
+      traceA += 2 * w[e];
+    }
+    // Mass matrix M = area / mean area (dimensionless, ≈ 1 per face).
+    const double meanArea = std::max(geometry.totalArea / F, 1e-300);
+    std::vector<double> m(F);
+    double traceM = 0;
+    for (int t = 0; t < F; ++t) {
+      m[t] = std::max(geometry.area[t] / meanArea, 1e-12);
+      traceM += m[t];
+    }
+    const double scale = traceA > 0 ? traceA / traceM : 1.0;  // typical eigenvalue size of A
+    const double epsilon = kEigenShift * scale;
+    SparseMatrix A(F, F);
+    A.setFromTriplets(trip.begin(), trip.end());
+    for (int t = 0; t < F; ++t)
+      trip.emplace_back(t, t, Complex(constrained[component[t]] ? W[t] : epsilon * m[t], 0));
+    SparseMatrix P(F, F);
+    P.setFromTriplets(trip.begin(), trip.end());
+    trip.clear();
+    trip.shrink_to_fit();
+    if (reportProgress(progress, "field", 0.2, "factorising")) {
+      r.status = Status::cancelled();
+      return r;
+    }
+    Eigen::SimplicialLDLT<SparseMatrix> ldlt(P);
+    if (ldlt.info() != Eigen::Success) {
+      r.status = Status::internal("field: factorisation of the smoothness system failed");
+      return r;
+    }
+    if (reportProgress(progress, "field", 0.5, "solving")) {
+      r.status = Status::cancelled();
+      return r;
+    }
+
+    // ---------------------------------------------------------------- solve
+    Eigen::VectorXcd z = Eigen::VectorXcd::Zero(F);
+    bool anyConstrained = false, anyFree = false;
+    for (int c = 0; c < components; ++c) (constrained[c] ? anyConstrained : anyFree) = true;
+    if (anyConstrained) {
+      Eigen::VectorXcd rhs(F);
+      for (int t = 0; t < F; ++t) rhs[t] = b[t];
+      z = ldlt.solve(rhs);  // free components have zero rhs, so they come out zero here
+    }
+    if (anyFree) {
+      // Inverse power iteration on the free components, normalised per component in M.
+      Eigen::VectorXcd x = Eigen::VectorXcd::Zero(F);
+      for (int t = 0; t < F; ++t) {
+        if (constrained[component[t]]) continue;
+        // Deterministic start vector, not orthogonal to any fixed eigenvector in practice.
+        x[t] = Complex(1.0 + 0.5 * std::sin(1.0 + 12.9898 * t), 0.5 * std::cos(2.0 + 78.233 * t));
+      }
+      std::vector<double> lambdaOld(components, -1.0);
+      auto normalise = [&](Eigen::VectorXcd& y, std::vector<double>* lambda) {
+        std::vector<double> norm2(components, 0.0), energy(components, 0.0);
+        Eigen::VectorXcd Ay;
+        if (lambda) Ay = A * y;
+        for (int t = 0; t < F; ++t) {
+          const int c = component[t];
+          if (constrained[c]) continue;
+          norm2[c] += m[t] * std::norm(y[t]);
+          if (lambda) energy[c] += std::real(std::conj(y[t]) * Ay[t]);
+        }
+        for (int t = 0; t < F; ++t) {
+          const int c = component[t];
+          if (constrained[c] || !(norm2[c] > 0)) continue;
+          y[t] /= std::sqrt(norm2[c]);
+        }
+        if (lambda)
+          for (int c = 0; c < components; ++c) (*lambda)[c] = norm2[c] > 0 ? energy[c] / norm2[c] : 0;
+      };
+      normalise(x, nullptr);
+      const int maxIt = std::max(1, options.max_eigen_iterations);
+      for (int it = 0; it < maxIt; ++it) {
+        Eigen::VectorXcd Mx(F);
+        for (int t = 0; t < F; ++t) Mx[t] = m[t] * x[t];
+        x = ldlt.solve(Mx);
+        if (!x.allFinite()) {
+          r.status = Status::internal("field: inverse power iteration produced non-finite values");
+          return r;
+        }
+        std::vector<double> lambda(components, 0.0);
+        normalise(x, &lambda);
+        r.iterations = it + 1;
+        bool converged = it >= 2;
+        for (int c = 0; c < components; ++c) {
+          if (constrained[c]) continue;
+          if (std::abs(lambda[c] - lambdaOld[c]) > options.eigen_tolerance * (lambda[c] + epsilon)) converged = false;
+          lambdaOld[c] = lambda[c];
+        }
+        if (reportProgress(progress, "field", 0.5 + 0.45 * (it + 1) / maxIt,
+                           "inverse iteration " + std::to_string(it + 1))) {
+          r.status = Status::cancelled();
+          return r;
+        }
+        if (converged) break;
+      }
+      for (int t = 0; t < F; ++t)
+        if (!constrained[component[t]]) z[t] = x[t];
+    }
+    if (!z.allFinite()) {
+      r.status = Status::internal("field: the solve produced non-finite values");
+      return r;
+    }
+
+    // ---------------------------------------------------------------- normalise, frames, energy
+    FrameField& field = r.field;
+    field.angle.assign(F, 0.0);
+    field.frame.resize(F);
+    std::vector<Complex> zHat(F);
+    for (int t = 0; t < F; ++t) {
+      const Complex zt = z[t];
+      const double a = std::abs(zt);
+      if (a > 0) {
+        zHat[t] = zt / a;
+        field.angle[t] = std::arg(zt) / N;
+      } else {
+        zHat[t] = Complex(1, 0);
+        ++r.zeroFaces;
+      }
+      const Mat2 Ginv = connection.toBasis[t].inverse();
+      const double alpha = field.angle[t];
+      field.frame[t][0] = Ginv * Vec2(std::cos(alpha), std::sin(alpha));
+      field.frame[t][1] = Ginv * Vec2(std::cos(alpha + 2 * kPi / N), std::sin(alpha + 2 * kPi / N));
+    }
+    double energy = 0;
+    for (int e = 0; e < E; ++e) {
+      const auto eh = mesh.edge_handle(e);
+      if (mesh.is_boundary(eh)) continue;
+      const int f0 = mesh.face_handle(mesh.halfedge_handle(eh, 0)).idx();
+      const int f1 = mesh.face_handle(mesh.halfedge_handle(eh, 1)).idx();
+      energy += w[e] * std::norm(zHat[f1] - std::polar(1.0, N * connection.angle[e]) * zHat[f0]);
+    }
+    for (int t = 0; t < F; ++t)
+      if (W[t] > 0) energy += 2 * W[t] - 2 * std::real(std::conj(zHat[t]) * b[t]);
+    r.energy = energy;
+    for (const Used& u : used) {
+      // Angle between Nα and N·arg(d), divided by N: the angle to the nearest of the N vectors.
+      const double err = std::abs(std::arg(zHat[u.face] * std::conj(u.c))) / N;
+      r.alignmentErrorMaxRad = std::max(r.alignmentErrorMaxRad, err);
+    }
+
+    // ---------------------------------------------------------------- singularities
+    FieldIndicesResult idx = fieldIndices(mesh, geometry, connection, field.angle, N);
+    if (!idx.status.ok()) {
+      r.status = idx.status;
+      return r;
+    }
+    field.index = std::move(idx.index);
+    field.singularities = std::move(idx.singularities);
+    field.indexSum = idx.indexSum;
+    reportProgress(progress, "field", 1.0, std::to_string(field.singularities.size()) + " singularities");
+  } catch (const std::bad_alloc&) {
+    r.status = Status::invalid("field: out of memory (mesh too large)");
+  } catch (const std::exception& e) {
+    r.status = Status::internal(std::string("field: ") + e.what());
+  }
+  r.seconds = timer.seconds();
+  return r;
+}
+
+}  // namespace mf

@@ -1,0 +1,45 @@
+// computeCurvatureTensor: per-face principal curvatures and directions by the normal-cycle
+// estimator of D. Cohen-Steiner and J.-M. Morvan, "Restricted Delaunay triangulations and normal
+// cycle", SoCG 2003 (the estimator used for anisotropic remeshing by Alliez et al. 2003):
+//
+//     T(B) = 1/|B| · Σ_e β(e) |e ∩ B| ē ēᵀ
+//
+// over the edges e of the mesh, β(e) the signed dihedral angle (Geometry::dihedral, > 0 convex),
+// ē the unit edge direction, B a neighbourhood of the face. We take B = the faces within
+// options.rings vertex rings of face t (rings = 1: the faces sharing a vertex with t) and measure
+// |e ∩ B| by splitting each edge's measure half to each of its two faces: face f carries
+// M_f = ½ Σ_{e ⊂ f, interior} β(e)|e| ē ēᵀ, so edges inside B count fully and edges on the rim of B
+// count half; |B| = Σ_{f∈B} |f|. At the boundary the estimate uses what is there: boundary edges
+// have no dihedral angle and contribute nothing, B is whatever part of the ring exists (a boundary edge
+// with tangent ē would carry curvature in the direction n × ē, across the boundary: that normal
+// curvature is underestimated on faces near the boundary). T is projected onto the plane of t
+// (P T P, P = I − n nᵀ) and written in B̄_t. An edge bends the surface across itself, so the
+// eigenvector of T with eigenvalue λ is the principal direction of the OTHER principal curvature,
+// whose value is λ: kmin = the smaller eigenvalue with the eigenvector of the larger one as its
+// direction, kmax = the larger eigenvalue with the eigenvector of the smaller one.
+// Signs follow the outward normal: a sphere has kmin, kmax > 0.
+//
+// Accuracy: for a sphere of radius R the estimate is 1/R + O(h/R²) on meshes with smoothly
+// varying triangles (h: edge length); exact 1/R · (Δθ/2)/sin(Δθ/2) on a cylinder grid.
+#pragma once
+#include "core/common/status.h"
+#include "core/common/types.h"
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+
+namespace mf {
+
+struct CurvatureTensorOptions {
+  int rings = 1;  // neighbourhood B: faces within this many vertex rings of the face (>= 1)
+};
+
+struct CurvatureTensorResult {
+  Status status;
+  FaceData<PrincipalCurvature> curvature;  // #F
+};
+
+// `geometry` must hold normal, e1, e2, area, dihedral and boundary for `mesh`.
+CurvatureTensorResult computeCurvatureTensor(const Mesh& mesh, const Geometry& geometry,
+                                             const CurvatureTensorOptions& options = {});
+
+}  // namespace mf

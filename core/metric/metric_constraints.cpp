@@ -1,0 +1,411 @@
+// buildMetricConstraints: paper Sec. 2.2 → Sec. 3.1 (see metric_constraints.h for the mapping).
+#include "core/metric/metric_constraints.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include "core/metric/metric.h"
+
+namespace mf {
+namespace {
+
+// A projected direction shorter than this (relative to the 3D vector) is (anti)parallel to the face
+// normal and has no meaningful in-plane direction.
+constexpr double kMinProjectedRel = 1e-6;
+// Two directions whose in-plane sine is below this cannot define a frame (F singular).
+constexpr double kMinFrameSine = 1e-6;
+// Two fully determining targets closer than this (Frobenius, in log space) are the same request.
+constexpr double kSameTargetTol = 1e-9;
+
+Vec2 toFace(const Geometry& g, int t, const Vec3& v) { return {v.dot(g.e1[t]), v.dot(g.e2[t])}; }
+
+Vec2 rot90(const Vec2& v) { return {-v.y(), v.x()}; }
+
+Vec3 point(const Mesh& mesh, OpenMesh::VertexHandle v) {
+  const auto& p = mesh.point(v);
+  return {p[0], p[1], p[2]};
+}
+
+std::string num(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+// Projects a world direction onto face t, unit in ḡ. Empty when it is normal to the face.
+std::optional<Vec2> projectDirection(const Geometry& g, int t, const Vec3& d) {
+  const double n3 = d.norm();
+  if (!(n3 > 0) || !std::isfinite(n3)) return std::nullopt;
+  const Vec2 p = toFace(g, t, d);
+  if (!(p.norm() > kMinProjectedRel * n3)) return std::nullopt;
+  return p.normalized();
+}
+
+double cosOfSymmetryAngle(int k, int N) {
+  // cos 2kπ/N, exactly 0 for the orthogonal case (4k ≡ N mod 2N) so N = 4 stays linear-exact.
+  if ((4 * k - N) % (2 * N) == 0 || (4 * k + N) % (2 * N) == 0) return 0;
+  return std::cos(2 * kPi * k / N);
+}
+
+// 𝔤 = ln(F⁻ᵀ C F⁻¹) (Sec. 3.3, Eq. 10 with C's off-diagonal cos 2kπ/N). Empty if F is singular.
+std::optional<Mat2> frameLogTarget(const Vec2& d1, double l1, const Vec2& d2, double l2, double c,
+                                   Mat2* Fout) {
+  Mat2 F;
+  F.col(0) = l1 * d1;
+  F.col(1) = l2 * d2;
+  const double sine = std::abs(d1.x() * d2.y() - d1.y() * d2.x());
+  if (!(sine > kMinFrameSine)) return std::nullopt;
+  Mat2 C;
+  C << 1, c, c, 1;
+  const Mat2 Finv = F.inverse();
+  Mat2 g = Finv.transpose() * C * Finv;
+  g = 0.5 * (g + g.transpose());
+  const Mat2 L = logSym(g);
+  if (L.hasNaN()) return std::nullopt;
+  if (Fout) *Fout = F;
+  return L;
+}
+
+struct FullTarget {  // a fully determining request on one face
+  Mat2 logG;
+  std::string source;
+  bool automatic = false;
+};
+
+}  // namespace
+
+Vec2 unfoldedCentroidOffset(const Mesh& mesh, const Geometry& g, int t, int e) {
+  const auto eh = mesh.edge_handle(e);
+  const auto h0 = mesh.halfedge_handle(eh, 0);
+  const Vec3 m = 0.5 * (point(mesh, mesh.from_vertex_handle(h0)) + point(mesh, mesh.to_vertex_handle(h0)));
+  const int f0 = mesh.face_handle(h0).idx();
+  const int f1 = mesh.face_handle(mesh.halfedge_handle(eh, 1)).idx();
+  const int j = (f0 == t) ? f1 : f0;
+  const Vec2 toMid = toFace(g, t, m - g.centroid[t]);
+  if (j < 0) return toMid;
+  const Vec2 fromMid = toFace(g, j, g.centroid[j] - m);  // in B̄_j
+  const double phiJtoT = transportAngle(mesh, g.thetaBar, e, j);
+  return toMid + rotation(phiJtoT) * fromMid;
+}
+
+MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry& geometry,
+                                               const Design& design,
+                                               const MetricConstraintOptions& options) {
+  MetricConstraintsResult res;
+  try {
+    MetricConstraints& mc = res.constraints;
+    const int nF = static_cast<int>(mesh.n_faces());
+    const int nE = static_cast<int>(mesh.n_edges());
+    if (static_cast<int>(geometry.area.size()) != nF || static_cast<int>(geometry.thetaBar.size()) != nE) {
+      res.status = Status::invalid("metric constraints: geometry does not match the mesh");
+      return res;
+    }
+    const DesignParameters& P = design.params;
+    mc.lambda_star = P.lambda_star;
+    mc.omega_c = P.omega_c;
+    mc.w_s = P.w_s;
+    mc.w_d = P.w_d;
+    mc.w_c = P.w_c;
+    mc.symmetry = options.symmetry > 0 ? options.symmetry : P.symmetry;
+    const int N = mc.symmetry;
+    if (N < 1) {
+      res.status = Status::invalid("params.symmetry: must be >= 1, got " + std::to_string(N));
+      return res;
+    }
+    const double cosPair = cosOfSymmetryAngle(1, N);
+    auto bad = [&](const std::string& m) {
+      res.status = Status::invalid(m);
+      return res;
+    };
+    auto checkFace = [&](int f, const std::string& what) {
+      return f >= 0 && f < nF ? std::string() : what + ".face: " + std::to_string(f) +
+                                                    " is not a face (mesh has " + std::to_string(nF) + ")";
+    };
+
+    const double diag = geometry.bboxDiagonal > 0 ? geometry.bboxDiagonal : 1.0;
+    const AutoConstraints& A = design.autos;
+    const double sMin = A.s_min.value_or(kDefaultSMinRel * diag);
+    const double sMax = A.s_max.value_or(kDefaultSMaxRel * diag);
+    if (!(sMin > 0) || !(sMax >= sMin) || !std::isfinite(sMax))
+      return bad("autos.s_min/s_max: need 0 < s_min <= s_max, got [" + num(sMin) + ", " + num(sMax) + "]");
+
+    // ---- fully determining user requests (scales, frames, direction pairs with lengths) ----
+    std::map<int, FullTarget> full;
+    auto addFull = [&](int t, const Mat2& L, const std::string& src) -> std::string {
+      auto it = full.find(t);
+      if (it != full.end()) {
+        if ((it->second.logG - L).norm() > kSameTargetTol)
+          return "conflicting constraints on face " + std::to_string(t) + ": " + it->second.source + " and " + src +
+                 " ask for different metrics";
+        return {};
+      }
+      full[t] = FullTarget{L, src, false};
+      return {};
+    };
+
+    for (size_t i = 0; i < design.scales.size(); ++i) {
+      const ScaleConstraint& sc = design.scales[i];
+      const std::string src = "scales[" + std::to_string(i) + "]";
+      if (!(sc.s > 0) || !std::isfinite(sc.s)) return bad(src + ".s: must be a positive number, got " + num(sc.s));
+      for (int t : sc.faces) {
+        if (auto e = checkFace(t, src); !e.empty()) return bad(e);
+        if (auto e = addFull(t, -2 * std::log(sc.s) * Mat2::Identity(), src); !e.empty()) return bad(e);
+        mc.scales.push_back({t, sc.s, src});
+      }
+    }
+    for (size_t i = 0; i < design.frames.size(); ++i) {
+      const FramePrimitive& fp = design.frames[i];
+      const std::string src = "frames[" + std::to_string(i) + "]";
+      if (auto e = checkFace(fp.face, src); !e.empty()) return bad(e);
+      if (!(fp.l1 > 0) || !(fp.l2 > 0) || !std::isfinite(fp.l1) || !std::isfinite(fp.l2))
+        return bad(src + ": lengths l1, l2 must be positive");
+      const auto d1 = projectDirection(geometry, fp.face, fp.d1);
+      const auto d2 = projectDirection(geometry, fp.face, fp.d2);
+      if (!d1 || !d2) return bad(src + ": a direction is zero or normal to face " + std::to_string(fp.face));
+      LogTarget lt;
+      const auto L = frameLogTarget(*d1, fp.l1, *d2, fp.l2, cosOfSymmetryAngle(fp.k, N), &lt.F);
+      if (!L) return bad(src + ": d1 and d2 are parallel on face " + std::to_string(fp.face) + " (no frame)");
+      if (auto e = addFull(fp.face, *L, src); !e.empty()) return bad(e);
+      lt.face = fp.face;
+      lt.logG = *L;
+      lt.cosAngle = cosOfSymmetryAngle(fp.k, N);
+      lt.source = src;
+      mc.doubles.push_back(lt);
+    }
+
+    // ---- direction primitives grouped per face ----
+    std::map<int, std::vector<int>> dirsByFace;
+    for (size_t i = 0; i < design.directions.size(); ++i) {
+      const DirectionPrimitive& dp = design.directions[i];
+      const std::string src = "directions[" + std::to_string(i) + "]";
+      if (auto e = checkFace(dp.face, src); !e.empty()) return bad(e);
+      if (dp.length && (!(*dp.length > 0) || !std::isfinite(*dp.length)))
+        return bad(src + ".length: must be positive, got " + num(*dp.length));
+      if (!projectDirection(geometry, dp.face, dp.direction))
+        return bad(src + ".direction: zero or normal to face " + std::to_string(dp.face));
+      dirsByFace[dp.face].push_back(static_cast<int>(i));
+    }
+    for (const auto& [t, ids] : dirsByFace) {
+      auto name = [&](int i) { return "directions[" + std::to_string(i) + "]"; };
+      if (ids.size() > 2)
+        return bad("conflicting constraints on face " + std::to_string(t) + ": " + name(ids[0]) + ", " + name(ids[1]) +
+                   " and " + name(ids[2]) + " (at most two directions per face)");
+      const DirectionPrimitive& a = design.directions[ids[0]];
+      const Vec2 da = *projectDirection(geometry, t, a.direction);
+      if (ids.size() == 1) {
+        if (a.length) mc.lengths.push_back({t, da, *a.length, name(ids[0])});
+        continue;
+      }
+      const DirectionPrimitive& b = design.directions[ids[1]];
+      const Vec2 db = *projectDirection(geometry, t, b.direction);
+      const std::string src = name(ids[0]) + "+" + name(ids[1]);
+      if (!(std::abs(da.x() * db.y() - da.y() * db.x()) > kMinFrameSine))
+        return bad("conflicting constraints on face " + std::to_string(t) + ": " + name(ids[0]) + " and " +
+                   name(ids[1]) + " are parallel");
+      if (a.length && b.length) {
+        LogTarget lt;
+        const auto L = frameLogTarget(da, *a.length, db, *b.length, cosPair, &lt.F);
+        if (!L) return bad(src + ": no frame on face " + std::to_string(t));
+        if (auto e = addFull(t, *L, src); !e.empty()) return bad(e);
+        lt.face = t;
+        lt.logG = *L;
+        lt.cosAngle = cosPair;
+        lt.source = src;
+        mc.doubles.push_back(lt);
+      } else {
+        mc.angles.push_back({t, da, db, cosPair, src});
+        if (a.length) mc.lengths.push_back({t, da, *a.length, name(ids[0])});
+        if (b.length) mc.lengths.push_back({t, db, *b.length, name(ids[1])});
+      }
+    }
+    for (size_t i = 0; i < design.angles.size(); ++i) {
+      const AnglePrimitive& ap = design.angles[i];
+      const std::string src = "angles[" + std::to_string(i) + "]";
+      if (auto e = checkFace(ap.face, src); !e.empty()) return bad(e);
+      const auto d1 = projectDirection(geometry, ap.face, ap.d1);
+      const auto d2 = projectDirection(geometry, ap.face, ap.d2);
+      if (!d1 || !d2) return bad(src + ": a direction is zero or normal to face " + std::to_string(ap.face));
+      if (!(std::abs(d1->x() * d2->y() - d1->y() * d2->x()) > kMinFrameSine))
+        return bad(src + ": d1 and d2 are parallel on face " + std::to_string(ap.face));
+      mc.angles.push_back({ap.face, *d1, *d2, cosPair, src});
+    }
+
+    // ---- cut edges ----
+    mc.cut.assign(nE, false);
+    if (options.cut_features)
+      for (int e = 0; e < nE; ++e)
+        if (geometry.feature[e]) mc.cut[e] = true;
+
+    // The neighbour of t (not across `curveEdge`) that n points into: the one whose unfolded centroid
+    // offset makes the smallest angle with n, preferring edges that are not cut.
+    auto pickNeighbourAlong = [&](int t, int curveEdge, const Vec2& n, CurveConstraint& cc) {
+      double best = 0;
+      for (auto h : mesh.fh_range(mesh.face_handle(t))) {
+        const int e = mesh.edge_handle(h).idx();
+        if (e == curveEdge || mesh.is_boundary(mesh.edge_handle(e)) || mc.cut[e]) continue;
+        const Vec2 off = unfoldedCentroidOffset(mesh, geometry, t, e);
+        const double along = off.dot(n);
+        const double cosA = along / off.norm();
+        if (along > 0 && cosA > best) {
+          best = cosA;
+          cc.faceN = mesh.opposite_face_handle(h).idx();
+          cc.edgeN = e;
+          cc.hN = along;
+        }
+      }
+    };
+
+    // ---- feature / boundary curves (A_c with r = κ) and Eq. 4 sizing ----
+    const double eps = A.epsilon_rel * diag;
+    if ((A.feature_sizing) && !(eps > 0)) return bad("autos.epsilon_rel: must be positive");
+    const bool anyCurveAuto = A.features || A.boundary;
+    for (size_t ci = 0; ci < geometry.curves.size(); ++ci) {
+      const FeatureCurve& fc = geometry.curves[ci];
+      const bool wantAlign = fc.boundary ? A.boundary : A.features;
+      const bool wantSize = A.feature_sizing && (anyCurveAuto ? wantAlign : true);
+      if (!wantAlign && !wantSize) continue;
+      const std::string src = std::string(fc.boundary ? "boundary" : "feature") + " curve " + std::to_string(ci);
+      for (int hi : fc.halfedges) {
+        const auto h = mesh.halfedge_handle(hi);
+        const int e = mesh.edge_handle(h).idx();
+        for (auto side : {h, mesh.opposite_halfedge_handle(h)}) {
+          if (mesh.is_boundary(side)) continue;
+          const int t = mesh.face_handle(side).idx();
+          const Vec3 dir3 = point(mesh, mesh.to_vertex_handle(side)) - point(mesh, mesh.from_vertex_handle(side));
+          const auto d = projectDirection(geometry, t, dir3);
+          if (!d) continue;
+          double kappa = geometry.curveKappa[side.idx()];
+          if (!std::isfinite(kappa)) kappa = 0;
+          if (wantAlign) {
+            CurveConstraint cc;
+            cc.face = t;
+            cc.d = *d;
+            cc.n = rot90(*d);  // face(side) lies to the left of its halfedge
+            cc.r = kappa;
+            cc.source = src;
+            pickNeighbourAlong(t, e, cc.n, cc);
+            const auto other = mesh.opposite_halfedge_handle(side);
+            if (!mesh.is_boundary(other)) {
+              cc.faceAcross = mesh.face_handle(other).idx();
+              cc.edgeAcross = e;
+            }
+            mc.curves.push_back(cc);
+          }
+          if (wantSize) {
+            const double ak = std::abs(kappa);
+            double l = sMax;
+            if (ak > 0) {
+              const double inner = eps * (2 / ak - eps);
+              l = inner > 0 ? 2 * std::sqrt(inner) : sMin;  // Eq. 4
+            }
+            l = std::clamp(l, sMin, sMax);
+            mc.lengths.push_back({t, *d, l, src + " sizing (Eq. 4)"});
+          }
+        }
+      }
+    }
+
+    // ---- user curves ----
+    for (size_t ci = 0; ci < design.curves.size(); ++ci) {
+      const CurvePrimitive& cp = design.curves[ci];
+      const std::string src = "curves[" + std::to_string(ci) + "]";
+      const size_t np = cp.points.size();
+      if (np < 2) return bad(src + ".points: a curve needs at least two points");
+      if (cp.length && (!(*cp.length > 0) || !std::isfinite(*cp.length)))
+        return bad(src + ".length: must be positive");
+      if (cp.rate && !std::isfinite(*cp.rate)) return bad(src + ".rate: must be finite");
+      std::vector<Vec3> X(np);
+      for (size_t i = 0; i < np; ++i) {
+        const SurfacePoint& sp = cp.points[i];
+        const std::string ps = src + ".points[" + std::to_string(i) + "]";
+        if (auto e = checkFace(sp.face, ps); !e.empty()) return bad(e);
+        double sum = 0;
+        X[i].setZero();
+        int k = 0;
+        for (auto v : mesh.fv_range(mesh.face_handle(sp.face))) {
+          if (!std::isfinite(sp.bary[k])) return bad(ps + ".bary: not finite");
+          X[i] += sp.bary[k] * point(mesh, v);
+          sum += sp.bary[k];
+          ++k;
+        }
+        if (!(std::abs(sum) > 1e-12)) return bad(ps + ".bary: weights sum to zero");
+        X[i] /= sum;
+      }
+      for (size_t i = 0; i < np; ++i) {
+        const int t = cp.points[i].face;
+        if (i > 0 && cp.points[i - 1].face == t && i + 1 < np && cp.points[i + 1].face == t) continue;  // one per face run
+        const Vec3 tan3 = X[std::min(i + 1, np - 1)] - X[i > 0 ? i - 1 : 0];
+        const auto d = projectDirection(geometry, t, tan3);
+        if (!d) continue;  // coincident points or tangent normal to the face: no direction here
+        double kappa = 0;
+        if (i > 0 && i + 1 < np) {
+          const Vec2 s1 = toFace(geometry, t, X[i] - X[i - 1]), s2 = toFace(geometry, t, X[i + 1] - X[i]);
+          const double len = 0.5 * (s1.norm() + s2.norm());
+          if (s1.norm() > 0 && s2.norm() > 0 && len > 0)
+            kappa = std::atan2(s1.x() * s2.y() - s1.y() * s2.x(), s1.dot(s2)) / len;
+        }
+        CurveConstraint cc;
+        cc.face = t;
+        cc.d = *d;
+        cc.n = rot90(*d);
+        cc.r = cp.rate.value_or(kappa);
+        cc.source = src;
+        // Right-hand neighbour: across the curve.
+        double best = 0;
+        for (auto h : mesh.fh_range(mesh.face_handle(t))) {
+          const int e = mesh.edge_handle(h).idx();
+          if (mesh.is_boundary(mesh.edge_handle(e))) continue;
+          const Vec2 off = unfoldedCentroidOffset(mesh, geometry, t, e);
+          const double c = -off.dot(cc.n) / off.norm();
+          if (c > best) {
+            best = c;
+            cc.faceAcross = mesh.opposite_face_handle(h).idx();
+            cc.edgeAcross = e;
+          }
+        }
+        if (cp.cut_smoothness && cc.edgeAcross >= 0) mc.cut[cc.edgeAcross] = true;
+        else {
+          cc.faceAcross = -1;  // not cut: the smoothness energy already couples the two sides
+          cc.edgeAcross = -1;
+        }
+        pickNeighbourAlong(t, cc.edgeAcross, cc.n, cc);
+        mc.curves.push_back(cc);
+        if (cp.length) mc.lengths.push_back({t, *d, *cp.length, src + ".length"});
+      }
+    }
+
+    // ---- automatic principal-curvature double constraints ----
+    if (A.curvature) {
+      if (!(A.curvature_ratio_max >= 1)) return bad("autos.curvature_ratio_max: must be >= 1");
+      if (static_cast<int>(geometry.curvature.size()) != nF) return bad("autos.curvature: geometry has no curvature");
+      for (int t = 0; t < nF; ++t) {
+        if (full.count(t)) continue;  // user request wins
+        const PrincipalCurvature& pc = geometry.curvature[t];
+        if (!std::isfinite(pc.kmin) || !std::isfinite(pc.kmax) || !pc.dmin.allFinite()) continue;
+        auto lengthOf = [&](double k) { return std::clamp(std::abs(k) > 0 ? 1 / std::abs(k) : sMax, sMin, sMax); };
+        double lmin = lengthOf(pc.kmin), lmax = lengthOf(pc.kmax);  // along dmin / dmax
+        const double big = std::max(lmin, lmax), small = std::min(lmin, lmax);
+        if (big > A.curvature_ratio_max * small) (lmin > lmax ? lmin : lmax) = A.curvature_ratio_max * small;
+        const Vec2 d1 = pc.dmin.normalized(), d2 = rot90(d1);  // orthonormal by construction
+        LogTarget lt;
+        const auto L = frameLogTarget(d1, lmin, d2, lmax, 0, &lt.F);
+        if (!L) continue;
+        lt.face = t;
+        lt.logG = *L;
+        lt.cosAngle = 0;
+        lt.source = "autos.curvature";
+        mc.doubles.push_back(lt);
+      }
+    }
+    res.status = Status::success();
+  } catch (const std::exception& e) {
+    res.status = Status::internal(std::string("metric constraints: ") + e.what());
+  }
+  return res;
+}
+
+}  // namespace mf

@@ -1,0 +1,88 @@
+// optimizeMetric: the metric customization of paper Sec. 3.2–3.3, minimized in log space 𝔤 = ln g
+// by Gauss–Newton with Levenberg–Marquardt damping and a monotone backtracking line search.
+//
+// Energy (DESIGN.md "Reading of the paper"; |X| is the total area of the faces in X, ‖·‖ the
+// Frobenius norm, R̄ the hinge rotation taking B̄_t coordinates to those of the neighbour):
+//   E = 1/|M| [ λ Σ_{(i,j)∈N} (|t_i|+|t_j|)/2 ‖𝔤_i − R̄ᵀ𝔤_j R̄‖²
+//             + (1−λ) Σ_t |t| ‖Σ_{t_i∈N_t} (𝔤_t − R̄ᵀ𝔤_{t_i} R̄)‖² ]                  (E_s)
+//     + w_s/|S_s| Σ_{(t,s)∈S_s} |t| ‖𝔤_t − ln(I/s²)‖²                                   (E_Ss)
+//     + w_d/|D| [ Σ_doubles |t| ‖𝔤_t − ln(F⁻ᵀ C F⁻¹)‖² + Σ_lengths |t| P(d, d, 1/l², 𝔤_t)²
+//               + Σ_angles |t| P_γ(d1, d2, 𝔤_t)² ]                                      (E_Sd∪Ad)
+//     + w_c/|A_c| Σ_{A_c} ( |t| [ (ln|d|²_{t_n} − ln|d|²_t)/h_n − 2r ]²
+//                           + (|t|+|t_x|)/2 [ ln|d|²_t − ln|d|²_{t_x} ]² )               (E_Ac)
+//     + τ/|M| Σ_t |t| ‖𝔤_t‖²                                                           (gauge)
+// with λ = (1 − ω_c/100) λ*, N / N_t the adjacencies not across cut edges, D the faces carrying
+// doubles, lengths or angles (double constraints are in the w_d group: they are the paper's
+// S_d pairs in linear form), |d|²_{t_n} = dᵀ R̄ᵀ exp(𝔤_{t_n}) R̄ d (d transported to the neighbour),
+// t_x the face across the curve. P is Eq. 7's cosine-law penalty
+//   P(d1, d2, c) = ln|d1+d2|²_g − ln(|d1|²_g + |d2|²_g + 2c);
+// for an angle with target cosine γ (γ = 0 for N = 4) c = γ |d1|_g |d2|_g.
+// τ = kGaugeWeight = 1e-12: without constraints the covariant smoothness has a null space (the
+// conformal factor, and parallel anisotropy on flat parts); this keeps the normal equations SPD
+// while moving a constrained optimum by a relative ≤ τ / w (1e-10 for the default weights 0.01).
+//
+// Unknowns: (m, p, q) per face (𝔤 = m I + [[p, q], [q, −p]]); transport leaves m alone and rotates
+// (p, q), so a linear design's normal equations split into a trace block and an anisotropy block.
+// Every term is a squared residual, so the Gauss–Newton matrix JᵀJ is assembled with a fixed sparsity
+// pattern (analyzed once by SimplicialLDLT, factorized per iteration). When only linear terms are
+// present (smoothness, scales, doubles) the problem is solved by one factorization.
+#pragma once
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/common/progress.h"
+#include "core/common/status.h"
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+#include "core/metric/metric.h"
+#include "core/metric/metric_constraints.h"
+
+namespace mf {
+
+constexpr double kGaugeWeight = 1e-12;
+
+struct MetricOptions {
+  int max_iterations = 50;        // Gauss–Newton iterations (outer)
+  double energy_tol = 1e-9;       // stop when the relative energy decrease of a step is below this ...
+  double gradient_tol = 1e-6;     // ... and ‖∇E‖ ≤ gradient_tol · ‖∇E(start)‖ (or E ≤ 1e-28)
+  double initial_damping = 1e-8;  // Levenberg–Marquardt μ, relative to the mean diagonal of JᵀJ
+  int max_line_search = 12;       // halvings of the step before the damping is raised
+};
+
+struct MetricResult {
+  Status status;                  // NotConverged still carries the best metric found
+  Metric metric;                  // logG per face (B̄_t coordinates)
+  int iterations = 0;
+  bool converged = false;
+  bool linear = false;            // only linear terms: one factorization
+  double energy_initial = 0, energy_final = 0;
+  std::vector<double> energy_history;  // energy after each iteration, [0] = initial
+  // Energy parts at the final metric (same weights as E): smoothness, scale, direction, curve.
+  double energy_smoothness = 0, energy_scale = 0, energy_direction = 0, energy_curve = 0;
+  // Table 1's S_δ: mean over sizing constraints of |l_g − l| / l · 100 with l_g = 1/√(dᵀ g d); every
+  // single length counts once, every double constraint twice (d1 with l1, d2 with l2), every uniform
+  // scale twice (l_g along g's two eigenvectors, target s). NaN when there are none.
+  double size_deviation_pct = 0;
+  // Table 1's θ_δ: mean over angle and double constraints of |angle_g(d1, d2) − target| in degrees,
+  // angle_g = acos(d1ᵀ g d2 / (|d1|_g |d2|_g)), target = acos(cosAngle). NaN when there are none.
+  double angle_deviation_deg = 0;
+  // Fig. 6's alignment error over double-constrained faces, in our column convention for F:
+  // ‖Fᵀ g F − C‖²_F (zero iff F is g-orthonormal with the wanted angle; the paper writes the same
+  // condition as ‖F⁻ᵀ g⁻¹ F⁻¹ − I‖² with F's rows as frame vectors). Median and 90th percentile; NaN
+  // without double constraints.
+  double alignment_error_p50 = 0, alignment_error_p90 = 0;
+  double alignment_error_initial_p50 = 0, alignment_error_initial_p90 = 0;  // same for g = ḡ = I
+  double time_s = 0;
+};
+
+MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const MetricConstraints& constraints,
+                            const MetricOptions& options = {}, const ProgressCallback& progress = {},
+                            const Metric* warmStart = nullptr);
+
+// The report's "metric" object (DESIGN.md keys iterations, converged, energy_initial, energy_final,
+// size_deviation_pct, angle_deviation_deg, alignment_error_p50, alignment_error_p90, plus
+// energy_history and time_s). Undefined measures (NaN) are written as null.
+nlohmann::json metricReportToJson(const MetricResult& result);
+
+}  // namespace mf

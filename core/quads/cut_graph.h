@@ -1,0 +1,40 @@
+// computeCutGraph: matchings, combing and the cut graph of a 4-fold frame field (Bommes, Zimmer,
+// Kobbelt 2009, "Mixed-Integer Quadrangulation", Sec. 4): the first step of the paper's Sec. 5.1.
+//
+// Matching: across interior edge e (f0 → f1, geometry.h), r_e ∈ {0,1,2,3} quarter turns such that
+//     F_f1 ≈ R̄_e · F_f0 · Rot(−r_e·90°)       (R̄_e = rotation(thetaBar[e]), F_t = frame columns)
+// i.e. the parameterization's Jacobians J_t = F_t⁻¹ satisfy J_f1 R̄_e = Rot(r_e·90°) J_f0: exactly the
+// differential of SeamlessMap's transition. r_e is chosen to minimise ‖F_f1⁻¹ R̄_e F_f0 Rot(−r) − I‖_F,
+// which is invariant to the frames' size, so it works for frames of a customized metric.
+// Combing: frames are re-indexed (F_t ← F_t Rot(c_t·90°)) along a dual spanning tree so that every
+// tree edge has r_e = 0. Cut graph: the primal edges the tree does not cross, with dangling branches
+// pruned; it passes through every singular vertex and cuts every handle, and reaches the boundary.
+#pragma once
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/common/types.h"
+#include "core/field/solve_field.h"
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+
+namespace mf {
+
+struct CutGraph {
+  FaceData<Mat2> frame;        // combed frame per face, columns in B̄_t coordinates
+  EdgeData<int> rotation;      // r_e after combing (0 on every edge the cut does not cross)
+  EdgeData<bool> cut;          // interior edges of the cut graph
+  VertexData<int> singularity; // Σ r_e around the vertex (CCW, oriented), mod 4, in (−2, 2]; 0 regular
+};
+
+struct CutGraphResult {
+  Status status;
+  CutGraph cut;
+};
+
+CutGraphResult computeCutGraph(const Mesh& mesh, const Geometry& geometry, const FrameField& field);
+
+// r in {0..3} minimising ‖F1⁻¹ Rbar F0 Rot(−r·90°) − I‖_F (see above).
+int bestMatching(const Mat2& F0, const Mat2& F1, const Mat2& Rbar);
+
+}  // namespace mf

@@ -1,0 +1,468 @@
+#include "core/quads/extract_quads.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include "core/common/timer.h"
+
+namespace mf {
+
+namespace {
+
+constexpr double kOnTol = 1e-6;      // uv distance under which a point lies on an edge / vertex / integer
+constexpr double kStepTol = 1e-9;    // ray parameters below this are the start point itself
+const Vec2 kDirections[4] = {Vec2(1, 0), Vec2(0, 1), Vec2(-1, 0), Vec2(0, -1)};
+
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+enum class Where { Face, Edge, Vertex };
+
+struct Sector {          // the part of a face around a grid point, in that face's chart
+  int face;
+  Vec2 at;               // the grid point in this face's uv
+  Vec2 start, end;       // CCW from start to end (zero vectors: full circle)
+  bool includeEnd;       // the end direction is owned too (boundary sectors)
+};
+
+struct HalfEdge {
+  int from = -1, to = -1;
+  int face = -1;         // face the trace starts in
+  Vec2 dir;              // start direction in that face's chart
+  double angle = 0;      // ordering key around `from`
+  int endFace = -1;      // face the trace ends in
+  Vec2 arrival;          // direction at the end, in endFace's chart
+  int twin = -1, next = -1;
+};
+
+struct GridPoint {
+  Where where;
+  int element;
+  Vec3 position;
+  int sourceFace;
+  bool boundary = false;
+  Vec2 key;              // integer uv: in the face's chart (Face), in f0's chart (Edge); unused for Vertex
+  std::vector<int> out;  // outgoing half-edges, counter-clockwise
+};
+
+class Extractor {
+ public:
+  Extractor(const Mesh& mesh, const SeamlessMap& map)
+      : mesh_(mesh), map_(map) {
+    const int nF = static_cast<int>(mesh.n_faces());
+    he_.resize(nF);
+    vtx_.resize(nF);
+    for (int f = 0; f < nF; ++f) {
+      auto h = mesh.halfedge_handle(Mesh::FaceHandle(f));
+      for (int c = 0; c < 3; ++c) {
+        he_[f][c] = h;
+        vtx_[f][c] = mesh.from_vertex_handle(h).idx();
+        h = mesh.next_halfedge_handle(h);
+      }
+    }
+  }
+
+  QuadExtractionResult run() {
+    QuadExtractionResult result;
+    const int nF = static_cast<int>(mesh_.n_faces());
+    std::vector<char> flipped(nF, 0);
+    for (int f : map_.flippedFaces) flipped[f] = 1;
+    for (int f = 0; f < nF; ++f) {
+      const auto& u = map_.uv[f];
+      if (!(cross(u[1] - u[0], u[2] - u[0]) > 0)) flipped[f] = 1;
+    }
+    std::vector<int> flippedList;
+    for (int f = 0; f < nF; ++f)
+      if (flipped[f]) flippedList.push_back(f);
+    if (!flippedList.empty()) addProblem(result, "fold_over", "faces whose parameterization is folded or degenerate", flippedList);
+    flipped_ = flipped;
+
+    for (int f = 0; f < nF; ++f)
+      if (!flipped[f]) collectGridPoints(f);
+    result.gridPoints = points_.size();
+    for (int p = 0; p < static_cast<int>(points_.size()); ++p) buildOutgoing(p);
+
+    std::vector<int> leftSurface, unmatched;
+    for (auto& h : halfedges_) {
+      if (!trace(h)) leftSurface.push_back(h.face);
+    }
+    if (!leftSurface.empty())
+      addProblem(result, "trace_left_surface", "grid lines that end outside the surface or at no grid point", leftSurface);
+    pairTwins(unmatched);
+    if (!unmatched.empty()) addProblem(result, "unpaired_edge", "grid edges without a partner in the opposite direction", unmatched);
+    linkFaces(result);
+    return result;
+  }
+
+ private:
+  void addProblem(QuadExtractionResult& r, const std::string& kind, const std::string& what, const std::vector<int>& faces) {
+    QuadProblem p;
+    p.kind = kind;
+    p.count = faces.size();
+    p.faces.assign(faces.begin(), faces.begin() + std::min<std::size_t>(20, faces.size()));
+    p.message = std::to_string(faces.size()) + " " + what;
+    r.problems.push_back(p);
+  }
+
+  int f0(int e) const { return mesh_.face_handle(mesh_.halfedge_handle(Mesh::EdgeHandle(e), 0)).idx(); }
+
+  // Chart change across edge e, leaving face `from`.
+  Vec2 mapPoint(int e, int from, const Vec2& p) const {
+    int r = map_.rotation[e];
+    const Vec2& t = map_.translation[e];
+    return from == f0(e) ? Vec2(rotateQuarter(p, r) + t) : rotateQuarter(p - t, -r);
+  }
+  Vec2 mapDir(int e, int from, const Vec2& d) const {
+    return from == f0(e) ? rotateQuarter(d, map_.rotation[e]) : rotateQuarter(d, -map_.rotation[e]);
+  }
+  int cornerOfVertex(int f, int v) const {
+    for (int c = 0; c < 3; ++c)
+      if (vtx_[f][c] == v) return c;
+    return -1;
+  }
+  Vec3 pos(int v) const {
+    auto p = mesh_.point(Mesh::VertexHandle(v));
+    return Vec3(p[0], p[1], p[2]);
+  }
+
+  // Classify integer point q of face f: on a vertex, an edge or inside; -1 when outside.
+  int locate(int f, const Vec2& q, bool create) {
+    const auto& u = map_.uv[f];
+    for (int c = 0; c < 3; ++c)
+      if ((q - u[c]).norm() <= kOnTol) return point(Where::Vertex, vtx_[f][c], 0, 0, f, c, 0, q, create);
+    double dist[3];
+    for (int k = 0; k < 3; ++k) {
+      Vec2 e = u[(k + 1) % 3] - u[k];
+      dist[k] = cross(e, q - u[k]) / e.norm();
+      if (dist[k] < -kOnTol) return -1;
+    }
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(dist[k]) <= kOnTol) {
+        int e = mesh_.edge_handle(he_[f][k]).idx();
+        Vec2 key = f == f0(e) ? q : mapPoint(e, f, q);
+        Vec2 a = u[k], b = u[(k + 1) % 3];
+        double s = (q - a).dot(b - a) / (b - a).squaredNorm();
+        return point(Where::Edge, e, std::lround(key.x()), std::lround(key.y()), f, k, s, q, create);
+      }
+    return point(Where::Face, f, std::lround(q.x()), std::lround(q.y()), f, 0, 0, q, create);
+  }
+
+  int point(Where w, int element, long i, long j, int f, int local, double s, const Vec2& q, bool create) {
+    auto key = std::make_tuple(static_cast<int>(w), element, i, j);
+    auto it = index_.find(key);
+    if (it != index_.end()) return it->second;
+    if (!create) return -1;
+    GridPoint g;
+    g.where = w;
+    g.element = element;
+    g.sourceFace = f;
+    g.key = Vec2(double(i), double(j));
+    if (w == Where::Vertex) {
+      g.position = pos(element);
+      g.boundary = mesh_.is_boundary(Mesh::VertexHandle(element));
+    } else if (w == Where::Edge) {
+      g.position = (1 - s) * pos(vtx_[f][local]) + s * pos(vtx_[f][(local + 1) % 3]);
+      g.boundary = mesh_.is_boundary(Mesh::EdgeHandle(element));
+    } else {
+      const auto& u = map_.uv[f];
+      double A = cross(u[1] - u[0], u[2] - u[0]);
+      double l1 = cross(q - u[0], u[2] - u[0]) / A, l2 = cross(u[1] - u[0], q - u[0]) / A;
+      g.position = (1 - l1 - l2) * pos(vtx_[f][0]) + l1 * pos(vtx_[f][1]) + l2 * pos(vtx_[f][2]);
+    }
+    int id = static_cast<int>(points_.size());
+    points_.push_back(g);
+    index_[key] = id;
+    return id;
+  }
+
+  void collectGridPoints(int f) {
+    const auto& u = map_.uv[f];
+    double lo[2], hi[2];
+    for (int k = 0; k < 2; ++k) {
+      lo[k] = std::min({u[0][k], u[1][k], u[2][k]});
+      hi[k] = std::max({u[0][k], u[1][k], u[2][k]});
+    }
+    for (long i = std::lround(std::ceil(lo[0] - kOnTol)); i <= std::lround(std::floor(hi[0] + kOnTol)); ++i)
+      for (long j = std::lround(std::ceil(lo[1] - kOnTol)); j <= std::lround(std::floor(hi[1] + kOnTol)); ++j)
+        locate(f, Vec2(double(i), double(j)), true);
+  }
+
+  // The faces around a vertex in counter-clockwise order (starting after the boundary, if any).
+  std::vector<Mesh::HalfedgeHandle> fan(int v) const {
+    Mesh::VertexHandle vh(v);
+    Mesh::HalfedgeHandle start;
+    for (auto oh : mesh_.voh_range(vh))
+      if (!mesh_.is_boundary(oh) && mesh_.is_boundary(mesh_.opposite_halfedge_handle(oh))) start = oh;
+    if (!start.is_valid())
+      for (auto oh : mesh_.voh_range(vh))
+        if (!mesh_.is_boundary(oh)) { start = oh; break; }
+    std::vector<Mesh::HalfedgeHandle> out;
+    if (!start.is_valid()) return out;
+    auto h = start;
+    do {
+      out.push_back(h);
+      h = mesh_.opposite_halfedge_handle(mesh_.prev_halfedge_handle(h));
+    } while (!mesh_.is_boundary(h) && h != start && out.size() < 1000);
+    return out;
+  }
+
+  std::vector<Sector> sectors(int p) {
+    const GridPoint& g = points_[p];
+    std::vector<Sector> s;
+    if (g.where == Where::Face) {
+      s.push_back({g.element, g.key, Vec2::Zero(), Vec2::Zero(), false});
+    } else if (g.where == Where::Edge) {
+      Mesh::EdgeHandle eh(g.element);
+      const Vec2 atF0 = g.key;
+      bool boundary = mesh_.is_boundary(eh);
+      for (int side = 0; side < 2; ++side) {
+        auto h = mesh_.halfedge_handle(eh, side);
+        if (mesh_.is_boundary(h)) continue;
+        int f = mesh_.face_handle(h).idx();
+        if (flipped_[f]) continue;
+        int k = 0;
+        while (he_[f][k] != h) ++k;
+        Vec2 at = (f == f0(g.element)) ? atF0 : mapPoint(g.element, f0(g.element), atF0);
+        const auto& u = map_.uv[f];
+        Vec2 along = u[(k + 1) % 3] - u[k];  // exactly a half plane, whatever the rounding of `at`
+        s.push_back({f, at, along, -along, boundary});
+      }
+    } else {
+      auto hs = fan(g.element);
+      bool boundary = mesh_.is_boundary(Mesh::VertexHandle(g.element));
+      for (std::size_t i = 0; i < hs.size(); ++i) {
+        int f = mesh_.face_handle(hs[i]).idx();
+        if (flipped_[f]) continue;
+        int c = cornerOfVertex(f, g.element);
+        const auto& u = map_.uv[f];
+        s.push_back({f, u[c], u[(c + 1) % 3] - u[c], u[(c + 2) % 3] - u[c], boundary && i + 1 == hs.size()});
+      }
+    }
+    return s;
+  }
+
+  // Is direction d in the half-open sector [start, end) (closed when includeEnd), sweeping CCW?
+  // Sectors are at most a half plane (a face corner, or one side of an edge).
+  static bool inSector(const Sector& s, const Vec2& d, double* angle) {
+    auto ccwAngle = [](const Vec2& from, const Vec2& to) {
+      double a = std::atan2(cross(from, to), from.dot(to));
+      return a < 0 ? a + 2 * kPi : a;
+    };
+    constexpr double tol = 1e-9;
+    double a = s.start.isZero() ? ccwAngle(Vec2(1, 0), d) : ccwAngle(s.start, d);
+    if (a > 2 * kPi - tol) a = 0;
+    if (s.start.isZero()) {
+      *angle = a;
+      return true;
+    }
+    double span = ccwAngle(s.start, s.end);
+    if (a < span - tol || (s.includeEnd && a <= span + tol)) {
+      *angle = a < tol ? 0.0 : a;
+      return true;
+    }
+    return false;
+  }
+
+  void buildOutgoing(int p) {
+    auto ss = sectors(p);
+    for (std::size_t i = 0; i < ss.size(); ++i)
+      for (const Vec2& d : kDirections) {
+        double angle;
+        if (!inSector(ss[i], d, &angle)) continue;
+        HalfEdge h;
+        h.from = p;
+        h.face = ss[i].face;
+        h.dir = d;
+        h.angle = 10.0 * i + angle;  // sectors in CCW order, then the angle within the sector
+        starts_.push_back(ss[i].at);
+        points_[p].out.push_back(static_cast<int>(halfedges_.size()));
+        halfedges_.push_back(h);
+      }
+    auto& out = points_[p].out;
+    std::sort(out.begin(), out.end(), [&](int a, int b) { return halfedges_[a].angle < halfedges_[b].angle; });
+  }
+
+  // Find the face around vertex v (reached in face f's chart) whose corner sector holds direction d;
+  // updates f, d and returns the vertex's uv in the new face.
+  bool turnAroundVertex(int v, int& f, Vec2& d, Vec2& at) {
+    auto hs = fan(v);
+    int n = static_cast<int>(hs.size());
+    int i0 = -1;
+    for (int i = 0; i < n; ++i)
+      if (mesh_.face_handle(hs[i]).idx() == f) i0 = i;
+    if (i0 < 0) return false;
+    bool boundary = mesh_.is_boundary(Mesh::VertexHandle(v));
+    // Walk counter-clockwise, then (from the start again) clockwise.
+    for (int dirn = 0; dirn < 2; ++dirn) {
+      int face = f;
+      Vec2 dd = d;
+      for (int step = 0; step < n; ++step) {
+        int i = dirn == 0 ? (i0 + step) % n : (i0 - step + n) % n;
+        if (step > 0) {
+          int prev = dirn == 0 ? (i - 1 + n) % n : (i + 1) % n;
+          if (boundary && ((dirn == 0 && i < prev) || (dirn == 1 && i > prev))) break;  // passed the boundary
+          auto crossed = dirn == 0 ? mesh_.prev_halfedge_handle(hs[prev]) : hs[prev];
+          int e = mesh_.edge_handle(crossed).idx();
+          dd = mapDir(e, face, dd);
+          face = mesh_.face_handle(hs[i]).idx();
+        }
+        if (flipped_[face]) break;
+        int c = cornerOfVertex(face, v);
+        const auto& u = map_.uv[face];
+        Sector s{face, u[c], u[(c + 1) % 3] - u[c], u[(c + 2) % 3] - u[c], boundary && i == n - 1};
+        double angle;
+        if (inSector(s, dd, &angle)) {
+          f = face;
+          d = dd;
+          at = u[c];
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  bool trace(HalfEdge& h) {
+    int f = h.face;
+    Vec2 p = starts_[&h - halfedges_.data()];
+    Vec2 d = h.dir;
+    double remaining = 1.0;
+    for (int step = 0; step < 100000; ++step) {
+      const auto& u = map_.uv[f];
+      double best = 1e300;
+      int bestK = -1;
+      for (int k = 0; k < 3; ++k) {
+        Vec2 a = u[k], b = u[(k + 1) % 3], e = b - a;
+        // Edges the current point lies on (it starts there, or entered through them) are not exits.
+        if (std::abs(cross(e, p - a)) / e.norm() <= kOnTol) continue;
+        double den = cross(d, e);
+        if (std::abs(den) < 1e-14 * e.norm()) continue;
+        double s = cross(a - p, e) / den, t = cross(a - p, d) / den;
+        if (s > kStepTol && t >= -1e-9 && t <= 1 + 1e-9 && s < best) best = s, bestK = k;
+      }
+      if (bestK < 0 || best >= remaining - kStepTol) {
+        Vec2 q = p + remaining * d;
+        Vec2 qi(std::round(q.x()), std::round(q.y()));
+        if ((q - qi).norm() > 1e-4) return false;
+        int id = locate(f, qi, false);
+        if (id < 0) return false;
+        h.to = id;
+        h.endFace = f;
+        h.arrival = d;
+        return true;
+      }
+      Vec2 x = p + best * d;
+      remaining -= best;
+      const Vec2& a = u[bestK];
+      const Vec2& b = u[(bestK + 1) % 3];
+      int vAt = -1;
+      if ((x - a).norm() <= kOnTol) vAt = bestK;
+      else if ((x - b).norm() <= kOnTol) vAt = (bestK + 1) % 3;
+      if (vAt >= 0) {
+        Vec2 at;
+        if (!turnAroundVertex(vtx_[f][vAt], f, d, at)) return false;
+        p = at;  // the edges through the vertex contain p and are skipped
+        continue;
+      }
+      auto hk = he_[f][bestK];
+      auto opp = mesh_.opposite_halfedge_handle(hk);
+      if (mesh_.is_boundary(opp)) return false;
+      int e = mesh_.edge_handle(hk).idx();
+      int g = mesh_.face_handle(opp).idx();
+      if (flipped_[g]) return false;
+      p = mapPoint(e, f, x);
+      d = mapDir(e, f, d);
+      f = g;
+    }
+    return false;
+  }
+
+  void pairTwins(std::vector<int>& unmatched) {
+    for (std::size_t i = 0; i < halfedges_.size(); ++i) {
+      HalfEdge& h = halfedges_[i];
+      if (h.to < 0 || h.twin >= 0) continue;
+      int chosen = -1;
+      for (int j : points_[h.to].out) {
+        const HalfEdge& c = halfedges_[j];
+        if (c.to != h.from || c.twin >= 0 || j == static_cast<int>(i)) continue;
+        if (chosen < 0) chosen = j;
+        if (c.face == h.endFace && (c.dir + h.arrival).norm() < 1e-9) { chosen = j; break; }
+      }
+      if (chosen < 0) { unmatched.push_back(h.face); continue; }
+      h.twin = chosen;
+      halfedges_[chosen].twin = static_cast<int>(i);
+    }
+  }
+
+  void linkFaces(QuadExtractionResult& result) {
+    for (std::size_t i = 0; i < halfedges_.size(); ++i) {
+      HalfEdge& h = halfedges_[i];
+      if (h.twin < 0) continue;
+      const auto& out = points_[h.to].out;
+      int m = static_cast<int>(out.size());
+      int at = static_cast<int>(std::find(out.begin(), out.end(), h.twin) - out.begin());
+      if (at == 0 && points_[h.to].boundary) continue;  // the outside of the surface
+      h.next = out[(at - 1 + m) % m];
+    }
+    std::vector<char> used(halfedges_.size(), 0);
+    std::vector<int> bad;
+    for (std::size_t i = 0; i < halfedges_.size(); ++i) {
+      if (used[i] || halfedges_[i].twin < 0) continue;
+      std::vector<int> orbit;
+      int h = static_cast<int>(i);
+      bool closed = false;
+      while (h >= 0 && !used[h] && orbit.size() < 16) {
+        orbit.push_back(h);
+        used[h] = 1;
+        h = halfedges_[h].next;
+        if (h == static_cast<int>(i)) { closed = true; break; }
+      }
+      if (!closed) {
+        if (h >= 0 && orbit.size() >= 16) bad.push_back(halfedges_[i].face);
+        continue;  // an orbit along the boundary of the surface
+      }
+      if (orbit.size() == 4) {
+        std::array<int, 4> q;
+        for (int k = 0; k < 4; ++k) q[k] = halfedges_[orbit[k]].from;
+        result.quads.quads.push_back(q);
+      } else {
+        bad.push_back(halfedges_[i].face);
+      }
+    }
+    if (!bad.empty()) addProblem(result, "non_quad_face", "grid faces that are not quads", bad);
+    result.quads.positions.reserve(points_.size());
+    for (const auto& g : points_) {
+      result.quads.positions.push_back(g.position);
+      result.quads.sourceFace.push_back(g.sourceFace);
+    }
+  }
+
+  const Mesh& mesh_;
+  const SeamlessMap& map_;
+  std::vector<std::array<Mesh::HalfedgeHandle, 3>> he_;
+  std::vector<std::array<int, 3>> vtx_;
+  std::vector<char> flipped_;
+  std::vector<GridPoint> points_;
+  std::map<std::tuple<int, int, long, long>, int> index_;
+  std::vector<HalfEdge> halfedges_;
+  std::vector<Vec2> starts_;
+};
+
+}  // namespace
+
+QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, const SeamlessMap& map) {
+  Timer timer;
+  if (map.uv.size() != mesh.n_faces()) {
+    QuadExtractionResult r;
+    r.status = Status::invalid("seamless map has " + std::to_string(map.uv.size()) + " faces, mesh has " +
+                               std::to_string(mesh.n_faces()));
+    return r;
+  }
+  Extractor extractor(mesh, map);
+  QuadExtractionResult r = extractor.run();
+  r.seconds = timer.seconds();
+  return r;
+}
+
+}  // namespace mf

@@ -1,0 +1,51 @@
+// extractQuads: the quad mesh of an integer-grid map (paper Sec. 5.1; the role libQEx plays there —
+// Ebke, Bommes, Chen, Kobbelt 2013 describe the approach: integer grid points, traced iso-line
+// segments between them across faces and seams, faces from the half-edge structure). Written here
+// from that description.
+//
+//  1. Grid points: every integer uv inside a face, on an edge or at a vertex, identified by where it
+//     lies on the surface (a face, an edge, a vertex), so its copies in different charts coincide.
+//  2. Grid edges: from every grid point, each of the directions ±u, ±v that points into one of its
+//     incident faces (half-open angular sectors, so each direction is owned once) is traced for one
+//     unit through faces, across edges (applying SeamlessMap's transitions) and through vertices.
+//  3. Quads: half-edges pair with their twins; next(h) is the outgoing edge just clockwise of twin(h)
+//     at h's end; the orbits of next are the faces. Orbits of length 4 are quads.
+// Whatever cannot be built (a trace that leaves the surface, a face that is not a quad, a fold-over)
+// is reported with the input faces where it happens, and the rest of the mesh is still returned.
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/common/types.h"
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+#include "core/quads/seamless_map.h"
+
+namespace mf {
+
+struct QuadMesh {
+  std::vector<Vec3> positions;             // #QV
+  std::vector<std::array<int, 4>> quads;   // #Q, counter-clockwise seen from outside
+  std::vector<int> sourceFace;             // #QV: the input face each quad vertex lies on
+};
+
+struct QuadProblem {
+  std::string kind;       // "trace_left_surface", "non_quad_face", "unpaired_edge", "fold_over"
+  std::string message;
+  std::vector<int> faces; // input faces where it happens (up to 20)
+  std::size_t count = 0;
+};
+
+struct QuadExtractionResult {
+  Status status;
+  QuadMesh quads;
+  std::vector<QuadProblem> problems;  // empty for a clean extraction
+  std::size_t gridPoints = 0;
+  double seconds = 0;
+};
+
+QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, const SeamlessMap& map);
+
+}  // namespace mf

@@ -1,0 +1,360 @@
+#include "core/quads/parameterize.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+
+#include "core/common/timer.h"
+
+namespace mf {
+
+namespace {
+
+using SpMat = Eigen::SparseMatrix<double>;
+using Triplet = Eigen::Triplet<double>;
+
+// A hard linear constraint Σ coef·x[index] = rhs.
+struct Constraint {
+  std::vector<std::pair<int, double>> terms;
+  double rhs = 0;
+};
+
+int cornerOf(const Mesh& mesh, Mesh::HalfedgeHandle h) {
+  auto f = mesh.face_handle(h);
+  auto h0 = mesh.halfedge_handle(f);
+  if (h == h0) return 0;
+  if (h == mesh.next_halfedge_handle(h0)) return 1;
+  return 2;
+}
+
+// Wedges: the corners around a vertex between two consecutive cut (or boundary) edges share one uv.
+struct Wedges {
+  std::vector<int> ofCorner;  // 3·face + corner → wedge
+  int count = 0;
+};
+
+Wedges buildWedges(const Mesh& mesh, const EdgeData<bool>& cut) {
+  Wedges w;
+  w.ofCorner.assign(3 * mesh.n_faces(), -1);
+  for (auto vh : mesh.vertices()) {
+    // Start at the first outgoing halfedge counter-clockwise after a boundary or a cut edge.
+    // (At a boundary vertex, the fan must start right after the boundary, or the corners between the
+    // boundary and the first cut would never be reached.)
+    Mesh::HalfedgeHandle start;
+    for (int pass = 0; pass < 2 && !start.is_valid(); ++pass)
+      for (auto oh : mesh.voh_range(vh)) {
+        if (mesh.is_boundary(oh)) continue;
+        auto cwSide = mesh.opposite_halfedge_handle(oh);  // face clockwise of oh, across edge(oh)
+        if (pass == 0 ? mesh.is_boundary(cwSide) : cut[mesh.edge_handle(oh).idx()]) {
+          start = oh;
+          break;
+        }
+      }
+    if (!start.is_valid())
+      for (auto oh : mesh.voh_range(vh))
+        if (!mesh.is_boundary(oh)) { start = oh; break; }
+    if (!start.is_valid()) continue;  // isolated vertex (the loader removes those)
+    int wedge = w.count++;
+    auto h = start;
+    do {
+      w.ofCorner[3 * mesh.face_handle(h).idx() + cornerOf(mesh, h)] = wedge;
+      auto next = mesh.opposite_halfedge_handle(mesh.prev_halfedge_handle(h));
+      if (mesh.is_boundary(next) || next == start) break;
+      if (cut[mesh.edge_handle(next).idx()]) wedge = w.count++;
+      h = next;
+    } while (true);
+  }
+  return w;
+}
+
+Mat2 quarterMatrix(int r) {
+  Mat2 m;
+  m.col(0) = rotateQuarter(Vec2(1, 0), r);
+  m.col(1) = rotateQuarter(Vec2(0, 1), r);
+  return m;
+}
+
+}  // namespace
+
+ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,
+                                const ParameterizeOptions& options, const ProgressCallback& progress) {
+  Timer timer;
+  ParameterizeResult result;
+  const int nF = static_cast<int>(mesh.n_faces()), nE = static_cast<int>(mesh.n_edges());
+
+  // Grid spacing h: uv = F⁻¹ x / h, so #quads ≈ Σ_t |t| / (h² |det F_t|).
+  double paramArea = 0;
+  for (int t = 0; t < nF; ++t) paramArea += geometry.area[t] / std::abs(cut.frame[t].determinant());
+  double h;
+  if (options.quad_size) {
+    h = *options.quad_size;
+  } else {
+    long target = options.target_quads ? *options.target_quads
+                                       : std::max<long>(1, nF / std::max<long>(1, options.default_faces_per_quad));
+    h = std::sqrt(paramArea / static_cast<double>(target));
+  }
+  if (!(h > 0) || !std::isfinite(h)) {
+    result.status = Status::invalid("quad density gives a non-positive grid spacing");
+    return result;
+  }
+  result.gridSpacing = h;
+
+  Wedges wedges = buildWedges(mesh, cut.cut);
+  for (int w : wedges.ofCorner)
+    if (w < 0) {
+      result.status = Status::internal("a face corner belongs to no wedge (non-manifold vertex?)");
+      return result;
+    }
+  const int nX = 2 * wedges.count;
+  auto uvar = [&](int face, int corner, int k) { return 2 * wedges.ofCorner[3 * face + corner] + k; };
+
+  // Energy (Eq. 9): Σ_t |t| ‖J_t − F_t⁻¹/h‖²_F, J_t = Σ_c u_c ∇φ_cᵀ (linear in the corner uvs).
+  std::vector<Triplet> hTrip;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nX);
+  for (int t = 0; t < nF; ++t) {
+    const auto& p = geometry.cornerUV[t];
+    double A2 = (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
+    Vec2 grad[3];
+    for (int c = 0; c < 3; ++c) {
+      Vec2 d = p[(c + 2) % 3] - p[(c + 1) % 3];
+      grad[c] = Vec2(-d.y(), d.x()) / A2;
+    }
+    Mat2 target = cut.frame[t].inverse() / h;
+    double w = geometry.area[t];
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b)
+        for (int c = 0; c < 3; ++c) {  // residual = Σ_c grad[c][b] · u_c[a] − target(a, b)
+          int i = uvar(t, c, a);
+          rhs[i] += w * grad[c][b] * target(a, b);
+          for (int d = 0; d < 3; ++d) hTrip.emplace_back(i, uvar(t, d, a), w * grad[c][b] * grad[d][b]);
+        }
+  }
+
+  // Hard constraints (seams, iso-lines, gauge, rounded values) and the linear forms that must
+  // become integers. A seam is written translation-free, (u1_B − u1_A) = R (u0_B − u0_A); its
+  // translation t_e = u1_A − R u0_A is one of the integer forms.
+  std::vector<Constraint> hard, integerForms, firstForms;
+  auto seamForm = [&](int wa1, int wa0, const Mat2& R, int k, double sign, Constraint& c) {
+    c.terms.push_back({2 * wa1 + k, sign});
+    for (int j = 0; j < 2; ++j)
+      if (R(k, j) != 0) c.terms.push_back({2 * wa0 + j, -sign * R(k, j)});
+  };
+  for (int e = 0; e < nE; ++e) {
+    if (!cut.cut[e]) continue;
+    Mesh::EdgeHandle eh(e);
+    auto h0 = mesh.halfedge_handle(eh, 0), h1 = mesh.halfedge_handle(eh, 1);
+    int f0 = mesh.face_handle(h0).idx(), f1 = mesh.face_handle(h1).idx();
+    Mat2 R = quarterMatrix(cut.rotation[e]);
+    // Endpoint A = from(h0): corner of h0 in f0, of next(h1) in f1; B = to(h0): next(h0) in f0, h1 in f1.
+    int wA0 = wedges.ofCorner[3 * f0 + cornerOf(mesh, h0)];
+    int wB0 = wedges.ofCorner[3 * f0 + cornerOf(mesh, mesh.next_halfedge_handle(h0))];
+    int wA1 = wedges.ofCorner[3 * f1 + cornerOf(mesh, mesh.next_halfedge_handle(h1))];
+    int wB1 = wedges.ofCorner[3 * f1 + cornerOf(mesh, h1)];
+    for (int k = 0; k < 2; ++k) {
+      Constraint c;
+      seamForm(wB1, wB0, R, k, 1.0, c);
+      seamForm(wA1, wA0, R, k, -1.0, c);
+      hard.push_back(c);
+      Constraint t;
+      seamForm(wA1, wA0, R, k, 1.0, t);
+      integerForms.push_back(t);
+    }
+  }
+  for (auto vh : mesh.vertices()) {
+    if (cut.singularity[vh.idx()] == 0) continue;
+    for (auto oh : mesh.voh_range(vh)) {
+      if (mesh.is_boundary(oh)) continue;
+      int f = mesh.face_handle(oh).idx(), c = cornerOf(mesh, oh);
+      for (int k = 0; k < 2; ++k) firstForms.push_back(Constraint{{{uvar(f, c, k), 1.0}}, 0});
+      break;
+    }
+  }
+  if (options.align_features) {
+    for (int e = 0; e < nE; ++e) {
+      Mesh::EdgeHandle eh(e);
+      if (!geometry.boundary[e] && !geometry.feature[e]) continue;
+      auto he = mesh.halfedge_handle(eh, 0);
+      if (mesh.is_boundary(he)) he = mesh.opposite_halfedge_handle(he);
+      int f = mesh.face_handle(he).idx();
+      int ca = cornerOf(mesh, he), cb = cornerOf(mesh, mesh.next_halfedge_handle(he));
+      Vec2 d = cut.frame[f].inverse() * (geometry.cornerUV[f][cb] - geometry.cornerUV[f][ca]);
+      int k = std::abs(d.x()) < std::abs(d.y()) ? 0 : 1;  // the coordinate constant along the edge
+      hard.push_back(Constraint{{{uvar(f, ca, k), 1.0}, {uvar(f, cb, k), -1.0}}, 0});
+      integerForms.push_back(Constraint{{{uvar(f, ca, k), 1.0}}, 0});
+    }
+  }
+  // Gauge: the map is defined up to a translation per connected component. A weak spring on one
+  // wedge of each (not a hard pin, which would fight the integer conditions once they fix the
+  // translation) keeps the system definite; its pull is 1e-8 of the energy's stiffness.
+  std::vector<int> gaugeVars;
+  {
+    std::vector<int> component(nF, -1);
+    for (int seed = 0; seed < nF; ++seed) {
+      if (component[seed] >= 0) continue;
+      std::vector<int> stack{seed};
+      component[seed] = seed;
+      while (!stack.empty()) {
+        int t = stack.back();
+        stack.pop_back();
+        for (auto ff : mesh.ff_range(Mesh::FaceHandle(t)))
+          if (component[ff.idx()] < 0) component[ff.idx()] = seed, stack.push_back(ff.idx());
+      }
+      for (int k = 0; k < 2; ++k) gaugeVars.push_back(uvar(seed, 0, k));
+    }
+  }
+
+  // Constrained least squares by the augmented Lagrangian: one SPD factorization of
+  // H + w CᵀC per rounding round, multiplier updates until the constraints hold to rounding.
+  SpMat H(nX, nX);
+  H.setFromTriplets(hTrip.begin(), hTrip.end());
+  double meanDiag = 0;
+  for (int i = 0; i < nX; ++i) meanDiag += H.coeff(i, i);
+  meanDiag = nX > 0 ? meanDiag / nX : 1;
+  for (int i : gaugeVars) hTrip.emplace_back(i, i, 1e-8 * meanDiag);
+  H.setFromTriplets(hTrip.begin(), hTrip.end());
+  const double w = 1e4 * meanDiag;
+
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(nX);
+  auto evaluate = [&](const Constraint& c) {
+    double v = 0;
+    for (auto [i, coef] : c.terms) v += coef * x[i];
+    return v;
+  };
+  // Returns the largest constraint violation (infinity when the system could not be solved).
+  // A violation that does not vanish means the constraints are inconsistent.
+  auto solve = [&]() -> double {
+    const int nC = static_cast<int>(hard.size());
+    std::vector<Triplet> ct;
+    Eigen::VectorXd d(nC);
+    for (int r = 0; r < nC; ++r) {
+      for (auto [i, coef] : hard[r].terms) ct.emplace_back(r, i, coef);
+      d[r] = hard[r].rhs;
+    }
+    SpMat C(nC, nX);
+    C.setFromTriplets(ct.begin(), ct.end());
+    SpMat M = H + w * SpMat(C.transpose() * C);
+    Eigen::SimplicialLDLT<SpMat> ldlt(M);
+    if (ldlt.info() != Eigen::Success) return 1e300;
+    Eigen::VectorXd lambda = Eigen::VectorXd::Zero(nC);
+    double violation = 1e300;
+    for (int it = 0; it < 40; ++it) {
+      Eigen::VectorXd xi = ldlt.solve(rhs + C.transpose() * (w * d - lambda));
+      if (!xi.allFinite()) return 1e300;
+      x = xi;
+      Eigen::VectorXd r = C * x - d;
+      lambda += w * r;
+      double v = r.size() ? r.lpNorm<Eigen::Infinity>() : 0.0;
+      if (v > 0.5 * violation && v > 1e-9) {  // stalled: inconsistent constraints
+        violation = v;
+        break;
+      }
+      violation = v;
+      if (v < 1e-11) break;
+    }
+    return violation;
+  };
+  constexpr double kFeasible = 1e-7;  // violation (uv units) below which the constraints hold
+
+  if (reportProgress(progress, "parameterization", 0.0, "continuous solve")) {
+    result.status = Status::cancelled();
+    return result;
+  }
+  if (solve() > kFeasible) {
+    result.status = Status::internal("parameterization constraints are inconsistent before rounding");
+    return result;
+  }
+  // Greedy rounding (MIQ): singular vertices first, then the forms closest to an integer, in
+  // batches that halve when a batch makes the constraints inconsistent; a form that cannot be
+  // rounded alone is left continuous and reported.
+  std::vector<Constraint> candidates = firstForms;
+  const std::size_t nFirst = firstForms.size();
+  candidates.insert(candidates.end(), integerForms.begin(), integerForms.end());
+  std::vector<char> done(candidates.size(), 0);
+  int rounded = 0, unroundable = 0, solves = 0;
+  std::size_t batch = std::max<std::size_t>(1, candidates.size() / std::max(1, options.rounding_batches));
+  Eigen::VectorXd accepted = x;
+  while (true) {
+    std::vector<int> open;
+    std::vector<double> frac(candidates.size(), 0);
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (done[i]) continue;
+      double v = evaluate(candidates[i]);
+      frac[i] = std::abs(v - std::round(v));
+      if (frac[i] < 1e-9) { done[i] = 1; continue; }  // already integral (implied by earlier roundings)
+      open.push_back(static_cast<int>(i));
+    }
+    if (open.empty()) break;
+    std::stable_sort(open.begin(), open.end(), [&](int a, int b) {
+      bool fa = static_cast<std::size_t>(a) < nFirst, fb = static_cast<std::size_t>(b) < nFirst;
+      return fa != fb ? fa : frac[a] < frac[b];
+    });
+    std::size_t take = std::min(batch, open.size());
+    std::size_t before = hard.size();
+    for (std::size_t k = 0; k < take; ++k) {
+      Constraint c = candidates[open[k]];
+      c.rhs = std::round(evaluate(c));
+      hard.push_back(c);
+    }
+    ++solves;
+    if (solve() <= kFeasible) {
+      for (std::size_t k = 0; k < take; ++k) done[open[k]] = 1;
+      rounded += static_cast<int>(take);
+      accepted = x;
+      batch = std::min(batch * 2, std::max<std::size_t>(1, candidates.size() / std::max(1, options.rounding_batches)));
+    } else {
+      hard.resize(before);
+      x = accepted;
+      if (take > 1) {
+        batch = std::max<std::size_t>(1, take / 2);
+      } else {
+        done[open[0]] = 1;
+        ++unroundable;
+      }
+    }
+    if (reportProgress(progress, "parameterization", 1.0 - double(open.size()) / candidates.size(), "rounding")) {
+      result.status = Status::cancelled();
+      return result;
+    }
+  }
+  if (solve() > kFeasible) {
+    result.status = Status::internal("parameterization constraints became inconsistent after rounding");
+    return result;
+  }
+  result.unroundable = unroundable;
+  result.solves = solves + 2;
+  result.integerVariables = rounded;
+
+  SeamlessMap& map = result.map;
+  map.uv.resize(nF);
+  map.rotation.assign(nE, 0);
+  map.translation.assign(nE, Vec2::Zero());
+  map.cut = cut.cut;
+  for (int t = 0; t < nF; ++t)
+    for (int c = 0; c < 3; ++c) map.uv[t][c] = Vec2(x[uvar(t, c, 0)], x[uvar(t, c, 1)]);
+  for (int e = 0; e < nE; ++e)
+    if (cut.cut[e]) {
+      auto h0 = mesh.halfedge_handle(Mesh::EdgeHandle(e), 0), h1 = mesh.halfedge_handle(Mesh::EdgeHandle(e), 1);
+      int f0 = mesh.face_handle(h0).idx(), f1 = mesh.face_handle(h1).idx();
+      Vec2 u0 = map.uv[f0][cornerOf(mesh, h0)], u1 = map.uv[f1][cornerOf(mesh, mesh.next_halfedge_handle(h1))];
+      Vec2 t = u1 - rotateQuarter(u0, cut.rotation[e]);
+      map.rotation[e] = cut.rotation[e];
+      map.translation[e] = Vec2(std::round(t.x()), std::round(t.y()));
+    }
+  double energy = 0;
+  for (int t = 0; t < nF; ++t) {
+    const auto& p = geometry.cornerUV[t];
+    const auto& u = map.uv[t];
+    Mat2 X, U;
+    X << (p[1] - p[0]).x(), (p[2] - p[0]).x(), (p[1] - p[0]).y(), (p[2] - p[0]).y();
+    U << (u[1] - u[0]).x(), (u[2] - u[0]).x(), (u[1] - u[0]).y(), (u[2] - u[0]).y();
+    Mat2 J = U * X.inverse();
+    energy += geometry.area[t] * (J - cut.frame[t].inverse() / h).squaredNorm();
+    if (!(J.determinant() > 0)) map.flippedFaces.push_back(t);
+  }
+  result.energy = energy / std::max(geometry.totalArea, 1e-300) * h * h;
+  result.seconds = timer.seconds();
+  return result;
+}
+
+}  // namespace mf

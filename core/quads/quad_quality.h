@@ -1,0 +1,28 @@
+// measureQuadQuality: the report's quads.* keys (DESIGN.md) for an extracted quad mesh.
+#pragma once
+#include <cstddef>
+
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+#include "core/quads/cut_graph.h"
+#include "core/quads/extract_quads.h"
+
+namespace mf {
+
+struct QuadQuality {
+  std::size_t count = 0;
+  bool pureQuad = false;          // every face a quad and nothing failed to extract
+  bool manifold = false;          // every edge in at most two quads, oriented consistently, one fan per vertex
+  bool closed = false;            // every edge in exactly two quads
+  std::size_t boundaryEdges = 0;
+  std::size_t irregularVertices = 0;   // interior valence ≠ 4, boundary valence ∉ {2, 3}
+  double angleDeviationMeanDeg = 0;    // mean |corner angle − the frame's own angle (or its supplement)|
+  double minScaledJacobian = 0;        // min over corners of sin(angle), signed by the surface normal
+  double hausdorffRel = 0;             // symmetric Hausdorff distance (sampled) / bbox diagonal
+  double sizeDeviationPct = 0;         // mean |edge length / (h·frame length along it) − 1| · 100
+};
+
+QuadQuality measureQuadQuality(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut, const QuadMesh& quads,
+                               double gridSpacing, bool extractionClean);
+
+}  // namespace mf

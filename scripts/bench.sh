@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# npm run bench: native and wasm benchmarks side by side, in one run, medians and wasm/native ratios.
+# Uses ../shared/meshes (the bench meshes); without it, the shipped examples.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh >/dev/null
+bash scripts/build.sh >/dev/null
+M=../shared/meshes
+if [ -d "$M" ]; then
+  LOAD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
+  FIELD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
+  METRIC_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
+else
+  echo "(../shared/meshes absent: benchmarking the shipped examples only)"
+  LOAD_MESHES=(examples/meshes/spot.obj examples/meshes/bob_small.obj)
+  FIELD_MESHES=("${LOAD_MESHES[@]}"); METRIC_MESHES=("${LOAD_MESHES[@]}")
+fi
+B=build/native
+run() { if [ -x "$1" ]; then "$@"; else echo "($1 not built)"; fi; }
+echo "== mesh loading (native)";           run $B/bench_load "${LOAD_MESHES[@]}"
+echo "== field solve (native)";            run $B/bench_field "${FIELD_MESHES[@]}"
+echo "== metric optimization (native)";    run $B/bench_metric "${METRIC_MESHES[@]}"
+echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESHES[@]}"
+echo "== wasm (node) side by side";        node --no-experimental-fetch bench/wasm_bench.mjs "${FIELD_MESHES[@]}"

@@ -1,0 +1,172 @@
+// Quadrangulation tests: cut graph, seamless integer-grid map and quad extraction on fields whose
+// quad meshes are known exactly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/geometry/geometry.h"
+#include "core/mesh/load_mesh.h"
+#include "core/field/connection.h"
+#include "core/field/solve_field.h"
+#include "core/quads/quadrangulate.h"
+#include "test_meshes.h"
+
+namespace mf {
+namespace {
+
+// A cross field aligned with the world axes on an axis-aligned box: each face's frame is the two
+// world axes that lie in its plane (in B̄_t coordinates), ordered so the frame is positively oriented.
+FrameField axisAlignedField(const Mesh& mesh, const Geometry& g) {
+  FrameField field;
+  field.symmetry = 4;
+  field.frame.resize(mesh.n_faces());
+  field.angle.assign(mesh.n_faces(), 0);
+  for (auto f : mesh.faces()) {
+    int t = f.idx();
+    const Vec3& n = g.normal[t];
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(n[k]) > std::abs(n[axis])) axis = k;
+    Vec3 a = Vec3::Unit((axis + 1) % 3);
+    Vec3 b = n.cross(a);  // in the plane, positively oriented with a
+    field.frame[t][0] = Vec2(a.dot(g.e1[t]), a.dot(g.e2[t]));
+    field.frame[t][1] = Vec2(b.dot(g.e1[t]), b.dot(g.e2[t]));
+  }
+  return field;
+}
+
+Mesh flatGrid(int n, double size) {
+  Mesh mesh;
+  std::vector<Mesh::VertexHandle> v;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) v.push_back(mesh.add_vertex(Mesh::Point(size * i / n, size * j / n, 0)));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      auto a = v[j * (n + 1) + i], b = v[j * (n + 1) + i + 1], c = v[(j + 1) * (n + 1) + i + 1],
+           d = v[(j + 1) * (n + 1) + i];
+      // Alternate the diagonal so the triangulation does not line up with the grid.
+      if ((i + j) % 2) mesh.add_face(a, b, c), mesh.add_face(a, c, d);
+      else mesh.add_face(a, b, d), mesh.add_face(b, c, d);
+    }
+  return mesh;
+}
+
+TEST(Quads, CubeGivesExactly6kSquaredQuads) {
+  auto loaded = loadMeshFromFile(test::examplesDir() + "/cube.obj");
+  ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
+  auto geo = computeGeometry(loaded.mesh);
+  ASSERT_TRUE(geo.status.ok());
+  FrameField field = axisAlignedField(loaded.mesh, geo.geometry);
+  const double side = 2.0;  // cube.obj spans [-1, 1]^3
+  for (int k = 1; k <= 4; ++k) {
+    ParameterizeOptions opt;
+    opt.quad_size = side / k;
+    auto r = quadrangulate(loaded.mesh, geo.geometry, field, opt);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    for (auto& p : r.problems) ADD_FAILURE() << p.kind << ": " << p.message;
+    EXPECT_EQ(r.quality.count, static_cast<std::size_t>(6 * k * k)) << "k = " << k;
+    EXPECT_TRUE(r.quality.pureQuad);
+    EXPECT_TRUE(r.quality.manifold);
+    EXPECT_TRUE(r.quality.closed);
+    EXPECT_EQ(r.quality.irregularVertices, 8u);  // the cube's corners have valence 3
+    EXPECT_GT(r.quality.minScaledJacobian, 1 - 1e-6);  // every corner a right angle
+    EXPECT_LT(r.quality.hausdorffRel, 1e-9);
+  }
+}
+
+TEST(Quads, FlatSquareWithConstantFrameIsARegularGrid) {
+  Mesh mesh = flatGrid(7, 1.0);
+  auto geo = computeGeometry(mesh);
+  ASSERT_TRUE(geo.status.ok());
+  FrameField field = axisAlignedField(mesh, geo.geometry);
+  for (int k : {1, 3, 10}) {
+    ParameterizeOptions opt;
+    opt.quad_size = 1.0 / k;
+    auto r = quadrangulate(mesh, geo.geometry, field, opt);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    for (auto& p : r.problems) ADD_FAILURE() << p.kind << ": " << p.message;
+    EXPECT_EQ(r.quality.count, static_cast<std::size_t>(k * k));
+    EXPECT_TRUE(r.quality.manifold);
+    EXPECT_EQ(r.quality.boundaryEdges, static_cast<std::size_t>(4 * k));  // the square's outline
+    EXPECT_EQ(r.quality.irregularVertices, 0u);
+  }
+}
+
+TEST(Quads, AnisotropicFrameGivesItsAspectRatio) {
+  // Frame lengths 1 and 3 (times h): quads three times longer in y than in x.
+  Mesh mesh = flatGrid(9, 3.0);
+  auto geo = computeGeometry(mesh);
+  ASSERT_TRUE(geo.status.ok());
+  FrameField field = axisAlignedField(mesh, geo.geometry);
+  for (auto& f : field.frame) f[1] *= 3.0;
+  ParameterizeOptions opt;
+  opt.quad_size = 0.25;  // x spacing 0.25, y spacing 0.75: 12 × 4 quads
+  auto r = quadrangulate(mesh, geo.geometry, field, opt);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  for (auto& p : r.problems) ADD_FAILURE() << p.kind << ": " << p.message;
+  EXPECT_EQ(r.quality.count, 48u);
+  // Exact up to the KKT regularisation (δ, ε ~ 1e-10 relative) times the system's conditioning.
+  EXPECT_LT(r.quality.sizeDeviationPct, 1e-3);
+}
+
+}  // namespace
+}  // namespace mf
+
+namespace mf {
+namespace {
+
+// The smoothest Euclidean cross field (aligned to features and boundaries where the mesh has them)
+// of every small test mesh: either the extraction is clean — pure quad, manifold, closed where the
+// input is, no folded quad — or the result says what went wrong and where. Never a mesh with holes
+// that claims to be clean. (Clean on every mesh is the goal; fold-overs from rounding near close
+// singularities still happen on organic meshes.)
+TEST(Quads, QuadMeshesAreValidOrTheProblemsAreReported) {
+  for (const std::string& path : test::testMeshes(test::MeshSet::Small)) {
+    SCOPED_TRACE(path);
+    auto loaded = loadMeshFromFile(path);
+    ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
+    if (loaded.mesh.n_faces() > 8000) continue;  // the larger ones run in the benchmark
+    auto geo = computeGeometry(loaded.mesh);
+    ASSERT_TRUE(geo.status.ok());
+    std::vector<DirectionConstraint> constraints;
+    for (auto e : loaded.mesh.edges()) {
+      if (!geo.geometry.boundary[e.idx()] && !geo.geometry.feature[e.idx()]) continue;
+      for (int side = 0; side < 2; ++side) {
+        auto h = loaded.mesh.halfedge_handle(e, side);
+        if (loaded.mesh.is_boundary(h)) continue;
+        int f = loaded.mesh.face_handle(h).idx();
+        auto a = loaded.mesh.point(loaded.mesh.from_vertex_handle(h)), b = loaded.mesh.point(loaded.mesh.to_vertex_handle(h));
+        Vec3 d(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+        constraints.push_back({f, Vec2(d.dot(geo.geometry.e1[f]), d.dot(geo.geometry.e2[f])).normalized(), 1.0});
+      }
+    }
+    FieldOptions fo;
+    fo.symmetry = 4;
+    auto field = solveField(loaded.mesh, geo.geometry, euclideanConnection(geo.geometry), constraints, fo);
+    ASSERT_TRUE(field.status.ok()) << field.status.message;
+    ParameterizeOptions po;
+    po.target_quads = 600;
+    auto r = quadrangulate(loaded.mesh, geo.geometry, field.field, po);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    EXPECT_GT(r.quality.count, 0u);
+    if (r.problems.empty()) {
+      EXPECT_TRUE(r.quality.pureQuad);
+      EXPECT_TRUE(r.quality.manifold);
+      EXPECT_EQ(r.quality.closed, loaded.report.boundary_loops == 0);
+      EXPECT_GT(r.quality.minScaledJacobian, 0.0);
+    } else {
+      EXPECT_FALSE(r.quality.pureQuad);  // a report with problems never claims a clean mesh
+      for (const auto& p : r.problems) {
+        EXPECT_GT(p.count, 0u) << p.kind;
+        EXPECT_FALSE(p.faces.empty()) << p.kind << " names no faces";
+        for (int f : p.faces) EXPECT_TRUE(f >= 0 && f < static_cast<int>(loaded.mesh.n_faces())) << p.kind;
+      }
+    }
+    std::printf("[quads] %s: %zu quads, %zu problem kinds, %zu irregular, min SJ %.3f, angle dev %.2f°, hausdorff %.4f\n",
+                path.c_str(), r.quality.count, r.problems.size(), r.quality.irregularVertices,
+                r.quality.minScaledJacobian, r.quality.angleDeviationMeanDeg, r.quality.hausdorffRel);
+  }
+}
+
+}  // namespace
+}  // namespace mf

@@ -1,0 +1,94 @@
+// The JS API's solve(): a field whose singularity indices obey Poincaré–Hopf, buffers of the
+// documented shapes, progress, cancellation and refusals.
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { after, before, describe, test } from 'node:test';
+
+import { createInstance, eulerCharacteristic, examplesDir, readMesh, repoDir, testMeshes } from './helpers.js';
+
+const emptyDesign = { format: 'metricframe-design', version: 1 };
+
+let mf;
+before(async () => { mf = await createInstance(); });
+after(() => mf?.dispose());
+
+describe('solve()', () => {
+  for (const m of testMeshes({ maxFaces: 8000 })) {
+    test(`${m.file}: Σ index = N·χ, vectors #F·N·3`, () => {
+      const mesh = mf.loadMesh(readMesh(m.path), m.file);
+      const stages = new Set();
+      const r = mf.solve(emptyDesign, { metric: false }, (stage, fraction) => {
+        assert.ok(fraction >= 0 && fraction <= 1, `fraction ${fraction} in [0, 1]`);
+        stages.add(stage);
+        return false;
+      });
+      const N = r.symmetry;
+      const chi = eulerCharacteristic(mesh);
+      assert.equal(N, 4, 'the default symmetry');
+      // Poincaré–Hopf: indices (units of 1/N) sum to N·χ — an integer identity, no tolerance.
+      assert.equal(r.indexSum, N * chi);
+      let sum = 0;
+      for (const i of r.singularityIndices) sum += i;
+      assert.equal(sum, N * chi, 'Σ over the listed singularities');
+      assert.equal(r.singularityVertices.length, r.singularityIndices.length);
+      assert.equal(r.report.field.symmetry, N);
+      assert.equal(r.report.field.index_sum, chi, 'the report counts the index sum in whole turns: χ');
+      assert.equal(r.report.field.singularities, r.singularityVertices.length);
+      assert.equal(r.vectors.length, mesh.faces * N * 3);
+      assert.equal(r.faceCenters.length, mesh.faces * 3);
+      assert.ok(r.vectors.every(Number.isFinite));
+      assert.equal(typeof r.field, 'object');
+      assert.equal(r.report.mesh.faces, mesh.faces);
+      assert.ok(stages.has('field'), `progress reported the field stage (saw ${[...stages]})`);
+    });
+  }
+
+  // The shipped example designs, each on the mesh its description names, with a customized metric.
+  const designsDir = path.join(repoDir, 'examples', 'designs');
+  for (const file of fs.readdirSync(designsDir).filter((f) => f.endsWith('.json'))) {
+    test(`examples/designs/${file} with metric: Σ index = N·χ`, () => {
+      const design = JSON.parse(fs.readFileSync(path.join(designsDir, file), 'utf8'));
+      const meshFile = fs.readdirSync(examplesDir).find((f) => (design.description ?? '').startsWith(f))
+        ?? `${file.split('-')[0]}.obj`;
+      const mesh = mf.loadMesh(readMesh(path.join(examplesDir, meshFile)), meshFile);
+      const r = mf.solve(design, { metric: true });
+      assert.equal(r.indexSum, r.symmetry * eulerCharacteristic(mesh));
+      assert.equal(r.vectors.length, mesh.faces * r.symmetry * 3);
+    });
+  }
+
+  test('a progress callback returning true cancels with an Error', () => {
+    const m = testMeshes()[0];
+    mf.loadMesh(readMesh(m.path), m.file);
+    assert.throws(() => mf.solve(emptyDesign, {}, () => true), (e) => e instanceof Error && e.code === 'cancelled' && e.message.length > 0);
+    // the session is still usable
+    assert.ok(mf.solve(emptyDesign, { metric: false }).vectors.length > 0);
+  });
+
+  test('an exception in the progress callback cancels and is rethrown', () => {
+    const boom = new Error('boom');
+    assert.throws(() => mf.solve(emptyDesign, {}, () => { throw boom; }), (e) => e === boom);
+    assert.ok(mf.solve(emptyDesign, { metric: false }).vectors.length > 0);
+  });
+
+  test('bad designs and options are Errors naming the field', () => {
+    assert.throws(() => mf.solve({ ...emptyDesign, bogus: 1 }), /bogus/);
+    assert.throws(() => mf.solve({ ...emptyDesign, directions: [{ face: 1e9, direction: [1, 0, 0] }] }), /face/);
+    assert.throws(() => mf.solve(emptyDesign, { metrik: true }), /metrik/);
+    assert.throws(() => mf.solve(emptyDesign, { quads: 'yes' }), /quads/);
+    assert.throws(() => mf.solve('{}'), TypeError);
+    assert.throws(() => mf.solve(null), TypeError);
+    assert.throws(() => mf.solve(emptyDesign, {}, 'not a function'), TypeError);
+  });
+
+  test('solve before any mesh is an Error', async () => {
+    const fresh = await createInstance();
+    try {
+      assert.throws(() => fresh.solve(emptyDesign), /no mesh loaded/);
+    } finally {
+      fresh.dispose();
+    }
+    assert.throws(() => fresh.solve(emptyDesign), /disposed/);
+  });
+});

@@ -1,0 +1,83 @@
+// Drawables of a solved field: N-fold glyphs (N line segments from each face centre along the field's
+// N world vectors) and singularities as spheres coloured by index (in units of 1/N).
+import * as THREE from 'three';
+
+export const kMaxGlyphs = 20000;     // above this many faces, every k-th face gets a glyph (GPU and clutter)
+const kGlyphScale = 0.36;            // glyph arm length / local mean edge length: neighbours' arms do not touch
+const kSphereScale = 0.5;            // singularity radius / mean edge length: visible, inside its face ring
+const kSphereMaxRel = 0.012;         // …but at most this fraction of the bbox diagonal (coarse meshes)
+
+// Colours by index k (units 1/N): warm for positive, cool for negative, darker for |k| > 1.
+const kIndexColors = new Map([
+  [1, '#e0302a'], [2, '#f08c00'], [-1, '#2a62d8'], [-2, '#00a3b4'],
+]);
+export function singularityColor(k) {
+  if (kIndexColors.has(k)) return kIndexColors.get(k);
+  return k > 0 ? '#8c1a6a' : '#3a2a8c';
+}
+
+export function formatIndex(k, N) {
+  if (k === 0) return '0';
+  const sign = k > 0 ? '+' : '−';
+  const a = Math.abs(k);
+  const g = gcd(a, N);
+  return N / g === 1 ? `${sign}${a / g}` : `${sign}${a / g}/${N / g}`;
+}
+function gcd(a, b) { return b ? gcd(b, a % b) : a; }
+
+export function glyphStride(faceCount) { return Math.max(1, Math.ceil(faceCount / kMaxGlyphs)); }
+
+export function buildFieldGlyphs(info, vectors, N) {
+  const F = info.faceCount;
+  const stride = glyphStride(F);
+  const count = Math.ceil(F / stride);
+  const pos = new Float32Array(count * N * 2 * 3);
+  const col = new Float32Array(count * N * 2 * 3);
+  const colors = [new THREE.Color('#1f2d3a'), new THREE.Color('#2f7a52')];  // alternate arms (u, v of a cross)
+  // With subsampling each glyph stands for `stride` faces: grow it by √stride to cover the same area.
+  const scale = kGlyphScale * Math.sqrt(stride);
+  let o = 0;
+  for (let f = 0; f < F; f += stride) {
+    const h = info.edgeLength[f] * scale;
+    const nx = info.normals[3 * f], ny = info.normals[3 * f + 1], nz = info.normals[3 * f + 2];
+    const lift = 0.02 * info.edgeLength[f];
+    const cx = info.centroids[3 * f] + lift * nx;
+    const cy = info.centroids[3 * f + 1] + lift * ny;
+    const cz = info.centroids[3 * f + 2] + lift * nz;
+    for (let k = 0; k < N; k++) {
+      const v = 3 * (f * N + k);
+      const l = Math.hypot(vectors[v], vectors[v + 1], vectors[v + 2]) || 1;
+      const c = colors[N % 2 === 0 ? k % 2 : 0];
+      pos[o] = cx; pos[o + 1] = cy; pos[o + 2] = cz;
+      pos[o + 3] = cx + h * vectors[v] / l;
+      pos[o + 4] = cy + h * vectors[v + 1] / l;
+      pos[o + 5] = cz + h * vectors[v + 2] / l;
+      for (let e = 0; e < 2; e++) { col[o + 3 * e] = c.r; col[o + 3 * e + 1] = c.g; col[o + 3 * e + 2] = c.b; }
+      o += 6;
+    }
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(col, 3));
+  const lines = new THREE.LineSegments(geometry, new THREE.LineBasicMaterial({ vertexColors: true }));
+  lines.name = 'field-glyphs';
+  return lines;
+}
+
+// singularities: [{vertex, index, position:[x,y,z]}]
+export function buildSingularities(info, singularities, N) {
+  singularities = singularities.filter((s) => s.index !== 0);
+  if (!singularities.length) return null;
+  const r = Math.min(kSphereScale * info.meanEdge, kSphereMaxRel * info.bbox.diag);
+  const geometry = new THREE.SphereGeometry(r, 16, 12);
+  const material = new THREE.MeshStandardMaterial({ roughness: 0.5, metalness: 0 });
+  const mesh = new THREE.InstancedMesh(geometry, material, singularities.length);
+  const m = new THREE.Matrix4();
+  singularities.forEach((s, i) => {
+    m.makeTranslation(s.position[0], s.position[1], s.position[2]);
+    mesh.setMatrixAt(i, m);
+    mesh.setColorAt(i, new THREE.Color(singularityColor(s.index)));
+  });
+  mesh.name = 'singularities';
+  return mesh;
+}

@@ -1,0 +1,76 @@
+// Per-face display data of a loaded mesh: centroids, unit normals, mean edge lengths, bounding box.
+// Used to place glyphs and arrows and to project drawn directions onto face planes; no solver logic.
+//   positions: Float32Array #V·3, indices: Uint32Array #F·3 (as returned by SolverClient.loadMesh)
+
+export function computeMeshInfo(positions, indices) {
+  const faceCount = indices.length / 3;
+  const vertexCount = positions.length / 3;
+  const centroids = new Float32Array(faceCount * 3);
+  const normals = new Float32Array(faceCount * 3);
+  const edgeLength = new Float32Array(faceCount);   // mean of the face's three edge lengths
+  const min = [Infinity, Infinity, Infinity];
+  const max = [-Infinity, -Infinity, -Infinity];
+  for (let v = 0; v < vertexCount; v++) {
+    for (let k = 0; k < 3; k++) {
+      const x = positions[3 * v + k];
+      if (x < min[k]) min[k] = x;
+      if (x > max[k]) max[k] = x;
+    }
+  }
+  let edgeSum = 0;
+  const p = [[0, 0, 0], [0, 0, 0], [0, 0, 0]];
+  for (let f = 0; f < faceCount; f++) {
+    for (let c = 0; c < 3; c++) {
+      const v = indices[3 * f + c];
+      p[c][0] = positions[3 * v]; p[c][1] = positions[3 * v + 1]; p[c][2] = positions[3 * v + 2];
+    }
+    const e1 = sub(p[1], p[0]), e2 = sub(p[2], p[0]), e3 = sub(p[2], p[1]);
+    const n = cross(e1, e2);
+    const nl = Math.hypot(n[0], n[1], n[2]) || 1;
+    for (let k = 0; k < 3; k++) {
+      centroids[3 * f + k] = (p[0][k] + p[1][k] + p[2][k]) / 3;
+      normals[3 * f + k] = n[k] / nl;
+    }
+    const l = (norm(e1) + norm(e2) + norm(e3)) / 3;
+    edgeLength[f] = l;
+    edgeSum += l;
+  }
+  const diag = Math.hypot(max[0] - min[0], max[1] - min[1], max[2] - min[2]);
+  return {
+    faceCount, vertexCount, centroids, normals, edgeLength,
+    meanEdge: faceCount ? edgeSum / faceCount : 0,
+    bbox: { min, max, diag },
+  };
+}
+
+// The component of vector d in the plane of face f (not normalized).
+export function projectOntoFace(info, f, d) {
+  const n = [info.normals[3 * f], info.normals[3 * f + 1], info.normals[3 * f + 2]];
+  const s = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+  return [d[0] - s * n[0], d[1] - s * n[1], d[2] - s * n[2]];
+}
+
+// Angle in degrees between direction d (projected onto face f) and the nearest of the face's N field
+// vectors; vectors: Float32Array #F·N·3. Null when the direction or all vectors degenerate.
+export function angleToNearestVector(info, f, d, vectors, N) {
+  const a = projectOntoFace(info, f, d);
+  const al = norm(a);
+  if (!(al > 0)) return null;
+  let best = null;
+  for (let k = 0; k < N; k++) {
+    const o = (f * N + k) * 3;
+    const v = [vectors[o], vectors[o + 1], vectors[o + 2]];
+    const vl = norm(v);
+    if (!(vl > 0)) continue;
+    const c = cross(a, v);
+    const angle = Math.atan2(norm(c), a[0] * v[0] + a[1] * v[1] + a[2] * v[2]) * 180 / Math.PI;
+    if (best === null || angle < best) best = angle;
+  }
+  return best;
+}
+
+export function sub(a, b) { return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]; }
+export function cross(a, b) {
+  return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+}
+export function norm(a) { return Math.hypot(a[0], a[1], a[2]); }
