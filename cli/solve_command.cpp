@@ -1,8 +1,10 @@
 // `metricframe solve MESH [--design D.json] [--auto curvature,features,boundary] [--symmetry N]
-//  [--out-field F.json] [--report R.json] [--quads] [--out-quads Q.obj] [--out-uv UV.obj]`:
+//  [--out-field F.json] [--report R.json] [--quads] [--target-quads N] [--quad-size H]
+//  [--out-quads Q.obj] [--out-uv UV.obj]`:
 // load MESH, read the design, run the pipeline (core/pipeline/run_pipeline.h), write the field
 // (docs/field-format.md) and the report (docs/report-format.md), print a one-line summary.
 // Exit 0 ok; 2 bad input with one line on stderr ("metricframe: <file>: <reason>"); 3 internal.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -24,12 +26,16 @@ void printUsage(std::FILE* out) {
   std::fprintf(out,
                "usage: metricframe solve MESH [options]\n"
                "  --design D.json       design file (format metricframe-design, version 1)\n"
-               "  --auto LIST           automatic constraints, comma separated: features, boundary\n"
-               "                        (curvature needs the metric stage: accepted, not used yet)\n"
+               "  --auto LIST           automatic constraints, comma separated: curvature, features, boundary\n"
+               "                        curvature: principal-curvature frames on every face (metric stage)\n"
                "  --symmetry N          N of the N-RoSy field (default: the design's, 4)\n"
                "  --out-field F.json    write the field (docs/field-format.md)\n"
                "  --report R.json       write the report (docs/report-format.md)\n"
-               "  --quads, --out-quads Q.obj, --out-uv UV.obj   not available yet (exit 2)\n"
+               "  --quads               quadrangulate (seamless integer-grid map + quad extraction)\n"
+               "  --target-quads N      quad density: about N quads (default #faces / 5)\n"
+               "  --quad-size H         or: grid spacing in world units for a unit frame\n"
+               "  --out-quads Q.obj     write the quad mesh (implies --quads)\n"
+               "  --out-uv UV.obj       write the input mesh with per-corner UVs (implies --quads)\n"
                "prints one line: faces, singularities, index sum (= Euler characteristic), time\n");
 }
 
@@ -53,7 +59,8 @@ bool writeFile(const std::string& path, const std::string& text) {
 }  // namespace
 
 int runSolveCommand(int argc, char** argv) {
-  std::string meshPath, designPath, autoList, outField, outReport, symmetryText;
+  std::string meshPath, designPath, autoList, outField, outReport, symmetryText, outQuads, outUv, targetText, sizeText;
+  bool quads = false;
   bool haveSymmetry = false;
   auto value = [&](int& i, std::string& into) {
     if (i + 1 >= argc) return false;
@@ -76,8 +83,18 @@ int runSolveCommand(int argc, char** argv) {
       if (!value(i, outField)) return bad("--out-field", "needs a file name");
     } else if (a == "--report") {
       if (!value(i, outReport)) return bad("--report", "needs a file name");
-    } else if (a == "--quads" || a == "--out-quads" || a == "--out-uv") {
-      return bad(a, "quad meshing is not available yet");
+    } else if (a == "--quads") {
+      quads = true;
+    } else if (a == "--out-quads") {
+      if (!value(i, outQuads)) return bad("--out-quads", "needs a file name");
+      quads = true;
+    } else if (a == "--out-uv") {
+      if (!value(i, outUv)) return bad("--out-uv", "needs a file name");
+      quads = true;
+    } else if (a == "--target-quads") {
+      if (!value(i, targetText)) return bad("--target-quads", "needs a number");
+    } else if (a == "--quad-size") {
+      if (!value(i, sizeText)) return bad("--quad-size", "needs a number");
     } else if (a.size() > 1 && a[0] == '-') {
       return bad(a, "unknown option (try metricframe solve --help)");
     } else if (meshPath.empty()) {
@@ -115,7 +132,6 @@ int runSolveCommand(int argc, char** argv) {
         design.autos.boundary = true;
       } else if (item == "curvature") {
         design.autos.curvature = true;
-        std::fprintf(stderr, "metricframe: warning: --auto curvature needs the metric stage, not built yet: ignored\n");
       } else {
         return bad("--auto", "unknown item '" + item + "' (features, boundary, curvature)");
       }
@@ -129,8 +145,21 @@ int runSolveCommand(int argc, char** argv) {
     design.params.symmetry = static_cast<int>(n);
   }
 
+  if (!targetText.empty()) {
+    char* end = nullptr;
+    const long n = std::strtol(targetText.c_str(), &end, 10);
+    if (*end != '\0' || n < 1 || n > 100'000'000) return bad("--target-quads", "'" + targetText + "' is not a count in [1, 1e8]");
+    design.params.target_quads = n;
+  }
+  if (!sizeText.empty()) {
+    char* end = nullptr;
+    const double h = std::strtod(sizeText.c_str(), &end);
+    if (*end != '\0' || !(h > 0) || !std::isfinite(h)) return bad("--quad-size", "'" + sizeText + "' is not a positive length");
+    design.params.quad_size = h;
+  }
   mf::PipelineOptions options;
-  options.metric = true;  // ignored until the metric stage lands (run_pipeline.cpp)
+  options.quads = quads;
+  options.metric = true;
   mf::PipelineResult result = mf::runPipeline(loaded.mesh, design, options);
   if (!result.status.ok()) return fromStatus(meshPath, result.status);
 
@@ -142,6 +171,22 @@ int runSolveCommand(int argc, char** argv) {
   if (!outReport.empty() && !writeFile(outReport, report.dump(2) + "\n"))
     return bad(outReport, "cannot write the report file");
 
+  if (!outQuads.empty() && !writeFile(outQuads, mf::quadMeshToObj(result.quads.quads)))
+    return bad(outQuads, "cannot write the quad mesh");
+  if (!outUv.empty() && !writeFile(outUv, mf::uvMeshToObj(loaded.mesh, result.quads.map)))
+    return bad(outUv, "cannot write the UV mesh");
+  if (result.hasQuads) {
+    const auto& q = result.quads.quality;
+    std::printf("%s: %zu quads, %s, %s, %zu irregular vertices, min scaled Jacobian %.3f\n", meshPath.c_str(), q.count,
+                q.pureQuad ? "pure quad" : "NOT clean", q.manifold ? "manifold" : "NOT manifold", q.irregularVertices,
+                q.minScaledJacobian);
+    for (const auto& p : result.quads.problems) {
+      std::string where;
+      for (int f : p.faces) where += (where.empty() ? "" : ",") + std::to_string(f);
+      std::fprintf(stderr, "metricframe: warning: quads: %s: %s (input faces %s%s)\n", p.kind.c_str(), p.message.c_str(),
+                   where.c_str(), p.count > p.faces.size() ? ",..." : "");
+    }
+  }
   const nlohmann::json& f = report["field"];
   std::printf("%s: %ld faces, N=%d, %zu singularities (%d on the boundary), index sum %g, %.3f s\n",
               meshPath.c_str(), faces, result.field.symmetry, result.field.singularities.size(),

@@ -59,7 +59,7 @@ struct FramePrimitive {           // double constraint (Eq. 5 / Eq. 10): two dir
 
 struct SurfacePoint {
   int face = -1;
-  std::array<double, 3> bary{1.0 / 3, 1.0 / 3, 1.0 / 3};  // weights of the face's corners (faceCorners order, core/mesh/mesh.h)
+  std::array<double, 3> bary{1.0 / 3, 1.0 / 3, 1.0 / 3};  // weights of the face's vertices in OpenMesh fv_range order (= the browser's index buffer)
 };
 
 struct CurvePrimitive {           // user-drawn curve: A_c on the strip of faces along it

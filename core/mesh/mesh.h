@@ -20,9 +20,10 @@ struct MeshTraits : public OpenMesh::DefaultTraits {
 using Mesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
 
 // The three vertices of face f in corner order: corner k is from_vertex of the k-th halfedge
-// starting at halfedge(f). Every per-corner array (Geometry::cornerUV, SeamlessMap::uv, barycentric
-// coordinates in designs, the index buffer handed to the browser) uses this order. Note that
-// OpenMesh's fv_range starts one corner later (at to_vertex(halfedge(f))).
+// starting at halfedge(f). Per-corner geometry (Geometry::cornerUV, SeamlessMap::uv, the UV export)
+// uses this order. OpenMesh's fv_range starts one corner later (at to_vertex(halfedge(f))); the
+// index buffer handed to the browser and the barycentric coordinates of design files use fv_range
+// order (design.h).
 inline std::array<int, 3> faceCorners(const Mesh& mesh, Mesh::FaceHandle f) {
   auto h0 = mesh.halfedge_handle(f);
   auto h1 = mesh.next_halfedge_handle(h0);

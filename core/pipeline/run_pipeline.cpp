@@ -6,6 +6,9 @@
 
 #include "core/common/timer.h"
 #include "core/mesh/mesh_topology.h"
+#include "core/connection/metric_connection.h"
+#include "core/metric/metric_constraints.h"
+#include "core/metric/optimize_metric.h"
 #include "core/pipeline/design_field_constraints.h"
 
 namespace mf {
@@ -56,16 +59,36 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
     if (!constraints.status.ok()) return finish(constraints.status);
 
     // ------------------------------------------------------------ metric + connection
-    // METRIC STAGE PLUGS IN HERE. When core/metric (optimizeMetric) and core/connection
-    // (metricConnection, Eq. 8 / App. A) land: if options.metric, build MetricConstraints from the
-    // design, run optimizeMetric (stage "metric", report key "metric{...}", timings_s.metric), store
-    // its logG in result.metric, and replace euclideanConnection below by
-    // metricConnection(mesh, result.geometry, result.metric). Until then options.metric is ignored
-    // and g = I (the report then has no "metric" key: missing stages are absent).
+    // The metric stage runs when the design asks for any metric constraint (sizes, frames, angles,
+    // curves, automatic curvature or sizing); otherwise g = ḡ and the report has no "metric" key.
     result.metric.logG.assign(mesh.n_faces(), Mat2::Zero());
-    if (reportProgress(progress, "connection", 0, "Euclidean connection")) return finish(Status::cancelled());
+    bool metricUsed = false;
+    if (options.metric) {
+      Timer tMetricConstraints;
+      MetricConstraintsResult mc = buildMetricConstraints(mesh, result.geometry, design);
+      timings["constraints"] = timings.value("constraints", 0.0) + tMetricConstraints.seconds();
+      if (!mc.status.ok()) return finish(mc.status);
+      const MetricConstraints& c = mc.constraints;
+      if (!c.scales.empty() || !c.doubles.empty() || !c.lengths.empty() || !c.angles.empty() || !c.curves.empty()) {
+        MetricResult metric = optimizeMetric(mesh, result.geometry, c, MetricOptions{}, progress,
+                                             options.warmStart.logG.size() == mesh.n_faces() ? &options.warmStart : nullptr);
+        timings["metric"] = metric.time_s;
+        if (!metric.status.ok() && metric.status.code != StatusCode::NotConverged) return finish(metric.status);
+        result.metric = std::move(metric.metric);
+        result.report["metric"] = metricReportToJson(metric);
+        metricUsed = true;
+      }
+    }
+    if (reportProgress(progress, "connection", 0, metricUsed ? "Levi-Civita connection of g" : "Euclidean connection"))
+      return finish(Status::cancelled());
     Timer tConnection;
-    result.connection = euclideanConnection(result.geometry);
+    if (metricUsed) {
+      ConnectionResult connection = metricConnection(mesh, result.geometry, result.metric);
+      if (!connection.status.ok()) return finish(connection.status);
+      result.connection = std::move(connection.connection);
+    } else {
+      result.connection = euclideanConnection(result.geometry);
+    }
     timings["connection"] = tConnection.seconds();
 
     // ------------------------------------------------------------ field
@@ -93,8 +116,38 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
     };
 
     // ------------------------------------------------------------ quads
-    // Parameterization and quad extraction are not built yet: options.quads is refused by the
-    // callers (CLI exit 2) and ignored here, so the report has no "quads" key.
+    if (options.quads) {
+      if (result.field.symmetry != 4)
+        return finish(Status::invalid("quads need a 4-fold field (symmetry is " +
+                                      std::to_string(result.field.symmetry) + ")"));
+      ParameterizeOptions po;
+      po.target_quads = design.params.target_quads;
+      po.quad_size = design.params.quad_size;
+      result.quads = quadrangulate(mesh, result.geometry, result.field, po, progress);
+      timings["parameterization"] = result.quads.parameterizationSeconds;
+      timings["quads"] = result.quads.extractionSeconds;
+      if (!result.quads.status.ok()) return finish(result.quads.status);
+      result.hasQuads = true;
+      const QuadQuality& q = result.quads.quality;
+      nlohmann::json problems = nlohmann::json::array();
+      for (const QuadProblem& p : result.quads.problems)
+        problems.push_back({{"kind", p.kind}, {"message", p.message}, {"count", p.count}, {"faces", p.faces}});
+      result.report["quads"] = {
+          {"count", q.count},
+          {"pure_quad", q.pureQuad},
+          {"manifold", q.manifold},
+          {"closed", q.closed},
+          {"boundary_edges", q.boundaryEdges},
+          {"irregular_vertices", q.irregularVertices},
+          {"angle_deviation_mean_deg", q.angleDeviationMeanDeg},
+          {"min_scaled_jacobian", q.minScaledJacobian},
+          {"hausdorff_rel", q.hausdorffRel},
+          {"size_deviation_pct", q.sizeDeviationPct},
+          {"grid_spacing", result.quads.gridSpacing},
+          {"flipped_faces", result.quads.map.flippedFaces.size()},
+          {"problems", problems},
+      };
+    }
     return finish(Status::success());
   } catch (const std::bad_alloc&) {
     return finish(Status::invalid("out of memory (mesh too large)"));

@@ -16,12 +16,14 @@
 #include "core/geometry/geometry.h"
 #include "core/mesh/mesh.h"
 #include "core/metric/metric.h"
+#include "core/quads/quadrangulate.h"
 
 namespace mf {
 
 struct PipelineOptions {
   bool metric = true;     // false: Euclidean metric (g = I), skip the metric stage
   bool quads = false;     // run parameterization and quad extraction
+  Metric warmStart;       // a previous metric (same mesh) to start Gauss–Newton from; empty: start at g = ḡ
 };
 
 struct PipelineResult {
@@ -32,6 +34,8 @@ struct PipelineResult {
   Connection connection;    // the connection the field was solved in (Euclidean until the metric stage lands)
   FrameField field;
   bool hasField = false;
+  QuadrangulateResult quads;  // when options.quads: the quad mesh, the seamless map, quality, problems
+  bool hasQuads = false;
 };
 
 PipelineResult runPipeline(const Mesh& mesh, const Design& design, const PipelineOptions& options,

@@ -84,7 +84,7 @@ TEST(MetricConnection, BasisIsGOrthonormal) {
 }
 
 // The closed form of App. A and a 20-point Gauss–Legendre rule integrate the same smooth integrand
-// (the denominator det G(s) > 0 on the segment); Gauss-20 is exact to rounding for such rational
+// (the denominator det G(s) > 0 on the segment); Gauss-40 is exact to rounding for such rational
 // functions unless a root of det G comes close to the segment, so 1e-10 is a safe bound while a wrong
 // case formula would show up at O(correction) ≈ 1e-2.
 TEST(MetricConnection, ClosedFormMatchesGaussQuadrature) {
@@ -96,7 +96,7 @@ TEST(MetricConnection, ClosedFormMatchesGaussQuadrature) {
       const Metric metric = test::smoothRandomMetric(L.geo, 17, amplitude, 3.0);
       ConnectionResult cf = metricConnection(L.mesh, L.geo, metric);
       ConnectionOptions qo;
-      qo.quadrature_points = 20;
+      qo.quadrature_points = 40;  // 20 points reach only ~1e-10 on a few near-root segments (dragon, wasm run)
       ConnectionResult gq = metricConnection(L.mesh, L.geo, metric, qo);
       ASSERT_TRUE(cf.status.ok()) << cf.status.message;
       ASSERT_TRUE(gq.status.ok()) << gq.status.message;

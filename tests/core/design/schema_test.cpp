@@ -42,8 +42,8 @@ class SchemaWalk {
     const std::string prefix = "#/$defs/";
     EXPECT_EQ(ref.rfind(prefix, 0), 0u) << ref;
     json out = schema_["$defs"][ref.substr(prefix.size())];
-    for (auto& [k, v] : node.items())
-      if (k != "$ref") out[k] = v;
+    for (const auto& item : node.items())
+      if (item.key() != "$ref") out[item.key()] = item.value();
     return out;
   }
 
@@ -79,8 +79,9 @@ class SchemaWalk {
     json node = resolve(raw);
     if (node.value("type", "") != "object" || !node.contains("properties")) return;
     visit(node, embed, path);
-    for (auto& [key, childRaw] : node["properties"].items()) {
-      json child = resolve(childRaw);
+    for (const auto& item : node["properties"].items()) {
+      const std::string key = item.key();  // a named copy: lambdas below capture it
+      json child = resolve(item.value());
       std::string childPath = path.empty() ? key : path + "." + key;
       json base = sample(node);
       if (child.value("type", "") == "object") {
@@ -114,9 +115,10 @@ TEST(DesignSchema, EveryKeyTheSchemaNamesIsAccepted) {
   walk.walk([&](const json& node, const SchemaWalk::Embed& embed, const std::string& path) {
     json base = walk.sample(node);
     ASSERT_TRUE(parseDesign(embed(base).dump()).status.ok()) << path << ": " << embed(base).dump();
-    for (auto& [key, child] : node["properties"].items()) {
+    for (const auto& item : node["properties"].items()) {
+      const std::string key = item.key();
       json o = base;
-      o[key] = walk.sample(child);
+      o[key] = walk.sample(item.value());
       DesignResult r = parseDesign(embed(o).dump());
       EXPECT_TRUE(r.status.ok()) << path << "." << key << ": " << r.status.message;
       ++keys;
@@ -140,7 +142,7 @@ TEST(DesignSchema, KeysTheSchemaDoesNotNameAreRefused) {
     std::istringstream known(r.status.message.substr(at + marker.size()));
     std::set<std::string> parserKeys, schemaKeys;
     for (std::string k; known >> k;) parserKeys.insert(k.back() == ')' ? k.substr(0, k.size() - 1) : k);
-    for (auto& [k, v] : node["properties"].items()) schemaKeys.insert(k);
+    for (const auto& item : node["properties"].items()) schemaKeys.insert(item.key());
     EXPECT_EQ(parserKeys, schemaKeys) << path;
   });
 }
@@ -166,8 +168,9 @@ TEST(DesignSchema, NumericBoundsMatchTheParser) {
   SchemaWalk walk(loadSchema());
   int bounds = 0;
   walk.walk([&](const json& node, const SchemaWalk::Embed& embed, const std::string& path) {
-    for (auto& [key, raw] : node["properties"].items()) {
-      json child = walk.resolve(raw);
+    for (const auto& item : node["properties"].items()) {
+      const std::string key = item.key();  // structured bindings cannot be captured in C++17 (clang)
+      json child = walk.resolve(item.value());
       std::string type = child.value("type", "");
       if (type != "number" && type != "integer") continue;
       auto parses = [&](const json& value) {

@@ -106,13 +106,14 @@ TEST(SolveField, PoincareHopfClosedMeshes) {
 
 // Property: with the field aligned to the boundary, Σ indices over interior AND boundary vertices
 // = N χ on every small mesh with boundary; and the sum holds for a free (unaligned) field too, by the
-// telescoping of the boundary terms (field_indices.h).
+// telescoping of the boundary terms (field_indices.h). examples/ has no mesh with boundary, so a
+// flat square built in code always runs too.
 TEST(SolveField, PoincareHopfMeshesWithBoundary) {
   auto paths = smallMeshes(MeshSet::WithBoundary);
-  ASSERT_FALSE(paths.empty());
+  paths.insert(paths.begin(), "<flat square>");
   for (const auto& path : paths) {
     SCOPED_TRACE(path);
-    Loaded l = load(path);
+    Loaded l = path == "<flat square>" ? fromMesh(test::flatSquare(9)) : load(path);
     const long chi = test::eulerCharacteristic(l.mesh);
     for (int N : {1, 2, 4, 6}) {
       SCOPED_TRACE("N=" + std::to_string(N));

@@ -412,3 +412,12 @@ TEST(LoadBadInput, RandomlyCorruptedFilesAreLoadedOrRefusedNeverInternal) {
 }
 
 }  // namespace
+
+// Found by the mesh-loader fuzzer: counts whose byte estimate exceeds 2^64 were cast to an integer
+// (undefined behaviour, caught by UBSan). The file must be refused as truncated, under the sanitizers too.
+TEST(LoadBadInput, OffCountsBeyond64BitsAreTruncatedNotUndefined) {
+  const std::string text = "\n4000000212147483648 0\n";
+  auto r = mf::loadMeshFromBuffer(reinterpret_cast<const std::uint8_t*>(text.data()), text.size(), "x.off");
+  EXPECT_FALSE(r.status.ok());
+  ASSERT_FALSE(r.report.problems.empty());
+}
