@@ -2,8 +2,9 @@
 # npm test: set-up, build, then every test layer, each printing its runner's summary:
 #   1. native GoogleTest suites (ctest)          build/native
 #   2. the same suites compiled to wasm (ctest)  build/wasm, under node
-#   3. the JS API of the wasm module (node --test) tests/wasm
-#   4. the browser app end to end (Playwright)   tests/e2e
+#   3. the mesh and design suites under ASan + UBSan, and a bounded libFuzzer run of both parsers
+#   4. the JS API of the wasm module (node --test) tests/wasm
+#   5. the browser app end to end (Playwright)   tests/e2e
 # The extended suite over ../shared/meshes runs when that folder exists (each suite prints how many
 # meshes it covered).
 set -uo pipefail
@@ -15,6 +16,10 @@ echo "== native tests (ctest)"
 ctest --test-dir build/native --output-on-failure -j"$(nproc)" || failed+=(native)
 echo "== wasm tests (ctest, node)"
 ctest --test-dir build/wasm --output-on-failure || failed+=(wasm)
+echo "== sanitizers (ASan + UBSan + LSan: the untrusted-input suites, mesh and design)"
+MF_TARGETS="test_mesh test_design" bash scripts/sanitize.sh || failed+=(sanitizers)
+echo "== fuzzing (libFuzzer, bounded: 20 s per harness; npm run fuzz runs longer)"
+bash scripts/fuzz.sh 20 || failed+=(fuzz)
 echo "== JS API tests (node --test)"
 node --test tests/wasm/ || failed+=(js-api)
 echo "== browser tests (Playwright)"
