@@ -18,7 +18,11 @@ fi
 B=build/native
 run() { if [ -x "$1" ]; then "$@"; else echo "($1 not built)"; fi; }
 echo "== mesh loading (native)";           run $B/bench_load "${LOAD_MESHES[@]}"
-echo "== field solve (native)";            run $B/bench_field "${FIELD_MESHES[@]}"
-echo "== metric optimization (native)";    run $B/bench_metric "${METRIC_MESHES[@]}"
+echo "== metric optimization (native)";    run $B/bench_metric --auto curvature "${METRIC_MESHES[@]}"
 echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESHES[@]}"
-echo "== wasm (node) side by side";        node --no-experimental-fetch bench/wasm_bench.mjs "${FIELD_MESHES[@]}"
+echo "== field solve and metric + field: native and wasm (node), side by side, medians of 3"
+mkdir -p build/bench
+$B/bench_field --runs 3 "${FIELD_MESHES[@]}" > build/bench/native.jsonl || true
+$B/bench_field --runs 3 --metric "${FIELD_MESHES[@]}" >> build/bench/native.jsonl || true
+node --no-experimental-fetch bench/wasm_bench.mjs --runs 3 --metric "${FIELD_MESHES[@]}" > build/bench/wasm.jsonl || true
+node bench/compare.mjs build/bench/native.jsonl build/bench/wasm.jsonl
