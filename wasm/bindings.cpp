@@ -125,8 +125,8 @@ bool readBool(const nlohmann::json& j, const char* key, bool fallback, const cha
 PipelineOptions parsePipelineOptions(const std::string& text) {
   const nlohmann::json j = parseJsonArgument(text, "options");
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (it.key() != "metric" && it.key() != "quads")
-      failInput("options." + it.key() + ": unknown option (known: metric, quads)");
+    if (it.key() != "metric" && it.key() != "quads" && it.key() != "field_json")
+      failInput("options." + it.key() + ": unknown option (known: metric, quads, field_json)");
   PipelineOptions o;
   o.metric = readBool(j, "metric", o.metric, "options");
   o.quads = readBool(j, "quads", o.quads, "options");
@@ -261,7 +261,7 @@ class Session {
     });
   }
 
-  // → {report (JSON string), field (JSON string, fieldToJson; absent without a field), symmetry,
+  // → {report (JSON string), field (JSON string, fieldToJson; only with options.field_json), symmetry,
   //    vectors Float32Array #F·N·3 (world vectors, vector k of face t at [(t·N + k)·3]),
   //    faceCenters Float32Array #F·3, singularityVertices Int32Array, singularityIndices Int32Array
   //    (units of 1/N), indexSum (units of 1/N)}.
@@ -286,8 +286,11 @@ class Session {
 
       val out = val::object();
       out.set("report", val(r.report.dump()));
+      // The field file's JSON is large (N world vectors per face as text): only on request; the
+      // typed arrays below carry the same vectors for drawing.
+      const bool fieldJson = readBool(parseJsonArgument(optionsJson, "options"), "field_json", false, "options");
       if (r.hasField) {
-        out.set("field", val(fieldToJson(m, r).dump()));
+        if (fieldJson) out.set("field", val(fieldToJson(m, r).dump()));
         appendFieldArrays(out, r.geometry, r.field);
       }
       return out;

@@ -18,7 +18,7 @@ describe('solve()', () => {
     test(`${m.file}: Σ index = N·χ, vectors #F·N·3`, () => {
       const mesh = mf.loadMesh(readMesh(m.path), m.file);
       const stages = new Set();
-      const r = mf.solve(emptyDesign, { metric: false }, (stage, fraction) => {
+      const r = mf.solve(emptyDesign, { metric: false, field_json: true }, (stage, fraction) => {
         assert.ok(fraction >= 0 && fraction <= 1, `fraction ${fraction} in [0, 1]`);
         stages.add(stage);
         return false;
