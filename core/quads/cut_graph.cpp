@@ -8,14 +8,6 @@ namespace mf {
 
 namespace {
 
-Mat2 quarter(int r) {  // Rot(r · 90°) as an exact matrix
-  Mat2 m;
-  Vec2 c0 = rotateQuarter(Vec2(1, 0), r), c1 = rotateQuarter(Vec2(0, 1), r);
-  m.col(0) = c0;
-  m.col(1) = c1;
-  return m;
-}
-
 int mod4(int r) { return ((r % 4) + 4) % 4; }
 
 }  // namespace
@@ -25,7 +17,7 @@ int bestMatching(const Mat2& F0, const Mat2& F1, const Mat2& Rbar) {
   int best = 0;
   double bestErr = 1e300;
   for (int r = 0; r < 4; ++r) {
-    double err = (M * quarter(-r) - Mat2::Identity()).squaredNorm();
+    double err = (M * quarterTurnMatrix(-r) - Mat2::Identity()).squaredNorm();
     if (err < bestErr) bestErr = err, best = r;
   }
   return best;
@@ -73,7 +65,7 @@ CutGraphResult computeCutGraph(const Mesh& mesh, const Geometry& geometry, const
         treeEdge[e] = true;
         // Choose c_s so that the matching between the combed frames of t and s is 0.
         int f0 = mesh.face_handle(mesh.halfedge_handle(Mesh::EdgeHandle(e), 0)).idx();
-        Mat2 Ft = cg.frame[t] * quarter(comb[t]);
+        Mat2 Ft = cg.frame[t] * quarterTurnMatrix(comb[t]);
         int r = (f0 == t) ? bestMatching(Ft, cg.frame[s], rbar(e)) : bestMatching(cg.frame[s], Ft, rbar(e));
         // f0 == t: F_s ≈ R̄ F_t Rot(−r) → combed F_s Rot(r) matches. Otherwise F_t ≈ R̄ F_s Rot(−r).
         comb[s] = (f0 == t) ? mod4(r) : mod4(-r);
@@ -81,7 +73,7 @@ CutGraphResult computeCutGraph(const Mesh& mesh, const Geometry& geometry, const
       }
     }
   }
-  for (int t = 0; t < nF; ++t) cg.frame[t] = cg.frame[t] * quarter(comb[t]);
+  for (int t = 0; t < nF; ++t) cg.frame[t] = cg.frame[t] * quarterTurnMatrix(comb[t]);
 
   cg.rotation.assign(nE, 0);
   cg.cut.assign(nE, false);

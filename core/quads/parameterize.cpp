@@ -68,13 +68,6 @@ Wedges buildWedges(const Mesh& mesh, const EdgeData<bool>& cut) {
   return w;
 }
 
-Mat2 quarterMatrix(int r) {
-  Mat2 m;
-  m.col(0) = rotateQuarter(Vec2(1, 0), r);
-  m.col(1) = rotateQuarter(Vec2(0, 1), r);
-  return m;
-}
-
 }  // namespace
 
 ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,
@@ -145,7 +138,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     Mesh::EdgeHandle eh(e);
     auto h0 = mesh.halfedge_handle(eh, 0), h1 = mesh.halfedge_handle(eh, 1);
     int f0 = mesh.face_handle(h0).idx(), f1 = mesh.face_handle(h1).idx();
-    Mat2 R = quarterMatrix(cut.rotation[e]);
+    Mat2 R = quarterTurnMatrix(cut.rotation[e]);
     // Endpoint A = from(h0): corner of h0 in f0, of next(h1) in f1; B = to(h0): next(h0) in f0, h1 in f1.
     int wA0 = wedges.ofCorner[3 * f0 + cornerOf(mesh, h0)];
     int wB0 = wedges.ofCorner[3 * f0 + cornerOf(mesh, mesh.next_halfedge_handle(h0))];

@@ -26,7 +26,7 @@ struct ParameterizeOptions {
   std::optional<long> target_quads;   // global density: about this many quads
   std::optional<double> quad_size;    // or: grid spacing h multiplying the frame (world units for a unit frame)
   long default_faces_per_quad = 5;    // neither given: #quads ≈ #faces / this (the paper's Table 1 ratio)
-  int rounding_batches = 8;           // greedy rounding in this many solve rounds
+  int rounding_batches = 8;           // largest rounding batch = #integer conditions / this (batches halve on conflict)
   bool align_features = true;         // feature and boundary edges become integer iso-lines
 };
 

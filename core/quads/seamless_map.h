@@ -30,4 +30,12 @@ inline Vec2 rotateQuarter(const Vec2& v, int r) {
   }
 }
 
+// The matrix of rotateQuarter(·, r): entries 0 and ±1, exact.
+inline Mat2 quarterTurnMatrix(int r) {
+  Mat2 m;
+  m.col(0) = rotateQuarter(Vec2(1, 0), r);
+  m.col(1) = rotateQuarter(Vec2(0, 1), r);
+  return m;
+}
+
 }  // namespace mf
