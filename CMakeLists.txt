@@ -86,11 +86,12 @@ function(mf_module name)
 endfunction()
 
 mf_module(common)
+mf_module(linalg DEPS mf_common)                # sparse Cholesky shared by the large solves
 mf_module(mesh DEPS mf_common ${MF_OPENMESH})
 mf_module(geometry DEPS mf_mesh)
 mf_module(design DEPS mf_geometry)
 mf_module(metric DEPS mf_design)
-mf_module(field DEPS mf_geometry)                 # takes a Connection (core/field/connection.h) as input
+mf_module(field DEPS mf_geometry mf_linalg)       # takes a Connection (core/field/connection.h) as input
 mf_module(connection DEPS mf_metric mf_field)     # builds the g-connection the field stage reads
 mf_module(quads DEPS mf_field)
 mf_module(pipeline DEPS mf_quads mf_connection mf_design)
@@ -133,7 +134,7 @@ if(MF_TESTS)
   set(MF_SHARED_MESHES "${CMAKE_SOURCE_DIR}/../shared/meshes" CACHE PATH "extended test meshes (optional)")
   # The suites that also run compiled to wasm under node (the numerical core: native and wasm must
   # agree). The loaders, parsers and extraction are exercised in wasm by tests/wasm through the module.
-  set(MF_WASM_TEST_MODULES geometry metric connection field CACHE STRING "test suites compiled to wasm")
+  set(MF_WASM_TEST_MODULES linalg geometry metric connection field CACHE STRING "test suites compiled to wasm")
   file(GLOB test_dirs LIST_DIRECTORIES true "${CMAKE_SOURCE_DIR}/tests/core/*")
   foreach(dir ${test_dirs})
     if(IS_DIRECTORY ${dir})

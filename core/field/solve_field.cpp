@@ -1,6 +1,6 @@
 #include "core/field/solve_field.h"
 
-#include <Eigen/SparseCholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
@@ -10,6 +10,7 @@
 
 #include "core/common/timer.h"
 #include "core/field/field_indices.h"
+#include "core/linalg/supernodal_cholesky.h"
 
 namespace mf {
 
@@ -28,6 +29,8 @@ constexpr double kMaxEdgeWeight = 1e6;
 // iteration converges to the smallest eigenvector; large enough that A + εM factorises when A is
 // singular.
 constexpr double kEigenShift = 1e-10;
+// Lanczos vectors kept before a restart (each is one complex vector of the faces).
+constexpr int kLanczosBasis = 20;
 
 Vec2 halfedgeInFace(const Mesh& mesh, const Geometry& geometry, Mesh::HalfedgeHandle h, int t) {
   const auto d = mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h));
@@ -195,19 +198,24 @@ FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connect
     const double epsilon = kEigenShift * scale;
     SparseMatrix A(F, F);
     A.setFromTriplets(trip.begin(), trip.end());
-    for (int t = 0; t < F; ++t)
-      trip.emplace_back(t, t, Complex(constrained[component[t]] ? W[t] : epsilon * m[t], 0));
-    SparseMatrix P(F, F);
-    P.setFromTriplets(trip.begin(), trip.end());
     trip.clear();
     trip.shrink_to_fit();
+    // P = A + diag: the constraint weights on constrained components, the shift εM on free ones.
+    SparseMatrix P;
+    {
+      SparseMatrix D(F, F);
+      D.reserve(Eigen::VectorXi::Constant(F, 1));
+      for (int t = 0; t < F; ++t)
+        D.insert(t, t) = Complex(constrained[component[t]] ? W[t] : epsilon * m[t], 0);
+      P = A + D;
+    }
     if (reportProgress(progress, "field", 0.2, "factorising")) {
       r.status = Status::cancelled();
       return r;
     }
-    Eigen::SimplicialLDLT<SparseMatrix> ldlt(P);
-    if (ldlt.info() != Eigen::Success) {
-      r.status = Status::internal("field: factorisation of the smoothness system failed");
+    SupernodalCholesky<Complex> cholesky;
+    if (Status s = cholesky.compute(P); !s.ok()) {
+      r.status = Status::internal("field: factorisation of the smoothness system failed: " + s.message);
       return r;
     }
     if (reportProgress(progress, "field", 0.5, "solving")) {
@@ -222,10 +230,82 @@ FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connect
     if (anyConstrained) {
       Eigen::VectorXcd rhs(F);
       for (int t = 0; t < F; ++t) rhs[t] = b[t];
-      z = ldlt.solve(rhs);  // free components have zero rhs, so they come out zero here
+      z = cholesky.solve(rhs);  // free components have zero rhs, so they come out zero here
     }
-    if (anyFree) {
-      // Inverse power iteration on the free components, normalised per component in M.
+    int freeComponents = 0;
+    for (int c = 0; c < components; ++c)
+      if (!constrained[c]) ++freeComponents;
+    if (freeComponents == 1) {
+      // Shift-invert Lanczos: the Krylov space of K = P⁻¹M (self-adjoint in ⟨a, b⟩_M = aᴴMb),
+      // whose largest Ritz value θ ≈ 1/(λ₁ + ε) gives the smallest eigenpair of A z = λ M z. It
+      // converges in far fewer solves than inverse power iteration when λ₂/λ₁ is close to 1
+      // (large smooth meshes), with full re-orthogonalisation and an explicit restart from the
+      // Ritz vector every kLanczosBasis steps to bound the memory.
+      auto mDot = [&](const Eigen::VectorXcd& u, const Eigen::VectorXcd& v) {
+        Complex sum(0, 0);
+        for (int t = 0; t < F; ++t) sum += std::conj(u[t]) * (m[t] * v[t]);
+        return sum;
+      };
+      auto restrictToFree = [&](Eigen::VectorXcd& v) {
+        for (int t = 0; t < F; ++t)
+          if (constrained[component[t]]) v[t] = 0;
+      };
+      Eigen::VectorXcd x = Eigen::VectorXcd::Zero(F);
+      for (int t = 0; t < F; ++t)
+        if (!constrained[component[t]])
+          x[t] = Complex(1.0 + 0.5 * std::sin(1.0 + 12.9898 * t), 0.5 * std::cos(2.0 + 78.233 * t));
+      x /= std::sqrt(std::real(mDot(x, x)));
+      const int maxSolves = std::max(1, options.max_eigen_iterations);
+      bool converged = false;
+      int solves = 0;
+      while (!converged && solves < maxSolves) {
+        std::vector<Eigen::VectorXcd> Q{x};
+        std::vector<double> alpha, beta;
+        Eigen::VectorXd ritz;  // coefficients of the Ritz vector in Q
+        for (int j = 0; j < kLanczosBasis && solves < maxSolves; ++j) {
+          Eigen::VectorXcd Mq(F);
+          for (int t = 0; t < F; ++t) Mq[t] = m[t] * Q[j][t];
+          Eigen::VectorXcd w = cholesky.solve(Mq);
+          ++solves;
+          restrictToFree(w);
+          if (!w.allFinite()) {
+            r.status = Status::internal("field: the eigen solve produced non-finite values");
+            return r;
+          }
+          alpha.push_back(std::real(mDot(Q[j], w)));
+          for (int pass = 0; pass < 2; ++pass)  // Gram–Schmidt twice: orthogonal to working precision
+            for (const Eigen::VectorXcd& q : Q) w -= mDot(q, w) * q;
+          beta.push_back(std::sqrt(std::max(0.0, std::real(mDot(w, w)))));
+          const int k = j + 1;
+          Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
+          for (int i = 0; i < k; ++i) {
+            T(i, i) = alpha[i];
+            if (i + 1 < k) T(i, i + 1) = T(i + 1, i) = beta[i];
+          }
+          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(T);
+          const double theta = eig.eigenvalues()[k - 1];
+          ritz = eig.eigenvectors().col(k - 1);
+          const double residual = beta[j] * std::abs(ritz[k - 1]);  // ‖K y − θ y‖_M of the Ritz pair
+          if (reportProgress(progress, "field", 0.5 + 0.45 * std::min(1.0, double(solves) / maxSolves),
+                             "eigen solve " + std::to_string(solves) + ", residual " + std::to_string(residual / theta))) {
+            r.status = Status::cancelled();
+            return r;
+          }
+          if (residual <= options.eigen_tolerance * theta || beta[j] <= 1e-14 * theta) {
+            converged = true;
+            break;
+          }
+          Q.push_back(w / beta[j]);
+        }
+        Eigen::VectorXcd y = Eigen::VectorXcd::Zero(F);
+        for (int i = 0; i < ritz.size(); ++i) y += ritz[i] * Q[i];
+        x = y / std::sqrt(std::real(mDot(y, y)));
+      }
+      r.iterations = solves;
+      for (int t = 0; t < F; ++t)
+        if (!constrained[component[t]]) z[t] = x[t];
+    } else if (anyFree) {
+      // Several free components: inverse power iteration, normalised per component in M.
       Eigen::VectorXcd x = Eigen::VectorXcd::Zero(F);
       for (int t = 0; t < F; ++t) {
         if (constrained[component[t]]) continue;
@@ -256,7 +336,7 @@ FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connect
       for (int it = 0; it < maxIt; ++it) {
         Eigen::VectorXcd Mx(F);
         for (int t = 0; t < F; ++t) Mx[t] = m[t] * x[t];
-        x = ldlt.solve(Mx);
+        x = cholesky.solve(Mx);
         if (!x.allFinite()) {
           r.status = Status::internal("field: inverse power iteration produced non-finite values");
           return r;

@@ -15,7 +15,7 @@
 //  * Without constraints: the smoothest non-trivial field, the eigenvector of the smallest
 //    eigenvalue of A z = λ M z (M = face areas / mean area), found by inverse power iteration with
 //    the factorised A + εM (Knöppel, Crane, Pinkall, Schröder 2013, "Globally Optimal Direction
-//    Fields", Sec. 6); ε = kEigenShift · trace(A)/trace(M) keeps the factorisation definite when A
+//    Fields", Sec. 6) — accelerated by shift-invert Lanczos when one component is free; ε = kEigenShift · trace(A)/trace(M) keeps the factorisation definite when A
 //    is singular (flat connection with trivial holonomy, e.g. a flat disk or torus).
 //  Both are done per connected component: a component without constraints gets its own smoothest
 //  field, never the zero field.
@@ -42,8 +42,8 @@ struct FieldOptions {
   int symmetry = 4;                 // N >= 1 (at most kMaxSymmetry)
   double alignment_weight = 1e3;    // w_a, relative to the per-edge smoothness weights w_e = ℓ/ℓ* (≈ √3 on equilateral triangles)
   bool align_boundary = false;      // add boundary-tangent constraints (weight 1) on the faces along the boundary
-  int max_eigen_iterations = 30;    // inverse power iterations (unconstrained components)
-  double eigen_tolerance = 1e-8;    // stop when the Rayleigh quotient (the energy) changes by less than this (relative)
+  int max_eigen_iterations = 60;    // at most this many solves with the factorised system in the eigen solve (unconstrained components)
+  double eigen_tolerance = 1e-7;    // stop at this relative residual ‖K y − θ y‖_M / θ (Lanczos, one free component) or relative change of the Rayleigh quotient (power iteration, several)
 };
 
 constexpr int kMaxSymmetry = 64;
@@ -69,7 +69,7 @@ struct FieldResult {
   double energy = 0;            // E(z) of the normalised field
   double seconds = 0;
   int constraints = 0;          // alignment constraints used (given + boundary)
-  int iterations = 0;           // inverse power iterations (0 when every component is constrained)
+  int iterations = 0;           // solves with the factorised system in the eigen solve (0 when every component is constrained)
   int zeroFaces = 0;            // faces where the solve gave z_t = 0 exactly (α_t set to 0)
   double alignmentErrorMaxRad = 0;  // max over constraints of the angle between d and the nearest field vector (in g)
 };

@@ -2,6 +2,8 @@
 // the bound the optimality condition gives, the flat square, unit norm, invalid input, cancel.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -269,6 +271,55 @@ TEST(SolveField, UnconstrainedFieldIsUnitAndSmooth) {
         EXPECT_EQ(r.field.indexSum, N * test::eulerCharacteristic(l.mesh));
       }
     }
+  }
+}
+
+// The unconstrained field is the smallest generalized eigenvector of (A, M) (solve_field.h), checked
+// against a dense Hermitian eigensolver on bob_small (500 faces), for a Euclidean and a perturbed
+// connection. The eigen solve stops at a relative Ritz residual τ = 1e-7; the eigenvector's error is
+// then ≤ τ/gap (gap = relative distance to λ₂, asserted ≥ 1e-3 so the bound is ≤ 1e-4), and a face's
+// angle error ≤ that over |v_t|/‖v‖_rms, so 1e-2 rad on faces with |v_t| ≥ ½‖v‖_rms is a safe bound.
+TEST(SolveField, UnconstrainedFieldIsTheSmallestEigenvector) {
+  Loaded l = load(test::examplesDir() + "/bob_small.obj");
+  const int F = int(l.mesh.n_faces());
+  for (bool perturbed : {false, true}) {
+    Connection c = perturbed ? perturbedConnection(l.mesh, l.geometry, 11) : euclideanConnection(l.geometry);
+    const int N = 4;
+    Eigen::MatrixXcd A = Eigen::MatrixXcd::Zero(F, F);
+    for (auto e : l.mesh.edges()) {
+      if (l.mesh.is_boundary(e)) continue;
+      const int f0 = l.mesh.face_handle(l.mesh.halfedge_handle(e, 0)).idx();
+      const int f1 = l.mesh.face_handle(l.mesh.halfedge_handle(e, 1)).idx();
+      const double w = std::clamp(l.geometry.length[e.idx()] / l.geometry.dualLength[e.idx()], 1e-6, 1e6);
+      const std::complex<double> rN = std::polar(1.0, N * c.angle[e.idx()]);
+      A(f0, f0) += w;
+      A(f1, f1) += w;
+      A(f1, f0) -= w * rN;
+      A(f0, f1) -= w * std::conj(rN);
+    }
+    Eigen::MatrixXcd M = Eigen::MatrixXcd::Zero(F, F);
+    const double meanArea = l.geometry.totalArea / F;
+    for (int t = 0; t < F; ++t) M(t, t) = l.geometry.area[t] / meanArea;
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXcd> eig(A, M);
+    ASSERT_EQ(eig.info(), Eigen::Success);
+    const double l1 = eig.eigenvalues()[0], l2 = eig.eigenvalues()[1];
+    ASSERT_GT((l2 - l1) / l2, 1e-3) << "bob_small's two smallest eigenvalues are too close for this test";
+    const Eigen::VectorXcd v = eig.eigenvectors().col(0);
+    FieldOptions o;
+    o.symmetry = N;
+    FieldResult r = solveField(l.mesh, l.geometry, c, {}, o);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    std::complex<double> phase(0, 0);
+    for (int t = 0; t < F; ++t) phase += std::conj(std::polar(1.0, N * r.field.angle[t])) * v[t];
+    const double rms = v.norm() / std::sqrt(double(F));
+    double worst = 0;
+    for (int t = 0; t < F; ++t) {
+      if (std::abs(v[t]) < 0.5 * rms) continue;
+      const std::complex<double> ours = std::polar(1.0, N * r.field.angle[t]) * phase / std::abs(phase);
+      worst = std::max(worst, std::abs(std::arg(ours / v[t])));
+    }
+    EXPECT_LT(worst, 1e-2) << (perturbed ? "perturbed" : "euclidean") << " connection, " << r.iterations << " solves";
+    EXPECT_LT(r.iterations, o.max_eigen_iterations);  // converged before the cap
   }
 }
 

@@ -1,0 +1,478 @@
+#include "core/linalg/supernodal_cholesky.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/OrderingMethods>
+#include <algorithm>
+#include <exception>
+#include <new>
+#include <limits>
+#include <numeric>
+#include <string>
+
+namespace mf {
+
+namespace {
+
+// Lower-triangular pattern of P A Pᵀ in compressed columns (row indices sorted, diagonal included).
+struct LowerPattern {
+  std::vector<int> colStart, row;
+};
+
+// Off-diagonal entries of row k of the permuted lower triangle (the columns c < k with C(k, c) != 0),
+// i.e. the upper triangle by columns: what the elimination tree and the row subtrees walk.
+struct RowPattern {
+  std::vector<int> rowStart, col;
+};
+
+template <typename Matrix>
+void permutedPatterns(const Matrix& A, const std::vector<int>& perm, LowerPattern& lower, RowPattern& rows) {
+  const int n = static_cast<int>(A.rows());
+  std::vector<int> lowerCount(n, 0), rowCount(n, 0);
+  auto visit = [&](auto&& f) {
+    for (int j = 0; j < n; ++j)
+      for (typename Matrix::InnerIterator it(A, j); it; ++it) {
+        const int i = static_cast<int>(it.row());
+        if (i < j) continue;
+        const int a = perm[i], b = perm[j];
+        f(std::max(a, b), std::min(a, b));
+      }
+  };
+  visit([&](int r, int c) {
+    ++lowerCount[c];
+    if (r != c) ++rowCount[r];
+  });
+  for (int c = 0; c < n; ++c) ++lowerCount[c];  // room for a diagonal that A may not store
+  lower.colStart.assign(n + 1, 0);
+  rows.rowStart.assign(n + 1, 0);
+  for (int k = 0; k < n; ++k) {
+    lower.colStart[k + 1] = lower.colStart[k] + lowerCount[k];
+    rows.rowStart[k + 1] = rows.rowStart[k] + rowCount[k];
+  }
+  lower.row.assign(lower.colStart[n], -1);
+  rows.col.assign(rows.rowStart[n], -1);
+  std::vector<int> lowerFill(lower.colStart.begin(), lower.colStart.end() - 1);
+  std::vector<int> rowFill(rows.rowStart.begin(), rows.rowStart.end() - 1);
+  for (int c = 0; c < n; ++c) lower.row[lowerFill[c]++] = c;
+  visit([&](int r, int c) {
+    if (r != c) {
+      lower.row[lowerFill[c]++] = r;
+      rows.col[rowFill[r]++] = c;
+    }
+  });
+  // Sort each column and drop duplicates (the diagonal we added, or one stored on both triangles).
+  std::vector<int> compact(n + 1, 0);
+  int out = 0;
+  for (int c = 0; c < n; ++c) {
+    auto b = lower.row.begin() + lower.colStart[c], e = lower.row.begin() + lowerFill[c];
+    std::sort(b, e);
+    const int start = out;
+    for (auto it = b; it != e; ++it)
+      if (out == start || lower.row[out - 1] != *it) lower.row[out++] = *it;
+    compact[c] = start;
+  }
+  compact[n] = out;
+  lower.colStart = compact;
+  lower.row.resize(out);
+}
+
+// Elimination tree of the permuted matrix (parent −1 at roots), Liu's algorithm with path compression.
+std::vector<int> eliminationTree(int n, const RowPattern& rows) {
+  std::vector<int> parent(n, -1), ancestor(n, -1);
+  for (int k = 0; k < n; ++k)
+    for (int p = rows.rowStart[k]; p < rows.rowStart[k + 1]; ++p) {
+      int i = rows.col[p];
+      while (i != -1 && i < k) {
+        const int next = ancestor[i];
+        ancestor[i] = k;
+        if (next == -1) parent[i] = k;
+        i = next;
+      }
+    }
+  return parent;
+}
+
+// Postorder of a forest given by parent pointers: post[k] = the node visited k-th.
+std::vector<int> postorder(const std::vector<int>& parent) {
+  const int n = static_cast<int>(parent.size());
+  std::vector<int> head(n, -1), next(n, -1), post;
+  post.reserve(n);
+  for (int j = n - 1; j >= 0; --j)
+    if (parent[j] != -1) {
+      next[j] = head[parent[j]];
+      head[parent[j]] = j;
+    }
+  std::vector<int> stack;
+  for (int root = 0; root < n; ++root) {
+    if (parent[root] != -1) continue;
+    stack.push_back(root);
+    while (!stack.empty()) {
+      const int v = stack.back();
+      if (head[v] != -1) {
+        const int child = head[v];
+        head[v] = next[child];
+        stack.push_back(child);
+      } else {
+        stack.pop_back();
+        post.push_back(v);
+      }
+    }
+  }
+  return post;
+}
+
+}  // namespace
+
+template <typename Scalar>
+Status SupernodalCholesky<Scalar>::analyzePattern(const SparseMatrix& Ain) {
+  analyzed_ = factorized_ = false;
+  try {
+    if (Ain.rows() != Ain.cols()) return Status::internal("cholesky: the matrix is not square");
+    SparseMatrix compressed;
+    const SparseMatrix* Ap = &Ain;
+    if (!Ain.isCompressed()) {
+      compressed = Ain;
+      compressed.makeCompressed();
+      Ap = &compressed;
+    }
+    const SparseMatrix& A = *Ap;
+    const int n = static_cast<int>(A.rows());
+    n_ = n;
+    if (n == 0) {  // nothing to factor; solve() returns the empty vector
+      iperm_.clear();
+      superFirst_.assign(1, 0);
+      superOf_.clear();
+      rowStart_.assign(1, 0);
+      rowIndex_.clear();
+      panelStart_.assign(1, 0);
+      scatter_.clear();
+      patternOuter_.assign(1, 0);
+      patternInner_.clear();
+      analyzed_ = true;
+      return Status::success();
+    }
+
+    // ---------------------------------------------------------------- fill-reducing ordering
+    // AMD on the symmetric pattern, then the elimination tree's postorder (same fill, contiguous
+    // supernodes).
+    std::vector<int> perm(n);
+    {
+      Eigen::SparseMatrix<double, Eigen::ColMajor, int> pattern(n, n);
+      std::vector<Eigen::Triplet<double, int>> trip;
+      trip.reserve(2 * static_cast<std::size_t>(A.nonZeros()));
+      for (int j = 0; j < n; ++j)
+        for (typename SparseMatrix::InnerIterator it(A, j); it; ++it) {
+          const int i = static_cast<int>(it.row());
+          if (i <= j) continue;
+          trip.emplace_back(i, j, 1.0);
+          trip.emplace_back(j, i, 1.0);
+        }
+      for (int j = 0; j < n; ++j) trip.emplace_back(j, j, 1.0);  // Eigen's AMD expects the diagonal
+      pattern.setFromTriplets(trip.begin(), trip.end());
+      Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
+      Eigen::AMDOrdering<int>()(pattern, amd);  // amd.indices()[k] = original index of pivot k
+      for (int k = 0; k < n; ++k) perm[amd.indices()[k]] = k;
+    }
+    LowerPattern lower;
+    RowPattern rowPattern;
+    permutedPatterns(A, perm, lower, rowPattern);
+    {
+      const std::vector<int> post = postorder(eliminationTree(n, rowPattern));
+      std::vector<int> rank(n);
+      for (int k = 0; k < n; ++k) rank[post[k]] = k;
+      for (int i = 0; i < n; ++i) perm[i] = rank[perm[i]];
+      permutedPatterns(A, perm, lower, rowPattern);
+    }
+    iperm_.assign(n, 0);
+    for (int i = 0; i < n; ++i) iperm_[perm[i]] = i;
+    const std::vector<int> parent = eliminationTree(n, rowPattern);
+
+    // ---------------------------------------------------------------- column counts (row subtrees)
+    std::vector<long> colCount(n, 1);
+    {
+      std::vector<int> mark(n, -1);
+      for (int k = 0; k < n; ++k) {
+        mark[k] = k;
+        for (int p = rowPattern.rowStart[k]; p < rowPattern.rowStart[k + 1]; ++p)
+          for (int i = rowPattern.col[p]; mark[i] != k; i = parent[i]) {
+            ++colCount[i];
+            mark[i] = k;
+          }
+      }
+    }
+    std::vector<int> children(n, 0);
+    for (int j = 0; j < n; ++j)
+      if (parent[j] != -1) ++children[parent[j]];
+
+    // ---------------------------------------------------------------- supernodes
+    // Fundamental: j joins j − 1 when j is j − 1's only parent-child link and the structures nest.
+    std::vector<int> fundamentalFirst{0};
+    for (int j = 1; j < n; ++j)
+      if (!(parent[j - 1] == j && colCount[j - 1] == colCount[j] + 1 && children[j] == 1))
+        fundamentalFirst.push_back(j);
+    fundamentalFirst.push_back(n);
+    // Relaxed amalgamation: merge a supernode into the next one (its parent, when it is the
+    // parent's last child) if the merged panel is small or has few explicit zeros.
+    struct Merged { int first, last; long trueEntries; long below; };
+    std::vector<Merged> merged;
+    for (std::size_t f = 0; f + 1 < fundamentalFirst.size(); ++f) {
+      const int first = fundamentalFirst[f], last = fundamentalFirst[f + 1] - 1;
+      long entries = 0;
+      for (int j = first; j <= last; ++j) entries += colCount[j];
+      Merged p{first, last, entries, colCount[last] - 1};
+      if (!merged.empty()) {
+        const Merged& s = merged.back();
+        if (parent[s.last] == p.first) {
+          const long cols = p.last - s.first + 1;
+          const long dense = cols * (cols + 1) / 2 + cols * p.below;
+          const double zeros = static_cast<double>(dense - s.trueEntries - p.trueEntries) / static_cast<double>(dense);
+          const bool merge = (cols <= 16 && zeros < 0.3) || (cols <= 48 && zeros < 0.1) || zeros < 0.05;
+          if (merge) {
+            p.first = s.first;
+            p.trueEntries += s.trueEntries;
+            merged.pop_back();
+          }
+        }
+      }
+      merged.push_back(p);
+    }
+    const int S = static_cast<int>(merged.size());
+    superFirst_.assign(S + 1, n);
+    superOf_.assign(n, 0);
+    for (int s = 0; s < S; ++s) {
+      superFirst_[s] = merged[s].first;
+      for (int j = merged[s].first; j <= merged[s].last; ++j) superOf_[j] = s;
+    }
+
+    // ---------------------------------------------------------------- row structure per supernode
+    // rows(s) = its columns, then the rows below them of A's columns in s and of the children's rows.
+    rowStart_.assign(S + 1, 0);
+    rowIndex_.clear();
+    {
+      std::vector<int> childHead(S, -1), childNext(S, -1), mark(n, -1), below;
+      for (int s = 0; s < S; ++s) {
+        const int first = superFirst_[s], last = superFirst_[s + 1] - 1;
+        below.clear();
+        for (int c = first; c <= last; ++c)
+          for (int p = lower.colStart[c]; p < lower.colStart[c + 1]; ++p) {
+            const int r = lower.row[p];
+            if (r > last && mark[r] != s) {
+              mark[r] = s;
+              below.push_back(r);
+            }
+          }
+        for (int k = childHead[s]; k != -1; k = childNext[k])
+          for (int p = rowStart_[k]; p < rowStart_[k + 1]; ++p) {
+            const int r = rowIndex_[p];
+            if (r > last && mark[r] != s) {
+              mark[r] = s;
+              below.push_back(r);
+            }
+          }
+        std::sort(below.begin(), below.end());
+        for (int c = first; c <= last; ++c) rowIndex_.push_back(c);
+        rowIndex_.insert(rowIndex_.end(), below.begin(), below.end());
+        rowStart_[s + 1] = static_cast<int>(rowIndex_.size());
+        if (!below.empty()) {
+          const int ps = superOf_[below.front()];
+          childNext[s] = childHead[ps];
+          childHead[ps] = s;
+        }
+      }
+    }
+    panelStart_.assign(S + 1, 0);
+    for (int s = 0; s < S; ++s) {
+      const long m = rowStart_[s + 1] - rowStart_[s], cols = superFirst_[s + 1] - superFirst_[s];
+      panelStart_[s + 1] = panelStart_[s] + m * cols;
+    }
+
+    // ---------------------------------------------------------------- where A's entries go
+    scatter_.assign(static_cast<std::size_t>(A.nonZeros()), -1);
+    {
+      std::vector<int> local(n, -1);
+      // Entries are visited column by column of the permuted matrix's supernodes through a list per
+      // permuted column (so each supernode's local row map is set once).
+      std::vector<int> entryStart(n + 1, 0);
+      std::vector<std::pair<int, long>> entries;  // per permuted column c: (permuted row, 2·k + conj)
+      std::vector<int> count(n, 0);
+      for (int j = 0; j < n; ++j)
+        for (typename SparseMatrix::InnerIterator it(A, j); it; ++it)
+          if (it.row() >= j) ++count[std::min(perm[it.row()], perm[j])];
+      for (int c = 0; c < n; ++c) entryStart[c + 1] = entryStart[c] + count[c];
+      entries.resize(entryStart[n]);
+      std::vector<int> fill(entryStart.begin(), entryStart.end() - 1);
+      const int* outer = A.outerIndexPtr();
+      for (int j = 0; j < n; ++j)
+        for (int k = outer[j]; k < outer[j + 1]; ++k) {
+          const int i = A.innerIndexPtr()[k];
+          if (i < j) continue;
+          const int a = perm[i], b = perm[j];
+          const int c = std::min(a, b), r = std::max(a, b);
+          // C(r, c) = A(i, j) when a >= b, else conj(A(i, j)).
+          entries[fill[c]++] = {r, 2L * k + (a < b ? 1 : 0)};
+        }
+      for (int s = 0; s < S; ++s) {
+        const int m = rowStart_[s + 1] - rowStart_[s];
+        for (int p = 0; p < m; ++p) local[rowIndex_[rowStart_[s] + p]] = p;
+        for (int c = superFirst_[s]; c < superFirst_[s + 1]; ++c)
+          for (int e = entryStart[c]; e < entryStart[c + 1]; ++e) {
+            const int r = entries[e].first;
+            const long k = entries[e].second >> 1, conj = entries[e].second & 1;
+            const long position = panelStart_[s] + static_cast<long>(c - superFirst_[s]) * m + local[r];
+            scatter_[k] = 2 * position + conj;
+          }
+      }
+    }
+    patternOuter_.assign(A.outerIndexPtr(), A.outerIndexPtr() + n + 1);
+    patternInner_.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+    values_.clear();
+    analyzed_ = true;
+    return Status::success();
+  } catch (const std::bad_alloc&) {
+    return Status::invalid("cholesky: out of memory in the symbolic factorisation (" + std::to_string(Ain.rows()) +
+                           " unknowns)");
+  } catch (const std::exception& e) {
+    return Status::internal(std::string("cholesky: ") + e.what());
+  }
+}
+
+template <typename Scalar>
+Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
+  factorized_ = false;
+  if (!analyzed_) return Status::internal("cholesky: factorize() before analyzePattern()");
+  try {
+    SparseMatrix compressed;
+    const SparseMatrix* Ap = &Ain;
+    if (!Ain.isCompressed()) {
+      compressed = Ain;
+      compressed.makeCompressed();
+      Ap = &compressed;
+    }
+    const SparseMatrix& A = *Ap;
+    if (A.rows() != n_ || A.cols() != n_ || A.nonZeros() != static_cast<long>(patternInner_.size()) ||
+        !std::equal(patternOuter_.begin(), patternOuter_.end(), A.outerIndexPtr()) ||
+        !std::equal(patternInner_.begin(), patternInner_.end(), A.innerIndexPtr()))
+      return Status::internal("cholesky: factorize() got a pattern other than the analysed one");
+    using Dense = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+    using Panel = Eigen::Map<Dense>;
+    const int S = supernodes();
+    values_.assign(static_cast<std::size_t>(panelStart_[S]), Scalar(0));
+    const Scalar* a = A.valuePtr();
+    for (std::size_t k = 0; k < scatter_.size(); ++k) {
+      if (scatter_[k] < 0) continue;
+      const Scalar v = a[k];
+      values_[scatter_[k] >> 1] += (scatter_[k] & 1) ? Eigen::numext::conj(v) : v;
+    }
+    // Left-looking: supernode K, once factorised, waits in the list of the supernode holding its
+    // next unused row (updateRow[K] indexes its rows), updates it, and moves on.
+    std::vector<int> head(S, -1), next(S, -1), updateRow(S, 0), local(n_, -1);
+    // Workspace for one update block: at most (rows of K) × (rows of K) entries.
+    long maxRows = 0;
+    for (int s = 0; s < S; ++s) maxRows = std::max<long>(maxRows, rowStart_[s + 1] - rowStart_[s]);
+    std::vector<Scalar> W(static_cast<std::size_t>(maxRows * maxRows));
+    for (int s = 0; s < S; ++s) {
+      const int first = superFirst_[s], last = superFirst_[s + 1] - 1, cols = last - first + 1;
+      const int m = rowStart_[s + 1] - rowStart_[s];
+      const int* rows = rowIndex_.data() + rowStart_[s];
+      for (int p = 0; p < m; ++p) local[rows[p]] = p;
+      Panel L(values_.data() + panelStart_[s], m, cols);
+      int k = head[s];
+      head[s] = -1;
+      while (k != -1) {
+        const int kNext = next[k];
+        const int mk = rowStart_[k + 1] - rowStart_[k], ck = superFirst_[k + 1] - superFirst_[k];
+        const int* rk = rowIndex_.data() + rowStart_[k];
+        const int p0 = updateRow[k];
+        int p1 = p0;
+        while (p1 < mk && rk[p1] <= last) ++p1;
+        Panel Lk(values_.data() + panelStart_[k], mk, ck);
+        const auto B = Lk.middleRows(p0, mk - p0);
+        const auto C = Lk.middleRows(p0, p1 - p0);
+        Panel Wk(W.data(), mk - p0, p1 - p0);
+        if (ck <= 8) Wk.noalias() = B.lazyProduct(C.adjoint());  // small inner size: no blocking overhead
+        else Wk.noalias() = B * C.adjoint();
+        for (int jj = 0; jj < p1 - p0; ++jj) {
+          const int column = rk[p0 + jj] - first;
+          Scalar* target = L.data() + static_cast<long>(column) * m;
+          const Scalar* w = Wk.data() + static_cast<long>(jj) * (mk - p0);
+          for (int ii = jj; ii < mk - p0; ++ii) target[local[rk[p0 + ii]]] -= w[ii];
+        }
+        updateRow[k] = p1;
+        if (p1 < mk) {
+          const int t = superOf_[rk[p1]];
+          next[k] = head[t];
+          head[t] = k;
+        }
+        k = kNext;
+      }
+      auto D = L.topRows(cols);
+      Eigen::LLT<Eigen::Ref<Dense>> llt(D);
+      if (llt.info() != Eigen::Success) {
+        int bad = first;
+        for (int j = 0; j < cols; ++j)
+          if (!(Eigen::numext::real(D(j, j)) > 0)) {
+            bad = first + j;
+            break;
+          }
+        return Status::invalid("cholesky: the matrix is not positive definite (pivot " + std::to_string(iperm_[bad]) +
+                               ")");
+      }
+      if (m > cols) {
+        auto X = L.bottomRows(m - cols);
+        D.template triangularView<Eigen::Lower>().adjoint().template solveInPlace<Eigen::OnTheRight>(X);
+        updateRow[s] = cols;
+        const int t = superOf_[rows[cols]];
+        next[s] = head[t];
+        head[t] = s;
+      }
+    }
+    factorized_ = true;
+    return Status::success();
+  } catch (const std::bad_alloc&) {
+    return Status::invalid("cholesky: out of memory for the factor (" + std::to_string(panelStart_.back()) +
+                           " entries)");
+  } catch (const std::exception& e) {
+    return Status::internal(std::string("cholesky: ") + e.what());
+  }
+}
+
+template <typename Scalar>
+typename SupernodalCholesky<Scalar>::Vector SupernodalCholesky<Scalar>::solve(const Vector& b) const {
+  using Dense = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  using Panel = Eigen::Map<const Dense>;
+  Vector x(n_);
+  if (!factorized_ || b.size() != n_) return Vector::Constant(n_, Scalar(std::numeric_limits<double>::quiet_NaN()));
+  for (int k = 0; k < n_; ++k) x[k] = b[iperm_[k]];
+  const int S = supernodes();
+  Vector t;
+  for (int s = 0; s < S; ++s) {  // L y = P b
+    const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
+    Panel L(values_.data() + panelStart_[s], m, cols);
+    auto xs = x.segment(first, cols);
+    L.topRows(cols).template triangularView<Eigen::Lower>().solveInPlace(xs);
+    if (m > cols) {
+      t.noalias() = L.bottomRows(m - cols) * xs;
+      const int* rows = rowIndex_.data() + rowStart_[s] + cols;
+      for (int i = 0; i < m - cols; ++i) x[rows[i]] -= t[i];
+    }
+  }
+  for (int s = S - 1; s >= 0; --s) {  // Lᴴ (P x) = y
+    const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
+    Panel L(values_.data() + panelStart_[s], m, cols);
+    auto xs = x.segment(first, cols);
+    if (m > cols) {
+      t.resize(m - cols);
+      const int* rows = rowIndex_.data() + rowStart_[s] + cols;
+      for (int i = 0; i < m - cols; ++i) t[i] = x[rows[i]];
+      xs.noalias() -= L.bottomRows(m - cols).adjoint() * t;
+    }
+    L.topRows(cols).template triangularView<Eigen::Lower>().adjoint().solveInPlace(xs);
+  }
+  Vector out(n_);
+  for (int k = 0; k < n_; ++k) out[iperm_[k]] = x[k];
+  return out;
+}
+
+template class SupernodalCholesky<double>;
+template class SupernodalCholesky<std::complex<double>>;
+
+}  // namespace mf

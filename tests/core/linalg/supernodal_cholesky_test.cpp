@@ -1,0 +1,176 @@
+// SupernodalCholesky against dense and Eigen's simplicial factorisations.
+// Tolerances: Cholesky is backward stable, ‖A x − b‖ ≤ c·n·ε·‖A‖‖x‖ (Higham, Thm 10.4), so for the
+// well-conditioned test matrices below (κ ≤ 1e4, n ≤ 2e3) a relative residual of 1e-10 leaves a
+// margin of ~10³ over c·n·ε; the forward error against another backward-stable solver is ≤ κ times that.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/SparseCholesky>
+#include <complex>
+#include <random>
+
+#include "core/linalg/supernodal_cholesky.h"
+
+namespace mf {
+namespace {
+
+using Complex = std::complex<double>;
+template <typename T>
+using Sparse = Eigen::SparseMatrix<T, Eigen::ColMajor, int>;
+
+// Connection Laplacian of a k×k grid (or k×k×k when dims = 3) with random unit phases on the
+// edges and a diagonal shift: Hermitian positive definite, like the field stage's system.
+template <typename T>
+Sparse<T> gridLaplacian(int k, int dims, double shift, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> angle(0, 6.283185307179586);
+  const int n = dims == 2 ? k * k : k * k * k;
+  std::vector<Eigen::Triplet<T>> trip;
+  auto id = [&](int x, int y, int z) { return x + k * (y + k * z); };
+  auto edge = [&](int a, int b) {
+    T r;
+    if constexpr (std::is_same_v<T, Complex>) r = std::polar(1.0, angle(rng));
+    else r = T(1);
+    trip.emplace_back(a, a, T(1));
+    trip.emplace_back(b, b, T(1));
+    trip.emplace_back(b, a, -r);
+    trip.emplace_back(a, b, -Eigen::numext::conj(r));
+  };
+  for (int z = 0; z < (dims == 3 ? k : 1); ++z)
+    for (int y = 0; y < k; ++y)
+      for (int x = 0; x < k; ++x) {
+        if (x + 1 < k) edge(id(x, y, z), id(x + 1, y, z));
+        if (y + 1 < k) edge(id(x, y, z), id(x, y + 1, z));
+        if (dims == 3 && z + 1 < k) edge(id(x, y, z), id(x, y, z + 1));
+      }
+  for (int i = 0; i < n; ++i) trip.emplace_back(i, i, T(shift));
+  Sparse<T> A(n, n);
+  A.setFromTriplets(trip.begin(), trip.end());
+  A.makeCompressed();
+  return A;
+}
+
+template <typename T>
+Eigen::Matrix<T, Eigen::Dynamic, 1> randomVector(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g;
+  Eigen::Matrix<T, Eigen::Dynamic, 1> b(n);
+  for (int i = 0; i < n; ++i) {
+    if constexpr (std::is_same_v<T, Complex>) b[i] = Complex(g(rng), g(rng));
+    else b[i] = g(rng);
+  }
+  return b;
+}
+
+template <typename T>
+double relativeResidual(const Sparse<T>& A, const Eigen::Matrix<T, Eigen::Dynamic, 1>& x,
+                        const Eigen::Matrix<T, Eigen::Dynamic, 1>& b) {
+  const Sparse<T> full = A;  // A is stored full in these tests
+  return (full * x - b).norm() / b.norm();
+}
+
+TEST(SupernodalCholesky, ComplexGridMatchesSimplicialLDLT) {
+  const Sparse<Complex> A = gridLaplacian<Complex>(45, 2, 1e-2, 1);
+  const auto b = randomVector<Complex>(A.rows(), 2);
+  SupernodalCholesky<Complex> chol;
+  ASSERT_TRUE(chol.compute(A).ok());
+  EXPECT_LT(chol.supernodes(), A.rows());  // columns were grouped
+  const auto x = chol.solve(b);
+  EXPECT_LT(relativeResidual(A, x, b), 1e-10);
+  Eigen::SimplicialLDLT<Sparse<Complex>> ref(A);
+  ASSERT_EQ(ref.info(), Eigen::Success);
+  const auto xr = ref.solve(b);
+  EXPECT_LT((x - xr).norm() / xr.norm(), 1e-9);  // κ ≈ 8/1e-2 times the residual bound
+}
+
+TEST(SupernodalCholesky, Real3dGridHasLargeSupernodesAndSolves) {
+  const Sparse<double> A = gridLaplacian<double>(12, 3, 1e-1, 3);
+  const auto b = randomVector<double>(A.rows(), 4);
+  SupernodalCholesky<double> chol;
+  ASSERT_TRUE(chol.compute(A).ok());
+  const auto x = chol.solve(b);
+  EXPECT_LT(relativeResidual(A, x, b), 1e-10);
+  // A 3D grid's separators make panels with many columns: far fewer supernodes than columns.
+  EXPECT_LT(chol.supernodes(), A.rows() / 4);
+}
+
+TEST(SupernodalCholesky, DenseRandomSpdMatchesDenseLLT) {
+  // Random sparse B; A = BᵀB + I is SPD with κ ≤ 1 + ‖B‖², here a few hundred.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_int_distribution<int> pick(0, 299);
+  const int n = 300;
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 0; k < 3 * n; ++k) B(pick(rng), pick(rng)) = u(rng);
+  const Eigen::MatrixXd Ad = B.transpose() * B + Eigen::MatrixXd::Identity(n, n);
+  const Sparse<double> A = Ad.sparseView();
+  const auto b = randomVector<double>(n, 6);
+  SupernodalCholesky<double> chol;
+  ASSERT_TRUE(chol.compute(A).ok());
+  const Eigen::VectorXd x = chol.solve(b);
+  const Eigen::VectorXd xd = Ad.llt().solve(b);
+  EXPECT_LT((x - xd).norm() / xd.norm(), 1e-10);
+}
+
+TEST(SupernodalCholesky, ReadsOnlyTheLowerTriangle) {
+  const Sparse<Complex> A = gridLaplacian<Complex>(20, 2, 1e-1, 7);
+  const Sparse<Complex> lower = A.triangularView<Eigen::Lower>();
+  const auto b = randomVector<Complex>(A.rows(), 8);
+  SupernodalCholesky<Complex> full, low;
+  ASSERT_TRUE(full.compute(A).ok());
+  ASSERT_TRUE(low.compute(lower).ok());
+  EXPECT_LT((full.solve(b) - low.solve(b)).norm() / b.norm(), 1e-12);
+  EXPECT_LT(relativeResidual(A, low.solve(b), b), 1e-10);
+}
+
+TEST(SupernodalCholesky, RefactorisesNewValuesOnTheSamePattern) {
+  Sparse<double> A = gridLaplacian<double>(30, 2, 1e-1, 9);
+  SupernodalCholesky<double> chol;
+  ASSERT_TRUE(chol.analyzePattern(A).ok());
+  for (double shift : {0.1, 1.0, 10.0}) {
+    Sparse<double> As = A;
+    for (int i = 0; i < As.rows(); ++i) As.coeffRef(i, i) += shift;
+    ASSERT_TRUE(chol.factorize(As).ok());
+    const auto b = randomVector<double>(A.rows(), 10);
+    EXPECT_LT(relativeResidual(As, chol.solve(b), b), 1e-10) << "shift " << shift;
+  }
+}
+
+TEST(SupernodalCholesky, DisconnectedBlocksAndDiagonal) {
+  std::vector<Eigen::Triplet<double>> trip;
+  const int n = 50;
+  for (int i = 0; i < n; ++i) trip.emplace_back(i, i, 2.0 + i);  // diagonal part
+  Sparse<double> D(n, n);
+  D.setFromTriplets(trip.begin(), trip.end());
+  SupernodalCholesky<double> chol;
+  ASSERT_TRUE(chol.compute(D).ok());
+  const auto b = randomVector<double>(n, 11);
+  const Eigen::VectorXd x = chol.solve(b);
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(x[i], b[i] / (2.0 + i), 1e-15 * std::abs(b[i]));
+  Sparse<double> E(0, 0);
+  ASSERT_TRUE(chol.compute(E).ok());
+  EXPECT_EQ(chol.solve(Eigen::VectorXd(0)).size(), 0);
+}
+
+TEST(SupernodalCholesky, IndefiniteMatrixIsRefusedNotSolved) {
+  Sparse<double> A = gridLaplacian<double>(10, 2, 1e-1, 12);
+  A.coeffRef(37, 37) = -5;  // one negative diagonal entry: not positive definite
+  SupernodalCholesky<double> chol;
+  const Status s = chol.compute(A);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message.find("not positive definite"), std::string::npos) << s.message;
+  EXPECT_FALSE(chol.factorized());
+  EXPECT_FALSE(chol.solve(randomVector<double>(A.rows(), 13)).allFinite());
+}
+
+TEST(SupernodalCholesky, OtherPatternIsRefused) {
+  const Sparse<double> A = gridLaplacian<double>(10, 2, 1e-1, 14);
+  const Sparse<double> B = gridLaplacian<double>(11, 2, 1e-1, 14);
+  SupernodalCholesky<double> chol;
+  ASSERT_TRUE(chol.analyzePattern(A).ok());
+  EXPECT_FALSE(chol.factorize(B).ok());
+  EXPECT_FALSE(SupernodalCholesky<double>().factorize(A).ok());  // not analysed
+}
+
+}  // namespace
+}  // namespace mf
