@@ -20,6 +20,8 @@ run() { if [ -x "$1" ]; then "$@"; else echo "($1 not built)"; fi; }
 echo "== mesh loading (native)";           run $B/bench_load "${LOAD_MESHES[@]}"
 echo "== metric optimization (native)";    run $B/bench_metric --auto curvature "${METRIC_MESHES[@]}"
 echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESHES[@]}"
+echo "== field factorisation: Eigen SimplicialLDLT vs our SupernodalCholesky (native, side by side)"
+run $B/bench_cholesky --runs 3 "${FIELD_MESHES[@]}"
 echo "== field solve and metric + field: native and wasm (node), side by side, medians of 3"
 mkdir -p build/bench
 $B/bench_field --runs 3 "${FIELD_MESHES[@]}" > build/bench/native.jsonl || true
