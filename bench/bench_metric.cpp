@@ -1,13 +1,19 @@
 // bench_metric: Table-1-style rows for the metric stage (paper Sec. 5, Table 1).
-//   bench_metric [--auto curvature,features,boundary,sizing] [--max-iter N] MESH...
+//   bench_metric [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg]
+//                [--json] [--history] MESH...
+// --json prints one JSON object per mesh (with the closest row of the paper's Table 1 beside it);
 // Prints per mesh: #T, constraint counts per type, iterations, time (constraints / metric), S_δ, θ_δ,
 // alignment error p50/p90 (initial → final), peak resident memory (getrusage, whole process so far).
 #include <sys/resource.h>
 
+#include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <cstring>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "core/common/timer.h"
 #include "core/geometry/geometry.h"
@@ -16,6 +22,34 @@
 #include "core/metric/optimize_metric.h"
 
 namespace {
+
+// Rows of the paper's Table 1 (Jiang et al. 2015; their machine, times in s) used as references:
+// the dense principal-curvature designs (only F constraints) and the features + sizing CAD part.
+struct PaperRow {
+  const char* model;
+  int faces;
+  bool curvature;  // dense double constraints from curvature (else: features + sizing)
+  double time_s, size_dev_pct, angle_dev_deg;
+};
+const PaperRow kPaperRows[] = {
+    {"Horse", 40000, true, 11.5, 24.6, 10.7},         {"Dragon_stand", 49000, true, 14.1, 27.6, 14.2},
+    {"Elephant", 50000, true, 16.1, 47.8, 16.2},      {"Bunny", 60000, true, 45.3, 29.2, 17.4},
+    {"Bimba", 100000, true, 57.9, 36.1, 16.6},        {"Pegasus", 100000, true, 52.8, 40.2, 16.1},
+    {"Dragon", 139000, true, 51.2, 38.8, 14.9},       {"Lucy", 300000, true, 166, 33.3, 13.2},
+    {"Fandisk", 30000, false, 130, 0.588, 0.0273},    {"Cad-part", 20000, false, 65.1, 6.55, 0.0349},
+};
+
+// The paper's row of the same kind of design closest in #T (ratio).
+const PaperRow& closestPaperRow(size_t faces, bool curvature) {
+  const PaperRow* best = nullptr;
+  for (const PaperRow& r : kPaperRows) {
+    if (r.curvature != curvature) continue;
+    if (!best || std::abs(std::log(double(r.faces) / faces)) < std::abs(std::log(double(best->faces) / faces))) best = &r;
+  }
+  return *best;
+}
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 double peakMemoryMB() {
   rusage u{};
@@ -28,19 +62,31 @@ double peakMemoryMB() {
 int main(int argc, char** argv) {
   mf::Design design;
   mf::MetricOptions mopt;
+  std::string autoList = "none";
   std::vector<std::string> paths;
+  bool history = false, json = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--auto" && i + 1 < argc) {
       const std::string list = argv[++i];
+      autoList = list;
       design.autos.curvature = list.find("curvature") != std::string::npos;
       design.autos.features = list.find("features") != std::string::npos;
       design.autos.boundary = list.find("boundary") != std::string::npos;
       design.autos.feature_sizing = list.find("sizing") != std::string::npos;
     } else if (a == "--max-iter" && i + 1 < argc) {
       mopt.max_iterations = std::atoi(argv[++i]);
+    } else if (a == "--json") {
+      json = true;
+    } else if (a == "--history") {
+      history = true;
+    } else if (a == "--solver" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      mopt.linear_solver = v == "cg"       ? mf::MetricLinearSolver::ConjugateGradient
+                           : v == "direct" ? mf::MetricLinearSolver::Direct
+                                           : mf::MetricLinearSolver::Auto;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_metric [--auto curvature,features,boundary,sizing] [--max-iter N] MESH...\n");
+      std::printf("usage: bench_metric [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--json] [--history] MESH...\n");
       return 0;
     } else {
       paths.push_back(a);
@@ -50,7 +96,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_metric: no mesh given (see --help)\n");
     return 2;
   }
-  std::printf("%-22s %8s %6s %6s %6s %6s %6s %5s %5s %8s %8s %9s %9s %19s %8s %s\n", "mesh", "#T", "S_s", "dbl",
+  if (!json)
+    std::printf("%-22s %8s %6s %6s %6s %6s %6s %5s %5s %8s %8s %9s %9s %19s %8s %s\n", "mesh", "#T", "S_s", "dbl",
               "len", "ang", "A_c", "it", "conv", "t_cons", "t_metric", "S_d(%)", "th_d(deg)", "align p50/p90",
               "peakMB", "status");
   for (const std::string& path : paths) {
@@ -72,8 +119,44 @@ int main(int argc, char** argv) {
       continue;
     }
     const mf::MetricConstraints& c = cr.constraints;
+    const std::clock_t cpu0 = std::clock();
     const mf::MetricResult r = mf::optimizeMetric(lm.mesh, gr.geometry, c, mopt);
+    const double cpuMetric = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
     const char* name = std::strrchr(path.c_str(), '/');
+    if (json) {
+      const PaperRow& p = closestPaperRow(lm.mesh.n_faces(), design.autos.curvature);
+      nlohmann::json j;
+      j["bench"] = "metric";
+      j["mesh"] = name ? name + 1 : path;
+      j["faces"] = lm.mesh.n_faces();
+      j["design"] = autoList;
+      j["constraints"] = {{"scales", c.scales.size()}, {"doubles", c.doubles.size()}, {"lengths", c.lengths.size()},
+                          {"angles", c.angles.size()}, {"curves", c.curves.size()}};
+      j["iterations"] = r.iterations;
+      j["converged"] = r.converged;
+      j["linear"] = r.linear;
+      j["status"] = mf::statusCodeName(r.status.code);
+      j["time_constraints_s"] = tCons;
+      j["time_s"] = r.time_s;
+      j["cpu_s"] = cpuMetric;
+      j["energy_initial"] = num(r.energy_initial);
+      j["energy_final"] = num(r.energy_final);
+      j["gradient_rel"] = num(r.gradient_final / r.gradient_initial);
+      j["size_deviation_pct"] = num(r.size_deviation_pct);
+      j["angle_deviation_deg"] = num(r.angle_deviation_deg);
+      j["alignment_error_p50"] = num(r.alignment_error_p50);
+      j["alignment_error_p90"] = num(r.alignment_error_p90);
+      j["peak_mb"] = peakMemoryMB();
+      j["cg_iterations"] = r.cg_iterations;
+      j["factorizations"] = r.factorizations;
+      j["profile_cpu_s"] = {{"build", r.time_build_s}, {"assembly", r.time_assembly_s}, {"factor", r.time_factor_s},
+                            {"solve", r.time_solve_s}, {"energy", r.time_energy_s}};
+      j["paper"] = {{"model", p.model}, {"faces", p.faces}, {"time_s", p.time_s}, {"size_deviation_pct", p.size_dev_pct},
+                    {"angle_deviation_deg", p.angle_dev_deg}};
+      std::printf("%s\n", j.dump().c_str());
+      std::fflush(stdout);
+      continue;
+    }
     char align[64];
     std::snprintf(align, sizeof align, "%.3g/%.3g", r.alignment_error_p50, r.alignment_error_p90);
     std::printf("%-22s %8zu %6zu %6zu %6zu %6zu %6zu %5d %5s %8.3f %8.3f %9.3g %9.3g %19s %8.1f %s%s\n",
@@ -86,6 +169,14 @@ int main(int argc, char** argv) {
                   r.alignment_error_initial_p50, r.alignment_error_initial_p90, r.energy_initial, r.energy_final);
     else
       std::printf("%-22s   energy %.4g -> %.4g\n", "", r.energy_initial, r.energy_final);
+    std::printf("%-22s   cpu %.3f s; profile: build %.3f assembly %.3f factor %.3f (%d) solve %.3f energy %.3f cg %d\n", "", cpuMetric,
+                r.time_build_s, r.time_assembly_s, r.time_factor_s, r.factorizations, r.time_solve_s, r.time_energy_s,
+                r.cg_iterations);
+    if (history) {
+      std::printf("%-22s   energy history:", "");
+      for (double e : r.energy_history) std::printf(" %.6g", e);
+      std::printf("\n%-22s   %s\n", "", r.status.message.c_str());
+    }
     std::fflush(stdout);
   }
   return 0;

@@ -82,14 +82,19 @@ async function main() {
       if (o.solve) {
         for (const metric of o.metric ? [false, true] : [false]) {
           const runs = [];
+          const connectionField = [];  // timings_s.connection + timings_s.field of each run (bench_connection --json's counterpart)
           let report;
           for (let i = 0; i < o.runs; ++i) {
             const [s, r] = time(() => mf.solve(metric ? metricDesign : fieldDesign, { metric }));
             runs.push(s);
             report = r.report;
+            connectionField.push((report.timings_s.connection ?? 0) + (report.timings_s.field ?? 0));
           }
           console.log(JSON.stringify({ bench: 'wasm', what: metric ? 'solve_metric' : 'solve_field', mesh: name, faces: mesh.faces,
                                         ...stats(runs), timings_s: report.timings_s }));
+          if (metric) {
+            console.log(JSON.stringify({ bench: 'wasm', what: 'connection_field', mesh: name, faces: mesh.faces, ...stats(connectionField) }));
+          }
         }
       }
     } catch (e) {

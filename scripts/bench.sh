@@ -10,16 +10,19 @@ if [ -d "$M" ]; then
   LOAD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
   FIELD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
   METRIC_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
+  # skull and igea are left out of the quads bench until the parameterization's re-solves are cheaper.
+  QUAD_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off")
 else
   echo "(../shared/meshes absent: benchmarking the shipped examples only)"
   LOAD_MESHES=(examples/meshes/spot.obj examples/meshes/bob_small.obj)
-  FIELD_MESHES=("${LOAD_MESHES[@]}"); METRIC_MESHES=("${LOAD_MESHES[@]}")
+  FIELD_MESHES=("${LOAD_MESHES[@]}"); METRIC_MESHES=("${LOAD_MESHES[@]}"); QUAD_MESHES=(examples/meshes/bob_small.obj)
 fi
 B=build/native
 run() { if [ -x "$1" ]; then "$@"; else echo "($1 not built)"; fi; }
 echo "== mesh loading (native)";           run $B/bench_load "${LOAD_MESHES[@]}"
 echo "== metric optimization (native)";    run $B/bench_metric --auto curvature "${METRIC_MESHES[@]}"
 echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESHES[@]}"
+echo "== quadrangulation, full pipeline (native)"; run $B/bench_quads --targets 5000 "${QUAD_MESHES[@]}"
 echo "== field factorisation: Eigen SimplicialLDLT vs our SupernodalCholesky (native, side by side)"
 run $B/bench_cholesky --runs 3 "${FIELD_MESHES[@]}"
 echo "== field solve and metric + field: native and wasm (node), side by side, medians of 3"

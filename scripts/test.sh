@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # npm test: set-up, build, then every test layer, each printing its runner's summary:
 #   1. native GoogleTest suites (ctest)          build/native
+#      and the CLI's bad-input catalogue (node --test tests/cli)
 #   2. the same suites compiled to wasm (ctest)  build/wasm, under node
 #   3. the mesh and design suites under ASan + UBSan, and a bounded libFuzzer run of both parsers
 #   4. the JS API of the wasm module (node --test) tests/wasm
@@ -14,6 +15,8 @@ bash scripts/build.sh || exit 1
 failed=()
 echo "== native tests (ctest)"
 ctest --test-dir build/native --output-on-failure -j"$(nproc)" || failed+=(native)
+echo "== CLI bad-input catalogue (node --test)"
+node --test tests/cli/ || failed+=(cli)
 echo "== wasm tests (ctest, node)"
 ctest --test-dir build/wasm --output-on-failure || failed+=(wasm)
 echo "== sanitizers (ASan + UBSan + LSan: the untrusted-input suites, mesh and design)"

@@ -40,6 +40,7 @@
 #include "core/mesh/load_mesh.h"
 #include "core/mesh/mesh.h"
 #include "core/mesh/mesh_report_json.h"
+#include "core/metric/metric.h"
 #include "core/pipeline/run_pipeline.h"
 
 namespace mf::wasm {
@@ -121,12 +122,13 @@ bool readBool(const nlohmann::json& j, const char* key, bool fallback, const cha
   return it->get<bool>();
 }
 
-// PipelineOptions from {"metric": bool, "quads": bool}; unknown keys are refused by name.
+// PipelineOptions from {"metric": bool, "quads": bool, "field_json": bool, "warm_start": bool};
+// unknown keys are refused by name. warm_start is read by Session::solve (it owns the previous metric).
 PipelineOptions parsePipelineOptions(const std::string& text) {
   const nlohmann::json j = parseJsonArgument(text, "options");
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (it.key() != "metric" && it.key() != "quads" && it.key() != "field_json")
-      failInput("options." + it.key() + ": unknown option (known: metric, quads, field_json)");
+    if (it.key() != "metric" && it.key() != "quads" && it.key() != "field_json" && it.key() != "warm_start")
+      failInput("options." + it.key() + ": unknown option (known: metric, quads, field_json, warm_start)");
   PipelineOptions o;
   o.metric = readBool(j, "metric", o.metric, "options");
   o.quads = readBool(j, "quads", o.quads, "options");
@@ -168,6 +170,7 @@ class Session {
     return guarded([&] {
       mesh_.reset();
       geometry_.reset();
+      lastMetric_ = Metric{};
       LoadMeshResult r;
       {
         const std::vector<std::uint8_t> data = copyFromJs(bytes);
@@ -264,13 +267,23 @@ class Session {
   // → {report (JSON string), field (JSON string, fieldToJson; only with options.field_json), symmetry,
   //    vectors Float32Array #F·N·3 (world vectors, vector k of face t at [(t·N + k)·3]),
   //    faceCenters Float32Array #F·3, singularityVertices Int32Array, singularityIndices Int32Array
-  //    (units of 1/N), indexSum (units of 1/N)}.
+  //    (units of 1/N), indexSum (units of 1/N),
+  //    metricLog Float32Array #F·3 (a, b, c of 𝔤_t = log g_t = [[a, b], [b, c]] in B̄_t coordinates),
+  //    metricAxes Float32Array #F·6 (the unit ellipse {v : vᵀ g_t v = 1} of face t: its two semi-axes
+  //    as world vectors, major first), energyHistory Float64Array (metric Gauss–Newton energy, [0] =
+  //    initial; empty without a metric stage), timings {stage: seconds} (report.timings_s),
+  //    and with options.quads: quadPositions Float32Array #QV·3, quadIndices Uint32Array #Q·4,
+  //    uv Float32Array #F·6 (per corner, in the index buffer's fv_range order: corner k of face t
+  //    is the vertex indices[3t + k])}.
+  // options.warm_start: start Gauss–Newton from this session's previous metric (same mesh).
   // onProgress(stage, fraction, message) is called synchronously; a truthy return cancels.
   val solve(const std::string& designJson, const std::string& optionsJson, const val& onProgress) {
     return guarded([&] {
       if (!mesh_) failInput("no mesh loaded: call loadMesh first");
       const Mesh& m = *mesh_;
-      const PipelineOptions options = parsePipelineOptions(optionsJson);
+      PipelineOptions options = parsePipelineOptions(optionsJson);
+      const bool warmStart = readBool(parseJsonArgument(optionsJson, "options"), "warm_start", false, "options");
+      if (warmStart && lastMetric_.logG.size() == m.n_faces()) options.warmStart = lastMetric_;
       DesignResult design = parseDesign(designJson, static_cast<long>(m.n_faces()));
       if (!design.status.ok()) fail(design.status);
 
@@ -293,6 +306,9 @@ class Session {
         if (fieldJson) out.set("field", val(fieldToJson(m, r).dump()));
         appendFieldArrays(out, r.geometry, r.field);
       }
+      appendMetricArrays(out, r);
+      if (r.hasQuads) appendQuadArrays(out, m, r.quads);
+      if (r.report.contains("metric")) lastMetric_ = r.metric;
       return out;
     });
   }
@@ -342,8 +358,78 @@ class Session {
     out.set("indexSum", val(static_cast<double>(field.indexSum)));
   }
 
+  // logG per face, its unit ellipse as two world semi-axes, the GN energy history, and the timings.
+  // Unit ellipse of g = exp(𝔤): with 𝔤 = Q diag(μ1, μ2) Qᵀ, v = q_i·exp(−μ_i/2) has vᵀ g v = 1.
+  static void appendMetricArrays(val& out, const PipelineResult& r) {
+    const Geometry& g = r.geometry;
+    const std::size_t nF = r.metric.logG.size();
+    std::vector<float> logG(3 * nF), axes(6 * nF);
+    for (std::size_t t = 0; t < nF; ++t) {
+      const Mat2& L = r.metric.logG[t];
+      const double a = L(0, 0), b = 0.5 * (L(0, 1) + L(1, 0)), c = L(1, 1);
+      logG[3 * t] = static_cast<float>(a);
+      logG[3 * t + 1] = static_cast<float>(b);
+      logG[3 * t + 2] = static_cast<float>(c);
+      // Closed-form eigen-decomposition of [[a, b], [b, c]]: μ = m ± ρ, m = (a+c)/2, ρ = √(((a−c)/2)² + b²).
+      const double mean = 0.5 * (a + c), p = 0.5 * (a - c), rho = std::hypot(p, b);
+      const double phi = 0.5 * std::atan2(b, p);   // eigenvector of μ1 = m + ρ at angle φ
+      const double muMajorAxis = mean - rho;       // the smaller eigenvalue gives the longer semi-axis
+      const double muMinorAxis = mean + rho;
+      const Vec2 qMinor(std::cos(phi), std::sin(phi)), qMajor(-std::sin(phi), std::cos(phi));
+      const Vec3 major = toWorld(g, static_cast<int>(t), qMajor * std::exp(-0.5 * muMajorAxis));
+      const Vec3 minor = toWorld(g, static_cast<int>(t), qMinor * std::exp(-0.5 * muMinorAxis));
+      for (int k = 0; k < 3; ++k) {
+        axes[6 * t + k] = static_cast<float>(major[k]);
+        axes[6 * t + 3 + k] = static_cast<float>(minor[k]);
+      }
+    }
+    out.set("metricLog", copyToJs(logG));
+    out.set("metricAxes", copyToJs(axes));
+    std::vector<double> history;
+    if (r.report.contains("metric") && r.report["metric"].contains("energy_history"))
+      for (const auto& e : r.report["metric"]["energy_history"])
+        history.push_back(e.is_number() ? e.get<double>() : std::nan(""));
+    out.set("energyHistory", copyToJs(history));
+    val timings = val::object();
+    if (r.report.contains("timings_s"))
+      for (auto it = r.report["timings_s"].begin(); it != r.report["timings_s"].end(); ++it)
+        if (it->is_number()) timings.set(it.key(), val(it->get<double>()));
+    out.set("timings", timings);
+  }
+
+  // The quad mesh and the per-corner uv, reordered from faceCorners order to fv_range order.
+  static void appendQuadArrays(val& out, const Mesh& m, const QuadrangulateResult& q) {
+    std::vector<float> positions;
+    positions.reserve(3 * q.quads.positions.size());
+    for (const Vec3& p : q.quads.positions)
+      for (int k = 0; k < 3; ++k) positions.push_back(static_cast<float>(p[k]));
+    std::vector<std::uint32_t> quads;
+    quads.reserve(4 * q.quads.quads.size());
+    for (const auto& quad : q.quads.quads)
+      for (int v : quad) quads.push_back(static_cast<std::uint32_t>(v));
+    std::vector<float> uv(6 * m.n_faces(), 0.0f);
+    if (q.map.uv.size() == m.n_faces()) {
+      for (auto f : m.faces()) {
+        const std::array<int, 3> corners = faceCorners(m, f);
+        int k = 0;
+        for (auto v : m.fv_range(f)) {
+          for (int c = 0; c < 3; ++c)
+            if (corners[c] == v.idx()) {
+              uv[6 * f.idx() + 2 * k] = static_cast<float>(q.map.uv[f.idx()][c].x());
+              uv[6 * f.idx() + 2 * k + 1] = static_cast<float>(q.map.uv[f.idx()][c].y());
+            }
+          ++k;
+        }
+      }
+    }
+    out.set("quadPositions", copyToJs(positions));
+    out.set("quadIndices", copyToJs(quads));
+    out.set("uv", copyToJs(uv));
+  }
+
   std::unique_ptr<Mesh> mesh_;
   std::unique_ptr<Geometry> geometry_;
+  Metric lastMetric_;   // the previous solve's metric on this mesh (warm start)
 };
 
 // Bytes of the wasm heap (grows, never shrinks).

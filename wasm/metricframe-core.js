@@ -156,14 +156,23 @@ class Metricframe {
   /**
    * Runs the pipeline on the loaded mesh.
    * @param {object} design  a metricframe-design object (schema/design.schema.json)
-   * @param {{metric?: boolean, quads?: boolean}} [options]
+   * @param {{metric?: boolean, quads?: boolean, field_json?: boolean, warm_start?: boolean}} [options]
+   *   field_json: also return the field file (fieldToJson) as `field`; warm_start: start Gauss–Newton
+   *   from this instance's previous metric on the same mesh (a re-solve after a small edit).
    * @param {(stage: string, fraction: number, message: string) => boolean|void} [onProgress]
    *   called synchronously during the solve; returning true cancels (the call then throws
    *   Error('cancelled') with code "cancelled"). An exception thrown by onProgress cancels and is rethrown.
    * @returns {{report: object, field?: object, symmetry?: number, vectors?: Float32Array,
    *            faceCenters?: Float32Array, singularityVertices?: Int32Array,
-   *            singularityIndices?: Int32Array, indexSum?: number}}
+   *            singularityIndices?: Int32Array, indexSum?: number,
+   *            metricLog: Float32Array, metricAxes: Float32Array, energyHistory: Float64Array,
+   *            timings: object, quadPositions?: Float32Array, quadIndices?: Uint32Array, uv?: Float32Array}}
    *   vectors #F·N·3 world vectors (vector k of face t at (t·N + k)·3); indices in units of 1/N.
+   *   metricLog #F·3: (a, b, c) of log g_t = [[a, b], [b, c]] in B̄_t coordinates; metricAxes #F·6: the
+   *   unit ellipse {v : vᵀ g_t v = 1} as two world semi-axes (major, then minor); energyHistory: the
+   *   metric's Gauss–Newton energy per iteration ([0] = initial; empty without a metric stage);
+   *   timings: seconds per stage (= report.timings_s). With options.quads: quadPositions #QV·3,
+   *   quadIndices #Q·4, uv #F·6 (corner k of face t belongs to vertex indices[3t + k] of loadMesh).
    */
   solve(design, options, onProgress) {
     const session = this.#live();

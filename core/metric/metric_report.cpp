@@ -20,6 +20,8 @@ nlohmann::json metricReportToJson(const MetricResult& r) {
   for (double e : r.energy_history) hist.push_back(num(e));
   j["energy_history"] = hist;
   j["linear"] = r.linear;
+  j["gradient_initial"] = num(r.gradient_initial);
+  j["gradient_final"] = num(r.gradient_final);
   j["time_s"] = r.time_s;
   return j;
 }

@@ -2,7 +2,10 @@
 // for the energy.
 #include "core/metric/optimize_metric.h"
 
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
+#include <complex>
+#include <ctime>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
@@ -15,6 +18,17 @@
 namespace mf {
 namespace {
 
+// Process CPU time, for the profile fields of MetricResult (the stage is single-threaded, so this is
+// the stage's own work, unlike wall time on a shared machine).
+class CpuTimer {
+ public:
+  CpuTimer() : start_(std::clock()) {}
+  double seconds() const { return double(std::clock() - start_) / CLOCKS_PER_SEC; }
+
+ private:
+  std::clock_t start_;
+};
+
 using SpMat = Eigen::SparseMatrix<double>;
 using Triplet = Eigen::Triplet<double>;
 using VecX = Eigen::VectorXd;
@@ -22,6 +36,11 @@ using Vec3d = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Inexact Gauss–Newton steps (frozen factorization as CG preconditioner): relative residual of the
+// step's linear system, and the CG iterations allowed before refactorizing. A relative residual of
+// 1e-3 keeps the Newton-like local rate (forcing term η_k = 1e-3, Dembo–Eisenstat–Steihaug).
+constexpr double kInexactTol = 1e-3;
+constexpr int kFrozenCgIterations = 40;
 // Energy at which the residuals are at rounding level of the log-metric (|r| ~ 1e-14): stop.
 constexpr double kEnergyFloor = 1e-28;
 // Unknowns per face: (m, p, q) of 𝔤 = m I + [[p, q], [q, −p]] (sym2.h). Transport leaves m alone and
@@ -33,8 +52,6 @@ Mat2 fromMpq(const Vec3d& y) { return sym2::fromAbc(y[0] + y[1], y[2], y[0] - y[
 // ∂/∂(m, p, q) from ∂/∂(a, b, c): a = m + p, b = q, c = m − p.
 Vec3d gradToMpq(const Vec3d& g) { return {g[0] + g[2], g[0] - g[2], g[1]}; }
 
-// Frobenius norm of a symmetric matrix: ‖𝔤‖² = 2m² + 2p² + 2q², so every row is weighted √2.
-const Vec3d kFrob(std::sqrt(2.0), std::sqrt(2.0), std::sqrt(2.0));
 
 // (m, p, q) of R(φ)ᵀ 𝔤 R(φ) as a linear map of (m, p, q) of 𝔤: identity on m, a rotation of (p, q)
 // by −2φ. Built from the definition; the m–(p, q) couplings are exactly zero and set so.
@@ -55,20 +72,100 @@ Mat2 faceLog(const VecX& x, int t) { return fromMpq(x.segment<3>(3 * t)); }
 
 enum Group { kSmooth = 0, kScale = 1, kDirection = 2, kCurve = 3, kGauge = 4, kGroups = 5 };
 
-// Linear residuals r = A x − b, assembled once.
+using Complex = std::complex<double>;
+using SpMatC = Eigen::SparseMatrix<Complex>;
+using VecXC = Eigen::VectorXcd;
+using SpMatR = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+using SpMatRC = Eigen::SparseMatrix<Complex, Eigen::RowMajor>;
+
+// Phase of the transport on z = p + iq: the (p, q) block of transportMatrix is the rotation
+// [[cos, −sin], [sin, cos]], i.e. multiplication by cos + i sin.
+Complex transportPhase(const Mat3& T) { return {T(1, 1), T(2, 1)}; }
+
+// The linear residuals, one per tensor residual Σ_j c_j T_j 𝔤_j − 𝔤̂ (smoothness, scales, doubles,
+// gauge), split exactly into their trace part (real rows of A_m over m) and their anisotropic part
+// (complex rows of A_z over z = p + iq, with the transport phases): ‖𝔤‖²_F = 2m² + 2|z|², so
+// r_F² = |A_m m − b_m|² + |A_z z − b_z|² with the √2 of the Frobenius norm folded into the rows.
 struct LinearPart {
-  std::vector<Triplet> A;
-  std::vector<double> b;
+  // A_m and A_z share their pattern: compressed rows (outer, col) with the two value arrays.
+  std::vector<int> outer{0}, col;
+  std::vector<double> vm;
+  std::vector<Complex> vz;
+  std::vector<double> bm;
+  std::vector<Complex> bz;
   std::vector<int> group;
   int rows = 0;
-  void addRow(const std::vector<std::pair<int, double>>& entries, double rhs, int g) {
-    for (const auto& [col, v] : entries)
-      if (v != 0) A.emplace_back(rows, col, v);
-    b.push_back(rhs);
+  // Adds the row w√2 [Σ_k coef_k · phase_k 𝔤_{face_k} − target].
+  void addRow(int n, const int* face, const double* coef, const Complex* phase, double w, const Vec3d& target, int g) {
+    const double s = w * std::sqrt(2.0);
+    for (int k = 0; k < n; ++k) {
+      if (coef[k] == 0) continue;
+      col.push_back(face[k]);
+      vm.push_back(s * coef[k]);
+      vz.push_back(s * coef[k] * phase[k]);
+    }
+    outer.push_back(static_cast<int>(col.size()));
+    bm.push_back(s * target[0]);
+    bz.emplace_back(s * target[1], s * target[2]);
     group.push_back(g);
     ++rows;
   }
+  void addDiagonal(int face, double w, const Vec3d& target, int g) {
+    const double one = 1;
+    const Complex ph = 1;
+    addRow(1, &face, &one, &ph, w, target, g);
+  }
 };
+
+// H_m = A_mᵀA_m and H_z = A_zᴴA_z on their common pattern, column by column (Gustavson: a dense
+// accumulator over the rows holding column j), each column sorted.
+void normalMatrices(const LinearPart& L, int nF, SpMat& Hm, SpMatC& Hz) {
+  std::vector<int> cStart(nF + 1, 0);
+  for (int c : L.col) ++cStart[c + 1];
+  for (int j = 0; j < nF; ++j) cStart[j + 1] += cStart[j];
+  std::vector<int> cRow(L.col.size()), cPos(L.col.size()), fill(cStart.begin(), cStart.end() - 1);
+  for (int r = 0; r < L.rows; ++r)
+    for (int q = L.outer[r]; q < L.outer[r + 1]; ++q) {
+      const int k = fill[L.col[q]]++;
+      cRow[k] = r;
+      cPos[k] = q;
+    }
+  std::vector<int> outer(nF + 1, 0), inner, mark(nF, -1), list;
+  std::vector<double> valM, accM(nF, 0);
+  std::vector<Complex> valZ, accZ(nF, 0);
+  inner.reserve(8 * static_cast<size_t>(nF));
+  valM.reserve(inner.capacity());
+  valZ.reserve(inner.capacity());
+  for (int j = 0; j < nF; ++j) {
+    list.clear();
+    for (int k = cStart[j]; k < cStart[j + 1]; ++k) {
+      const int r = cRow[k], pj = cPos[k];
+      const double am = L.vm[pj];
+      const Complex az = L.vz[pj];
+      for (int q = L.outer[r]; q < L.outer[r + 1]; ++q) {
+        const int i = L.col[q];
+        if (mark[i] != j) {
+          mark[i] = j;
+          list.push_back(i);
+          accM[i] = 0;
+          accZ[i] = 0;
+        }
+        accM[i] += L.vm[q] * am;
+        accZ[i] += std::conj(L.vz[q]) * az;
+      }
+    }
+    std::sort(list.begin(), list.end());
+    for (int i : list) {
+      inner.push_back(i);
+      valM.push_back(accM[i]);
+      valZ.push_back(accZ[i]);
+    }
+    outer[j + 1] = static_cast<int>(inner.size());
+  }
+  const auto nnz = static_cast<Eigen::Index>(inner.size());
+  Hm = Eigen::Map<const SpMat>(nF, nF, nnz, outer.data(), inner.data(), valM.data());
+  Hz = Eigen::Map<const SpMatC>(nF, nF, nnz, outer.data(), inner.data(), valZ.data());
+}
 
 // A nonlinear residual: one of the P terms or a curve term.
 struct NonlinearTerm {
@@ -98,18 +195,33 @@ class Problem {
 
   // Gauss–Newton system at x: H = JᵀJ (pattern fixed), rhs = Jᵀ r.
   void normalEquations(const VecX& x, SpMat& H, VecX& Jtr) const;
+  // Jᵀr of all residuals (½ ∇E).
+  void gradientHalf(const VecX& x, VecX& Jtr) const;
+  // Jᵀr of the linear residuals alone (½ their gradient).
+  void linearGradient(const VecX& x, VecX& Jtr) const;
 
   int nF_ = 0;
   double meanDiag_ = 1;
+  // The linear part's normal equations, split: A_mᵀA_m m = A_mᵀb_m and A_zᴴA_z z = A_zᴴb_z.
+  const SpMat& Hm() const { return Hm_; }
+  const SpMatC& Hz() const { return Hz_; }
+  const VecX& bmRhs() const { return AmTb_; }
+  const VecXC& bzRhs() const { return AzHb_; }
 
  private:
   const Mesh& mesh_;
   const Geometry& geo_;
   const MetricConstraints& mc_;
   LinearPart lin_;
-  SpMat A_;
-  VecX b_;
-  SpMat Hlin_;
+  SpMatR Am_;
+  SpMatRC Az_;
+  VecX bm_, AmTb_;
+  VecXC bz_, AzHb_;
+  SpMat Hm_;
+  SpMatC Hz_;
+  SpMat Hlin_;  // the full 3#F real AᵀA (only when there are nonlinear terms)
+  // Linear residuals at x (split).
+  void linearResiduals(const VecX& x, VecX& rm, VecXC& rz) const;
   std::vector<NonlinearTerm> nl_;
 
   double transport(int e, int from) const { return transportAngle(mesh_, geo_.thetaBar, e, from); }
@@ -132,6 +244,9 @@ Status Problem::build() {
     if (!(w >= 0) || !std::isfinite(w)) return Status::invalid("metric: weights w_s, w_d, w_c must be >= 0");
   auto faceOk = [&](int t) { return t >= 0 && t < nF_; };
 
+  lin_.col.reserve(2 * static_cast<size_t>(nE) + 5 * static_cast<size_t>(nF_) + mc_.scales.size() + mc_.doubles.size());
+  lin_.vm.reserve(lin_.col.capacity());
+  lin_.vz.reserve(lin_.col.capacity());
   // --- E_s, covariant part: per non-cut interior edge ---
   for (int e = 0; e < nE; ++e) {
     const auto eh = mesh_.edge_handle(e);
@@ -139,31 +254,30 @@ Status Problem::build() {
     const int i = mesh_.face_handle(mesh_.halfedge_handle(eh, 0)).idx();
     const int j = mesh_.face_handle(mesh_.halfedge_handle(eh, 1)).idx();
     const double w = std::sqrt(lambda * 0.5 * (geo_.area[i] + geo_.area[j]) / areaM);
-    const Mat3 T = transportMatrix(transport(e, i));
-    for (int k = 0; k < 3; ++k) {
-      std::vector<std::pair<int, double>> row{{3 * i + k, w * kFrob[k]}};
-      for (int l = 0; l < 3; ++l) row.push_back({3 * j + l, -w * kFrob[k] * T(k, l)});
-      lin_.addRow(row, 0, kSmooth);
-    }
+    const int face[2] = {i, j};
+    const double coef[2] = {1, -1};
+    const Complex phase[2] = {1, transportPhase(transportMatrix(transport(e, i)))};
+    lin_.addRow(2, face, coef, phase, w, Vec3d::Zero(), kSmooth);
   }
   // --- E_s, Laplacian part: per face over non-cut neighbours ---
   if (lambda < 1) {
     for (int t = 0; t < nF_; ++t) {
       const double w = std::sqrt((1 - lambda) * geo_.area[t] / areaM);
-      std::vector<std::pair<int, Mat3>> nbrs;
+      int face[4] = {t, -1, -1, -1};
+      double coef[4] = {0, -1, -1, -1};
+      Complex phase[4] = {1, 1, 1, 1};
+      int nn = 0;
       for (auto h : mesh_.fh_range(mesh_.face_handle(t))) {
         const int e = mesh_.edge_handle(h).idx();
         const auto of = mesh_.opposite_face_handle(h);
-        if (!of.is_valid() || mc_.cut[e]) continue;
-        nbrs.push_back({of.idx(), transportMatrix(transport(e, t))});
+        if (!of.is_valid() || mc_.cut[e] || nn == 3) continue;
+        ++nn;
+        face[nn] = of.idx();
+        phase[nn] = transportPhase(transportMatrix(transport(e, t)));
       }
-      if (nbrs.empty()) continue;
-      for (int k = 0; k < 3; ++k) {
-        std::vector<std::pair<int, double>> row{{3 * t + k, w * kFrob[k] * nbrs.size()}};
-        for (const auto& [j, T] : nbrs)
-          for (int l = 0; l < 3; ++l) row.push_back({3 * j + l, -w * kFrob[k] * T(k, l)});
-        lin_.addRow(row, 0, kSmooth);
-      }
+      if (nn == 0) continue;
+      coef[0] = nn;
+      lin_.addRow(nn + 1, face, coef, phase, w, Vec3d::Zero(), kSmooth);
     }
   }
   // --- E_Ss ---
@@ -179,7 +293,7 @@ Status Problem::build() {
   for (const auto& s : mc_.scales) {
     const double w = std::sqrt(mc_.w_s * geo_.area[s.face] / areaS);
     const Vec3d target(-2 * std::log(s.s), 0, 0);
-    for (int k = 0; k < 3; ++k) lin_.addRow({{3 * s.face + k, w * kFrob[k]}}, w * kFrob[k] * target[k], kScale);
+    lin_.addDiagonal(s.face, w, target, kScale);
   }
   // --- E_Sd∪Ad: |D| over faces with doubles, lengths, angles ---
   double areaD = 0;
@@ -207,7 +321,7 @@ Status Problem::build() {
   for (const auto& d : mc_.doubles) {
     const double w = std::sqrt(mc_.w_d * geo_.area[d.face] / areaD);
     const Vec3d target = toMpq(d.logG);
-    for (int k = 0; k < 3; ++k) lin_.addRow({{3 * d.face + k, w * kFrob[k]}}, w * kFrob[k] * target[k], kDirection);
+    lin_.addDiagonal(d.face, w, target, kDirection);
   }
   for (size_t i = 0; i < mc_.lengths.size(); ++i) {
     const int t = mc_.lengths[i].face;
@@ -241,16 +355,42 @@ Status Problem::build() {
   // --- gauge ---
   for (int t = 0; t < nF_; ++t) {
     const double w = std::sqrt(kGaugeWeight * geo_.area[t] / areaM);
-    for (int k = 0; k < 3; ++k) lin_.addRow({{3 * t + k, w * kFrob[k]}}, 0, kGauge);
+    lin_.addDiagonal(t, w, Vec3d::Zero(), kGauge);
   }
 
-  A_.resize(lin_.rows, 3 * nF_);
-  A_.setFromTriplets(lin_.A.begin(), lin_.A.end());
-  b_ = Eigen::Map<const VecX>(lin_.b.data(), lin_.rows);
-  Hlin_ = SpMat(A_.transpose() * A_);
+  const auto nnzA = static_cast<Eigen::Index>(lin_.col.size());
+  Am_ = Eigen::Map<const SpMatR>(lin_.rows, nF_, nnzA, lin_.outer.data(), lin_.col.data(), lin_.vm.data());
+  Az_ = Eigen::Map<const SpMatRC>(lin_.rows, nF_, nnzA, lin_.outer.data(), lin_.col.data(), lin_.vz.data());
+  bm_ = Eigen::Map<const VecX>(lin_.bm.data(), lin_.rows);
+  bz_ = Eigen::Map<const VecXC>(lin_.bz.data(), lin_.rows);
+  normalMatrices(lin_, nF_, Hm_, Hz_);
+  AmTb_ = Am_.transpose() * bm_;
+  AzHb_ = Az_.adjoint() * bz_;
+  lin_.col = {};
+  lin_.vm = {};
+  lin_.vz = {};
+  lin_.outer = {};
   double sum = 0;
-  for (int i = 0; i < Hlin_.rows(); ++i) sum += Hlin_.coeff(i, i);
-  meanDiag_ = sum / std::max<Eigen::Index>(1, Hlin_.rows());
+  for (int t = 0; t < nF_; ++t) sum += Hm_.coeff(t, t) + 2 * Hz_.coeff(t, t).real();
+  meanDiag_ = sum / std::max(1, 3 * nF_);
+  if (!nl_.empty()) {
+    // The real 3#F form: m → (3i, 3j); α + iβ → [[α, −β], [β, α]] on (p, q).
+    std::vector<Triplet> trip;
+    trip.reserve(Hm_.nonZeros() + 4 * Hz_.nonZeros());
+    for (int j = 0; j < nF_; ++j) {
+      for (SpMat::InnerIterator it(Hm_, j); it; ++it) trip.emplace_back(3 * it.row(), 3 * j, it.value());
+      for (SpMatC::InnerIterator it(Hz_, j); it; ++it) {
+        const int i = static_cast<int>(it.row());
+        const double al = it.value().real(), be = it.value().imag();
+        trip.emplace_back(3 * i + 1, 3 * j + 1, al);
+        trip.emplace_back(3 * i + 2, 3 * j + 2, al);
+        trip.emplace_back(3 * i + 2, 3 * j + 1, be);
+        trip.emplace_back(3 * i + 1, 3 * j + 2, -be);
+      }
+    }
+    Hlin_.resize(3 * nF_, 3 * nF_);
+    Hlin_.setFromTriplets(trip.begin(), trip.end());
+  }
   return Status::success();
 }
 
@@ -318,10 +458,23 @@ Evaluated Problem::evaluate(const NonlinearTerm& term, const VecX& x) const {
   return ev;
 }
 
+void Problem::linearResiduals(const VecX& x, VecX& rm, VecXC& rz) const {
+  VecX m(nF_);
+  VecXC z(nF_);
+  for (int t = 0; t < nF_; ++t) {
+    m[t] = x[3 * t];
+    z[t] = {x[3 * t + 1], x[3 * t + 2]};
+  }
+  rm = Am_ * m - bm_;
+  rz = Az_ * z - bz_;
+}
+
 double Problem::energy(const VecX& x, double parts[kGroups]) const {
-  const VecX r = A_ * x - b_;
+  VecX rm;
+  VecXC rz;
+  linearResiduals(x, rm, rz);
   double p[kGroups] = {0, 0, 0, 0, 0};
-  for (int i = 0; i < lin_.rows; ++i) p[lin_.group[i]] += r[i] * r[i];
+  for (int i = 0; i < lin_.rows; ++i) p[lin_.group[i]] += rm[i] * rm[i] + std::norm(rz[i]);
   for (const auto& t : nl_) {
     const Evaluated ev = evaluate(t, x);
     p[t.group] += ev.r * ev.r;
@@ -334,8 +487,31 @@ double Problem::energy(const VecX& x, double parts[kGroups]) const {
   return E;
 }
 
+void Problem::linearGradient(const VecX& x, VecX& Jtr) const {
+  VecX rm;
+  VecXC rz;
+  linearResiduals(x, rm, rz);
+  const VecX gm = Am_.transpose() * rm;
+  const VecXC gz = Az_.adjoint() * rz;
+  Jtr.resize(3 * nF_);
+  for (int t = 0; t < nF_; ++t) {
+    Jtr[3 * t] = gm[t];
+    Jtr[3 * t + 1] = gz[t].real();
+    Jtr[3 * t + 2] = gz[t].imag();
+  }
+}
+
+void Problem::gradientHalf(const VecX& x, VecX& Jtr) const {
+  linearGradient(x, Jtr);
+  for (const auto& t : nl_) {
+    const Evaluated ev = evaluate(t, x);
+    const int nv = t.faces[1] >= 0 ? 6 : 3;
+    for (int k = 0; k < nv; ++k) Jtr[3 * t.faces[k / 3] + k % 3] += ev.grad[k] * ev.r;
+  }
+}
+
 void Problem::normalEquations(const VecX& x, SpMat& H, VecX& Jtr) const {
-  Jtr = A_.transpose() * (A_ * x - b_);
+  linearGradient(x, Jtr);
   std::vector<Triplet> trip;
   trip.reserve(nl_.size() * 36);
   for (const auto& t : nl_) {
@@ -405,6 +581,87 @@ void diagnostics(const MetricConstraints& mc, const VecX& x, MetricResult& out) 
   out.alignment_error_initial_p90 = percentile(align0, 0.9);
 }
 
+
+// ---------------------------------------------------------------- the linear part, split
+// In (m, p, q) coordinates the linear residuals never couple m with (p, q), and on z = p + iq the
+// transport is a phase (LinearPart), so the normal equations AᵀA x = Aᵀb split exactly into a real
+// #F system for m and a complex Hermitian #F system for z — each with the scalar face-adjacency
+// pattern, a third of the unknowns of the interleaved form and a quarter of its factor's entries.
+struct SplitSystem {
+  const SpMat& Hm;
+  const SpMatC& Hz;
+  const VecX& bm;
+  const VecXC& bz;
+};
+
+// Solves the split system: directly (SimplicialLDLT, AMD ordering) or by Jacobi-preconditioned CG
+// from the guess x (stopping when each block's residual ≤ residualTarget / √2, so the whole gradient
+// 2‖AᵀA x − Aᵀb‖ ≤ 2 residualTarget). Returns false when the method failed (CG: iteration cap).
+bool solveSplit(const SplitSystem& S, bool useCG, double residualTarget, int cgMaxIterations, VecX& x,
+                MetricResult& res) {
+  const int nF = static_cast<int>(S.bm.size());
+  VecX m(nF);
+  VecXC z(nF);
+  for (int t = 0; t < nF; ++t) {
+    m[t] = x[3 * t];
+    z[t] = {x[3 * t + 1], x[3 * t + 2]};
+  }
+  if (useCG) {
+    CpuTimer ts;
+    bool ok = true;
+    const double target = residualTarget / std::sqrt(2.0);
+    {
+      Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper> cg;
+      cg.setMaxIterations(cgMaxIterations);
+      const double bn = S.bm.norm();
+      if (bn > 0) {
+        cg.setTolerance(target / bn);
+        cg.compute(S.Hm);
+        m = cg.solveWithGuess(S.bm, m);
+        res.cg_iterations += static_cast<int>(cg.iterations());
+        ok = ok && cg.info() == Eigen::Success;
+      } else {
+        m.setZero();
+      }
+    }
+    {
+      Eigen::ConjugateGradient<SpMatC, Eigen::Lower | Eigen::Upper> cg;
+      cg.setMaxIterations(cgMaxIterations);
+      const double bn = S.bz.norm();
+      if (bn > 0) {
+        cg.setTolerance(target / bn);
+        cg.compute(S.Hz);
+        z = cg.solveWithGuess(S.bz, z);
+        res.cg_iterations += static_cast<int>(cg.iterations());
+        ok = ok && cg.info() == Eigen::Success;
+      } else {
+        z.setZero();
+      }
+    }
+    res.time_solve_s += ts.seconds();
+    if (!ok) return false;
+  } else {
+    CpuTimer tf;
+    Eigen::SimplicialLDLT<SpMat, Eigen::Lower> lm;
+    Eigen::SimplicialLDLT<SpMatC, Eigen::Lower> lz;
+    lm.compute(S.Hm);
+    lz.compute(S.Hz);
+    res.time_factor_s += tf.seconds();
+    res.factorizations += 2;
+    if (lm.info() != Eigen::Success || lz.info() != Eigen::Success) return false;
+    CpuTimer ts;
+    m = lm.solve(S.bm);
+    z = lz.solve(S.bz);
+    res.time_solve_s += ts.seconds();
+  }
+  for (int t = 0; t < nF; ++t) {
+    x[3 * t] = m[t];
+    x[3 * t + 1] = z[t].real();
+    x[3 * t + 2] = z[t].imag();
+  }
+  return x.allFinite();
+}
+
 std::string sci(double v) {
   std::ostringstream s;
   s.precision(4);
@@ -424,13 +681,16 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       res.status = Status::invalid("metric: geometry does not match the mesh");
       return res;
     }
-    if (options.max_iterations < 1 || !(options.energy_tol >= 0) || !(options.gradient_tol >= 0) ||
+    if (options.max_iterations < 0 || options.cg_max_iterations < 1 || !(options.cg_tolerance > 0) || !(options.energy_tol >= 0) || !(options.gradient_tol >= 0) ||
         !(options.initial_damping >= 0) || options.max_line_search < 0) {
       res.status = Status::invalid("metric: options out of range");
       return res;
     }
     Problem pb(mesh, geometry, constraints);
-    if (Status s = pb.build(); !s.ok()) {
+    CpuTimer tb;
+    const Status bs = pb.build();
+    res.time_build_s = tb.seconds();
+    if (Status s = bs; !s.ok()) {
       res.status = s;
       return res;
     }
@@ -459,6 +719,9 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       res.energy_direction = parts[kDirection];
       res.energy_curve = parts[kCurve];
       diagnostics(constraints, xb, res);
+      VecX g;
+      pb.gradientHalf(xb, g);
+      res.gradient_final = 2 * g.norm();
       res.time_s = timer.seconds();
     };
 
@@ -468,6 +731,11 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       return res;
     }
     res.energy_initial = E;
+    {
+      VecX g;
+      pb.gradientHalf(x, g);
+      res.gradient_initial = 2 * g.norm();
+    }
     res.energy_history.push_back(E);
     if (reportProgress(progress, "metric", 0, "iteration 0, energy " + sci(E))) {
       finish(x);
@@ -481,31 +749,107 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
     Eigen::SimplicialLDLT<SpMat> ldlt;
     bool analyzed = false;
     auto factor = [&](const SpMat& M) {
+      CpuTimer tf;
       if (!analyzed) {
         ldlt.analyzePattern(M);
         analyzed = true;
       }
       ldlt.factorize(M);
+      res.time_factor_s += tf.seconds();
+      ++res.factorizations;
       return ldlt.info() == Eigen::Success;
     };
 
+    // Preconditioned CG on M dx = −Jtr with the current factorization as preconditioner, stopping at
+    // ‖M dx + Jtr‖ ≤ kInexactTol ‖Jtr‖ (an inexact Gauss–Newton step: still a descent direction, and
+    // the line search keeps E monotone). False when the cap is reached.
+    auto frozenPcg = [&](const SpMat& M, const VecX& g, VecX& dx, MetricResult& r) {
+      CpuTimer tsv;
+      dx = VecX::Zero(g.size());
+      VecX res_ = -g, z = ldlt.solve(res_), p = z;
+      double rz = res_.dot(z);
+      const double target = kInexactTol * g.norm();
+      bool ok = false;
+      for (int k = 0; k < kFrozenCgIterations; ++k) {
+        const VecX Mp = M * p;
+        const double pMp = p.dot(Mp);
+        if (!(pMp > 0)) break;
+        const double a = rz / pMp;
+        dx += a * p;
+        res_ -= a * Mp;
+        ++r.cg_iterations;
+        if (res_.norm() <= target) {
+          ok = true;
+          break;
+        }
+        z = ldlt.solve(res_);
+        const double rzNew = res_.dot(z);
+        p = z + (rzNew / rz) * p;
+        rz = rzNew;
+      }
+      r.time_solve_s += tsv.seconds();
+      return ok && dx.allFinite();
+    };
+
     res.linear = !pb.hasNonlinear();
-    if (res.linear) {
-      // Linear least squares: one factorization, x = x0 − H⁻¹ Jᵀr.
-      pb.normalEquations(x, H, Jtr);
-      if (!factor(H)) {
-        res.status = Status::internal("metric: normal equations not positive definite");
+    if (res.linear && options.max_iterations >= 1) {
+      // Linear least squares: x = (AᵀA)⁻¹ Aᵀb, split into the m and z = p + iq systems (above).
+      const SplitSystem S{pb.Hm(), pb.Hz(), pb.bmRhs(), pb.bzRhs()};
+      // Faces carrying a data term (scale or double constraint) with their targets in (m, p, q).
+      std::vector<char> hasData(nF, 0);
+      VecX targets = VecX::Zero(3 * nF);
+      double dataArea = 0;
+      for (const auto& sc : constraints.scales) {
+        targets.segment<3>(3 * sc.face) = Vec3d(-2 * std::log(sc.s), 0, 0);
+        hasData[sc.face] = 1;
+      }
+      for (const auto& d : constraints.doubles) {
+        targets.segment<3>(3 * d.face) = toMpq(d.logG);
+        hasData[d.face] = 1;
+      }
+      for (int t = 0; t < nF; ++t)
+        if (hasData[t]) dataArea += geometry.area[t];
+      VecX xs = x;
+      bool useCG = false;
+      switch (options.linear_solver) {
+        case MetricLinearSolver::Direct: useCG = false; break;
+        case MetricLinearSolver::ConjugateGradient: useCG = true; break;
+        case MetricLinearSolver::Auto:
+          useCG = nF > kDirectMaxFaces && dataArea >= kConjugateGradientMinDataArea * geometry.totalArea;
+          break;
+      }
+      double ref = 0;
+      if (useCG) {
+        // Reference residual at the start, then the CG guess: the start (warm start) or, without one,
+        // the data targets themselves (the solution is their smoothed version, so the remaining error
+        // is high-frequency, which Jacobi-preconditioned CG removes fastest).
+        // ‖∇E(start)‖/2 = ‖AᵀA x_start − Aᵀb‖: the reference of the gradient test.
+        {
+          CpuTimer ta;
+          VecX Jtr0;
+          pb.linearGradient(x, Jtr0);
+          ref = Jtr0.norm();
+          res.time_assembly_s += ta.seconds();
+        }
+        if (!warmStart)
+          for (int t = 0; t < nF; ++t)
+            if (hasData[t]) xs.segment<3>(3 * t) = targets.segment<3>(3 * t);
+      }
+      bool solved = solveSplit(S, useCG, options.cg_tolerance * ref, options.cg_max_iterations, xs, res);
+      if (!solved && useCG) {  // CG hit its cap (ill-conditioned design): factorize instead
+        xs = x;
+        res.cg_fallback = true;
+        solved = solveSplit(S, false, 0, 0, xs, res);
+      }
+      if (!solved) {
+        res.status = Status::internal("metric: linear solve failed (normal equations not positive definite or non-finite)");
         return res;
       }
-      const VecX dx = ldlt.solve(-Jtr);
-      if (!dx.allFinite()) {
-        res.status = Status::internal("metric: linear solve produced non-finite values");
-        return res;
-      }
-      const VecX xn = x + dx;
-      const double En = pb.energy(xn);
+      CpuTimer te;
+      const double En = pb.energy(xs);
+      res.time_energy_s += te.seconds();
       if (En <= E) {
-        x = xn;
+        x = xs;
         E = En;
       }
       res.iterations = 1;
@@ -517,11 +861,78 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       return res;
     }
 
+    // Starting guess for designs with single lengths (Gauss–Newton's slowest part is carrying their
+    // sizes, ln dᵀgd = −2 ln l ≈ 5..10, from the strips into the whole mesh through the smoothness):
+    // the minimizer of the energy restricted to isotropic metrics g = e^m I with P linearized at its
+    // zero (P ≈ ½ (m + 2 ln l), so weight ¼ w_d|t|/|D|); the linear part and the curve terms are
+    // exact there (ln dᵀ e^m d = m). Only the start changes, never the energy; kept only when it
+    // lowers E.
+    if (!warmStart && !constraints.lengths.empty() && options.max_iterations >= 1 && nF <= kDirectMaxFaces) {
+      CpuTimer ta;
+      double areaD = 0;
+      {
+        std::vector<char> seen(nF, 0);
+        auto mark = [&](int t) {
+          if (!seen[t]) areaD += geometry.area[t];
+          seen[t] = 1;
+        };
+        for (const auto& d : constraints.doubles) mark(d.face);
+        for (const auto& l : constraints.lengths) mark(l.face);
+        for (const auto& a : constraints.angles) mark(a.face);
+      }
+      std::vector<Triplet> trip;
+      VecX bm = pb.bmRhs();
+      for (const auto& l : constraints.lengths) {
+        const double w = 0.25 * constraints.w_d * geometry.area[l.face] / areaD;
+        trip.emplace_back(l.face, l.face, w);
+        bm[l.face] += w * (-2 * std::log(l.l));
+      }
+      // The curve terms are exactly linear in m for isotropic metrics (ln dᵀ e^m I d = m).
+      double areaC = 0;
+      {
+        std::vector<char> seen(nF, 0);
+        for (const auto& c : constraints.curves) {
+          if (!seen[c.face]) areaC += geometry.area[c.face];
+          seen[c.face] = 1;
+        }
+      }
+      auto addPair = [&](int a, int b, double w, double ra) {  // w (m_a − m_b − ra)²
+        trip.emplace_back(a, a, w);
+        trip.emplace_back(b, b, w);
+        trip.emplace_back(a, b, -w);
+        trip.emplace_back(b, a, -w);
+        bm[a] += w * ra;
+        bm[b] -= w * ra;
+      };
+      for (const auto& c : constraints.curves) {
+        if (c.faceN >= 0)  // w [(m_n − m_t)/h − 2r]² = w/h² (m_n − m_t − 2 r h)²
+          addPair(c.faceN, c.face, constraints.w_c * geometry.area[c.face] / areaC / (c.hN * c.hN), 2 * c.r * c.hN);
+        if (c.faceAcross >= 0)
+          addPair(c.face, c.faceAcross, constraints.w_c * 0.5 * (geometry.area[c.face] + geometry.area[c.faceAcross]) / areaC, 0);
+      }
+      SpMat D(nF, nF);
+      D.setFromTriplets(trip.begin(), trip.end());
+      const SpMat Hm = pb.Hm() + D;
+      const SplitSystem S{Hm, pb.Hz(), bm, pb.bzRhs()};
+      res.time_assembly_s += ta.seconds();
+      VecX xs = x;
+      if (solveSplit(S, false, 0, 0, xs, res)) {
+        CpuTimer te;
+        const double Es = pb.energy(xs);
+        res.time_energy_s += te.seconds();
+        if (std::isfinite(Es) && Es < E) {
+          x = xs;
+          E = Es;
+          res.start_from_linearized = true;
+        }
+      }
+    }
+
     double mu = options.initial_damping;
     double g0 = -1, relDec = std::numeric_limits<double>::infinity();
     std::string why = "iteration limit reached";
     for (int it = 1; it <= options.max_iterations; ++it) {
-      pb.normalEquations(x, H, Jtr);
+      { CpuTimer ta; pb.normalEquations(x, H, Jtr); res.time_assembly_s += ta.seconds(); }
       const double gradNorm = 2 * Jtr.norm();  // ∇E = 2 Jᵀr
       if (!std::isfinite(gradNorm)) {
         why = "non-finite gradient";
@@ -537,26 +948,45 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       double En = E, pred = 0;
       VecX xn;
       for (int tries = 0; tries < 12 && !accepted; ++tries) {
-        if (!factor(SpMat(H + (mu * pb.meanDiag_) * I))) {
-          mu = std::max(10 * mu, 1e-12);
-          continue;
+        const SpMat M = H + (mu * pb.meanDiag_) * I;
+        VecX dx;
+        // The last factorization (of a nearby Gauss–Newton matrix) preconditions CG on this one; a
+        // fresh factorization only when that does not reach kInexactTol within kFrozenCgIterations.
+        bool solved = analyzed && frozenPcg(M, Jtr, dx, res);
+        if (!solved) {
+          if (!factor(M)) {
+            mu = std::max(10 * mu, 1e-12);
+            continue;
+          }
+          CpuTimer tsv;
+          dx = ldlt.solve(-Jtr);
+          res.time_solve_s += tsv.seconds();
         }
-        const VecX dx = ldlt.solve(-Jtr);
         if (!dx.allFinite()) {
           mu = std::max(10 * mu, 1e-12);
           continue;
         }
         pred = -Jtr.dot(dx);  // first-order predicted decrease / 2
+        const double dHd = dx.dot(H * dx);
         double alpha = 1;
         for (int ls = 0; ls <= options.max_line_search; ++ls, alpha *= 0.5) {
           xn = x + alpha * dx;
-          En = pb.energy(xn);
+          CpuTimer te; En = pb.energy(xn); res.time_energy_s += te.seconds();
           if (std::isfinite(En) && En <= E) {
             accepted = true;
             break;
           }
         }
         if (!accepted) mu = std::max(10 * mu, 1e-12);
+        else {
+          // Levenberg–Marquardt gain ratio: actual decrease over the Gauss–Newton model's,
+          // E(x + h) ≈ E + 2 hᵀJᵀr + hᵀJᵀJh for h = α dx. A poor model (or a shortened step)
+          // raises the damping, a good full step lowers it.
+          const double model = 2 * alpha * pred - alpha * alpha * dHd;
+          const double rho = model > 0 ? (E - En) / model : 0;
+          if (alpha == 1 && rho > 0.75) mu = mu / 3;
+          else if (alpha < 1 || rho < 0.25) mu = std::max(4 * mu, 1e-8);
+        }
       }
       if (!accepted) {
         // No decrease possible: at a minimum to rounding if the predicted decrease is negligible.
@@ -569,7 +999,6 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       E = En;
       res.iterations = it;
       res.energy_history.push_back(E);
-      mu = mu / 3;
       if (reportProgress(progress, "metric", double(it) / options.max_iterations,
                          "iteration " + std::to_string(it) + ", energy " + sci(E))) {
         finish(x);

@@ -21,11 +21,19 @@
 // conformal factor, and parallel anisotropy on flat parts); this keeps the normal equations SPD
 // while moving a constrained optimum by a relative ≤ τ / w (1e-10 for the default weights 0.01).
 //
-// Unknowns: (m, p, q) per face (𝔤 = m I + [[p, q], [q, −p]]); transport leaves m alone and rotates
-// (p, q), so a linear design's normal equations split into a trace block and an anisotropy block.
-// Every term is a squared residual, so the Gauss–Newton matrix JᵀJ is assembled with a fixed sparsity
-// pattern (analyzed once by SimplicialLDLT, factorized per iteration). When only linear terms are
-// present (smoothness, scales, doubles) the problem is solved by one factorization.
+// Unknowns: (m, p, q) per face (𝔤 = m I + [[p, q], [q, −p]]); transport leaves m alone and is a
+// phase on z = p + iq, so the linear terms (smoothness, scales, doubles, gauge) split exactly into a
+// real #F least-squares problem in m and a complex one in z (trace and anisotropy decouple).
+// Solvers:
+//  - linear designs: the two split normal equations, by sparse LDLᵀ (AMD) up to kDirectMaxFaces
+//    faces, above that (when scales/doubles cover ≥ half the area, so the system is well
+//    conditioned) by Jacobi-preconditioned CG started from the data targets (stopping at
+//    ‖∇E‖ ≤ cg_tolerance ‖∇E(start)‖; a direct solve if CG reaches its cap). One "iteration".
+//  - otherwise Gauss–Newton with Levenberg–Marquardt damping (gain-ratio update) and a monotone
+//    backtracking line search on the interleaved 3#F system, whose pattern is analyzed once; the last
+//    factorization preconditions CG for the next systems (inexact steps, relative residual 1e-3),
+//    refactorizing only when that needs more than a few CG iterations. Designs with single lengths
+//    start from the isotropic, linearized problem's minimizer when that lowers E.
 #pragma once
 #include <vector>
 
@@ -41,13 +49,28 @@
 namespace mf {
 
 constexpr double kGaugeWeight = 1e-12;
+// Linear designs (MetricLinearSolver::Auto): up to this many faces the split normal equations are
+// factorized (exact, and fast at this size); above it, when data terms (scales, doubles) cover at
+// least kConjugateGradientMinDataArea of the area (so the system is well conditioned: its smallest
+// eigenvalue is the data weight), Jacobi-preconditioned CG solves them.
+constexpr int kDirectMaxFaces = 15000;
+constexpr double kConjugateGradientMinDataArea = 0.5;
+
+enum class MetricLinearSolver {
+  Auto,               // see kDirectMaxFaces
+  Direct,             // sparse LDLᵀ of the m and z = p + iq systems
+  ConjugateGradient,  // Jacobi-preconditioned CG (falls back to Direct at cg_max_iterations)
+};
 
 struct MetricOptions {
-  int max_iterations = 50;        // Gauss–Newton iterations (outer)
+  int max_iterations = 50;        // Gauss–Newton iterations (outer); 0: only evaluate the start
   double energy_tol = 1e-9;       // stop when the relative energy decrease of a step is below this ...
   double gradient_tol = 1e-6;     // ... and ‖∇E‖ ≤ gradient_tol · ‖∇E(start)‖ (or E ≤ 1e-28)
   double initial_damping = 1e-8;  // Levenberg–Marquardt μ, relative to the mean diagonal of JᵀJ
   int max_line_search = 12;       // halvings of the step before the damping is raised
+  MetricLinearSolver linear_solver = MetricLinearSolver::Auto;  // how a linear design is solved
+  double cg_tolerance = 1e-7;     // CG stops at ‖∇E‖ ≤ cg_tolerance · ‖∇E(start)‖ (10× below gradient_tol)
+  int cg_max_iterations = 3000;   // per block; then the direct factorization is used
 };
 
 struct MetricResult {
@@ -58,6 +81,7 @@ struct MetricResult {
   bool linear = false;            // only linear terms: one factorization
   double energy_initial = 0, energy_final = 0;
   std::vector<double> energy_history;  // energy after each iteration, [0] = initial
+  double gradient_initial = 0, gradient_final = 0;  // ‖∇E‖ at the start and at the result
   // Energy parts at the final metric (same weights as E): smoothness, scale, direction, curve.
   double energy_smoothness = 0, energy_scale = 0, energy_direction = 0, energy_curve = 0;
   // Table 1's S_δ: mean over sizing constraints of |l_g − l| / l · 100 with l_g = 1/√(dᵀ g d); every
@@ -74,6 +98,13 @@ struct MetricResult {
   double alignment_error_p50 = 0, alignment_error_p90 = 0;
   double alignment_error_initial_p50 = 0, alignment_error_initial_p90 = 0;  // same for g = ḡ = I
   double time_s = 0;
+  // Where the time went (profiling; process CPU seconds): building the problem, assembling the Gauss–Newton
+  // systems, factorizations (symbolic + numeric), linear solves, energy evaluations (line search and
+  // diagnostics), and how many factorizations / CG iterations were done.
+  double time_build_s = 0, time_assembly_s = 0, time_factor_s = 0, time_solve_s = 0, time_energy_s = 0;
+  int factorizations = 0, cg_iterations = 0;
+  bool start_from_linearized = false;  // Gauss–Newton started from the linearized lengths' solution
+  bool cg_fallback = false;       // CG reached cg_max_iterations and the direct solve was used
 };
 
 MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const MetricConstraints& constraints,

@@ -1,13 +1,23 @@
 #include "core/pipeline/design_field_constraints.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "core/metric/metric_constraints.h"
+
 namespace mf {
 
-FieldConstraintsResult designFieldConstraints(const Mesh& mesh, const Geometry& geometry, const Design& design) {
+bool sameRepresentative(double angle, int N) {
+  const double turns = N * angle / (2 * kPi);
+  return std::abs(turns - std::round(turns)) < kSameRepresentativeTol * std::max(1.0, std::abs(turns));
+}
+
+FieldConstraintsResult designFieldConstraints(const Mesh& mesh, const Geometry& geometry, const Design& design,
+                                              const FieldConstraintsOptions& options) {
   FieldConstraintsResult r;
   const int F = static_cast<int>(mesh.n_faces());
+  const int N = design.params.symmetry;
   auto add = [&](const std::string& where, int face, const Vec3& d) {
     if (face < 0 || face >= F) {
       r.status = Status::invalid(where + ".face: " + std::to_string(face) + " is not a face (mesh has " +
@@ -26,13 +36,25 @@ FieldConstraintsResult designFieldConstraints(const Mesh& mesh, const Geometry& 
     r.constraints.push_back(DirectionConstraint{face, p.normalized(), 1.0});
     return true;
   };
+  if (!(options.curvature_weight >= 0) || !std::isfinite(options.curvature_weight)) {
+    r.status = Status::invalid("field constraints: curvature_weight must be finite and >= 0");
+    return r;
+  }
   for (std::size_t i = 0; i < design.directions.size(); ++i)
     if (!add("directions[" + std::to_string(i) + "]", design.directions[i].face, design.directions[i].direction))
       return r;
-  for (std::size_t i = 0; i < design.frames.size(); ++i)
-    if (!add("frames[" + std::to_string(i) + "]", design.frames[i].face, design.frames[i].d1)) return r;
-  for (std::size_t i = 0; i < design.angles.size(); ++i)
-    if (!add("angles[" + std::to_string(i) + "]", design.angles[i].face, design.angles[i].d1)) return r;
+  // Double constraints: d1 and d2 (Eq. 10 puts d2 at the g-angle 2kπ/N, the same representative).
+  for (std::size_t i = 0; i < design.frames.size(); ++i) {
+    const std::string where = "frames[" + std::to_string(i) + "]";
+    if (!add(where + ".d1", design.frames[i].face, design.frames[i].d1)) return r;
+    if (!add(where + ".d2", design.frames[i].face, design.frames[i].d2)) return r;
+  }
+  // Angle constraints: the metric puts d2 at the g-angle 2π/N from d1.
+  for (std::size_t i = 0; i < design.angles.size(); ++i) {
+    const std::string where = "angles[" + std::to_string(i) + "]";
+    if (!add(where + ".d1", design.angles[i].face, design.angles[i].d1)) return r;
+    if (!add(where + ".d2", design.angles[i].face, design.angles[i].d2)) return r;
+  }
   // User curves: each segment's chord, on the faces of both its end points.
   for (std::size_t i = 0; i < design.curves.size(); ++i) {
     const auto& pts = design.curves[i].points;
@@ -77,6 +99,35 @@ FieldConstraintsResult designFieldConstraints(const Mesh& mesh, const Geometry& 
       }
     }
   }
+  // Automatic principal-curvature frames: the S_d directions of the metric stage's own double
+  // constraints (same faces, same clamped lengths), see the header.
+  if (design.autos.curvature && options.curvature_weight > 0) {
+    MetricConstraintsResult mc = buildMetricConstraints(mesh, geometry, design);
+    if (!mc.status.ok()) {
+      r.status = mc.status;
+      return r;
+    }
+    const double lnRatioMax = std::log(design.autos.curvature_ratio_max);
+    for (const LogTarget& lt : mc.constraints.doubles) {
+      if (lt.source != "autos.curvature") continue;
+      double w = options.curvature_weight;
+      if (options.curvature_confidence) {
+        const double p = 0.5 * (lt.logG(0, 0) - lt.logG(1, 1)), q = 0.5 * (lt.logG(0, 1) + lt.logG(1, 0));
+        const double rho = std::hypot(p, q);  // = ln(l_big / l_small)
+        w *= lnRatioMax > 0 ? std::min(1.0, rho / lnRatioMax) : 0.0;
+      }
+      if (!(w > 0)) continue;
+      const Vec2 d1 = lt.F.col(0).normalized(), d2 = lt.F.col(1).normalized();
+      if (!d1.allFinite() || !d2.allFinite()) continue;
+      r.constraints.push_back(DirectionConstraint{lt.face, d1, w});
+      ++r.curvatureConstraints;
+      if (sameRepresentative(std::acos(std::clamp(lt.cosAngle, -1.0, 1.0)), N)) {
+        r.constraints.push_back(DirectionConstraint{lt.face, d2, w});
+        ++r.curvatureConstraints;
+      }
+    }
+  }
+  r.status = Status::success();
   return r;
 }
 

@@ -19,6 +19,17 @@ double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(
 
 enum class Where { Face, Edge, Vertex };
 
+// How a traced grid line ended; every failure is a problem kind of its own.
+enum class TraceEnd { Ok, Boundary, NotInteger, NoGridPoint, Fold, Vertex, TooLong };
+constexpr int kTraceFailures = 7;
+const char* const kTraceKind[kTraceFailures] = {"", "trace_left_surface", "trace_non_integer_end", "trace_no_grid_point",
+                                               "trace_into_fold", "trace_vertex_turn", "trace_too_long"};
+const char* const kTraceWhy[kTraceFailures] = {
+    "", "grid lines that leave the surface through its boundary",
+    "grid lines whose unit step does not end at an integer point (the map is not an integer-grid map there)",
+    "grid lines that end at an integer point no face holds", "grid lines that run into a folded face",
+    "grid lines through a mesh vertex that continue in no face", "grid lines that cross too many faces"};
+
 struct Sector {          // the part of a face around a grid point, in that face's chart
   int face;
   Vec2 at;               // the grid point in this face's uv
@@ -29,10 +40,10 @@ struct Sector {          // the part of a face around a grid point, in that face
 struct HalfEdge {
   int from = -1, to = -1;
   int face = -1;         // face the trace starts in
-  Vec2 dir;              // start direction in that face's chart
+  Vec2 dir = Vec2::Zero();      // start direction in that face's chart
   double angle = 0;      // ordering key around `from`
   int endFace = -1;      // face the trace ends in
-  Vec2 arrival;          // direction at the end, in endFace's chart
+  Vec2 arrival = Vec2::Zero();  // direction at the end, in endFace's chart
   int twin = -1, next = -1;
 };
 
@@ -83,12 +94,14 @@ class Extractor {
     result.gridPoints = points_.size();
     for (int p = 0; p < static_cast<int>(points_.size()); ++p) buildOutgoing(p);
 
-    std::vector<int> leftSurface, unmatched;
+    std::vector<int> unmatched;
+    std::vector<std::vector<int>> failed(kTraceFailures);
     for (auto& h : halfedges_) {
-      if (!trace(h)) leftSurface.push_back(h.face);
+      TraceEnd end = trace(h);
+      if (end != TraceEnd::Ok) failed[static_cast<int>(end)].push_back(h.face);
     }
-    if (!leftSurface.empty())
-      addProblem(result, "trace_left_surface", "grid lines that end outside the surface or at no grid point", leftSurface);
+    for (int k = 1; k < kTraceFailures; ++k)
+      if (!failed[k].empty()) addProblem(result, kTraceKind[k], kTraceWhy[k], failed[k]);
     pairTwins(unmatched);
     if (!unmatched.empty()) addProblem(result, "unpaired_edge", "grid edges without a partner in the opposite direction", unmatched);
     linkFaces(result);
@@ -323,7 +336,7 @@ class Extractor {
     return false;
   }
 
-  bool trace(HalfEdge& h) {
+  TraceEnd trace(HalfEdge& h) {
     int f = h.face;
     Vec2 p = starts_[&h - halfedges_.data()];
     Vec2 d = h.dir;
@@ -344,13 +357,13 @@ class Extractor {
       if (bestK < 0 || best >= remaining - kStepTol) {
         Vec2 q = p + remaining * d;
         Vec2 qi(std::round(q.x()), std::round(q.y()));
-        if ((q - qi).norm() > 1e-4) return false;
+        if ((q - qi).norm() > 1e-4) return TraceEnd::NotInteger;
         int id = locate(f, qi, false);
-        if (id < 0) return false;
+        if (id < 0) return TraceEnd::NoGridPoint;
         h.to = id;
         h.endFace = f;
         h.arrival = d;
-        return true;
+        return TraceEnd::Ok;
       }
       Vec2 x = p + best * d;
       remaining -= best;
@@ -361,21 +374,21 @@ class Extractor {
       else if ((x - b).norm() <= kOnTol) vAt = (bestK + 1) % 3;
       if (vAt >= 0) {
         Vec2 at;
-        if (!turnAroundVertex(vtx_[f][vAt], f, d, at)) return false;
+        if (!turnAroundVertex(vtx_[f][vAt], f, d, at)) return TraceEnd::Vertex;
         p = at;  // the edges through the vertex contain p and are skipped
         continue;
       }
       auto hk = he_[f][bestK];
       auto opp = mesh_.opposite_halfedge_handle(hk);
-      if (mesh_.is_boundary(opp)) return false;
+      if (mesh_.is_boundary(opp)) return TraceEnd::Boundary;
       int e = mesh_.edge_handle(hk).idx();
       int g = mesh_.face_handle(opp).idx();
-      if (flipped_[g]) return false;
+      if (flipped_[g]) return TraceEnd::Fold;
       p = mapPoint(e, f, x);
       d = mapDir(e, f, d);
       f = g;
     }
-    return false;
+    return TraceEnd::TooLong;
   }
 
   void pairTwins(std::vector<int>& unmatched) {

@@ -32,7 +32,9 @@ struct QuadMesh {
 };
 
 struct QuadProblem {
-  std::string kind;       // "trace_left_surface", "non_quad_face", "unpaired_edge", "fold_over"
+  std::string kind;       // "fold_over", "trace_left_surface" (through the boundary), "trace_non_integer_end",
+                          // "trace_no_grid_point", "trace_into_fold", "trace_vertex_turn", "trace_too_long",
+                          // "unpaired_edge", "non_quad_face"
   std::string message;
   std::vector<int> faces; // input faces where it happens (up to 20)
   std::size_t count = 0;

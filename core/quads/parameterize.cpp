@@ -3,6 +3,7 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/common/timer.h"
@@ -13,6 +14,10 @@ namespace {
 
 using SpMat = Eigen::SparseMatrix<double>;
 using Triplet = Eigen::Triplet<double>;
+
+constexpr double kStiffenFactor = 4;    // stiffness multiplier per stiffening round on folded faces and their neighbours
+constexpr double kMaxStiffness = 256;   // cap: beyond it the energy's conditioning suffers more than the folds gain
+constexpr double kMaxPenaltyBoost = 16; // the penalty weight follows the stiffness up to this factor (see solve)
 
 // A hard linear constraint Σ coef·x[index] = rhs.
 struct Constraint {
@@ -102,27 +107,42 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   const int nX = 2 * wedges.count;
   auto uvar = [&](int face, int corner, int k) { return 2 * wedges.ofCorner[3 * face + corner] + k; };
 
-  // Energy (Eq. 9): Σ_t |t| ‖J_t − F_t⁻¹/h‖²_F, J_t = Σ_c u_c ∇φ_cᵀ (linear in the corner uvs).
-  std::vector<Triplet> hTrip;
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nX);
+  // Energy (Eq. 9): Σ_t s_t |t| ‖J_t − F_t⁻¹/h‖²_F, J_t = Σ_c u_c ∇φ_cᵀ (linear in the corner uvs).
+  // s_t = 1, raised on folded faces by the stiffening below (Bommes et al. 2009, Sec. 5).
+  std::vector<std::array<Vec2, 3>> grads(nF);
   for (int t = 0; t < nF; ++t) {
     const auto& p = geometry.cornerUV[t];
     double A2 = (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
-    Vec2 grad[3];
     for (int c = 0; c < 3; ++c) {
       Vec2 d = p[(c + 2) % 3] - p[(c + 1) % 3];
-      grad[c] = Vec2(-d.y(), d.x()) / A2;
+      grads[t][c] = Vec2(-d.y(), d.x()) / A2;
     }
-    Mat2 target = cut.frame[t].inverse() / h;
-    double w = geometry.area[t];
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
-        for (int c = 0; c < 3; ++c) {  // residual = Σ_c grad[c][b] · u_c[a] − target(a, b)
-          int i = uvar(t, c, a);
-          rhs[i] += w * grad[c][b] * target(a, b);
-          for (int d = 0; d < 3; ++d) hTrip.emplace_back(i, uvar(t, d, a), w * grad[c][b] * grad[d][b]);
-        }
   }
+  std::vector<double> stiffness(nF, 1.0);
+  std::vector<Triplet> hTrip;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nX);
+  auto assembleEnergy = [&]() {
+    hTrip.clear();
+    rhs.setZero();
+    for (int t = 0; t < nF; ++t) {
+      const auto& grad = grads[t];
+      Mat2 target = cut.frame[t].inverse() / h;
+      double w = geometry.area[t] * stiffness[t];
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b)
+          for (int c = 0; c < 3; ++c) {  // residual = Σ_c grad[c][b] · u_c[a] − target(a, b)
+            int i = uvar(t, c, a);
+            rhs[i] += w * grad[c][b] * target(a, b);
+            for (int d = 0; d < 3; ++d) hTrip.emplace_back(i, uvar(t, d, a), w * grad[c][b] * grad[d][b]);
+          }
+    }
+  };
+  assembleEnergy();
+  // The uv area a face should have, |t| / (h² |det F_t|); a face whose uv area falls below
+  // kMinAreaRatio of it is degenerate (collapsed onto a line or a point) and counts as a fold.
+  std::vector<double> targetArea(nF);
+  for (int t = 0; t < nF; ++t) targetArea[t] = geometry.area[t] / (h * h * std::abs(cut.frame[t].determinant()));
+  constexpr double kMinAreaRatio = 1e-3;
 
   // Hard constraints (seams, iso-lines, gauge, rounded values) and the linear forms that must
   // become integers. A seam is written translation-free, (u1_B − u1_A) = R (u0_B − u0_A); its
@@ -164,17 +184,57 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     }
   }
   if (options.align_features) {
+    // Each feature / boundary edge keeps constant the uv coordinate k the frame is most transverse
+    // to. Two edges of one face with the same k would collapse the face onto a line (a curve that
+    // turns inside a face, an ear at a corner): edges are taken best-aligned first, and an edge whose
+    // k is already held constant by another edge of one of its faces is left unconstrained.
+    struct IsoEdge {
+      int e, f, ca, cb, k;
+      double misalignment;  // |along-coordinate of the transverse direction| / |along|: 0 = exact
+      std::array<std::pair<int, int>, 2> faceK;  // (face, k in that face's frame) for both sides
+    };
+    std::vector<IsoEdge> iso;
+    auto edgeK = [&](int f, Mesh::HalfedgeHandle hh, double* mis) {
+      int a = cornerOf(mesh, hh), b = cornerOf(mesh, mesh.next_halfedge_handle(hh));
+      Vec2 d = cut.frame[f].inverse() * (geometry.cornerUV[f][b] - geometry.cornerUV[f][a]);
+      int k = std::abs(d.x()) < std::abs(d.y()) ? 0 : 1;  // the coordinate constant along the edge
+      if (mis) *mis = std::abs(d[k]) / std::max(std::abs(d[1 - k]), 1e-300);
+      return k;
+    };
     for (int e = 0; e < nE; ++e) {
       Mesh::EdgeHandle eh(e);
       if (!geometry.boundary[e] && !geometry.feature[e]) continue;
       auto he = mesh.halfedge_handle(eh, 0);
       if (mesh.is_boundary(he)) he = mesh.opposite_halfedge_handle(he);
-      int f = mesh.face_handle(he).idx();
-      int ca = cornerOf(mesh, he), cb = cornerOf(mesh, mesh.next_halfedge_handle(he));
-      Vec2 d = cut.frame[f].inverse() * (geometry.cornerUV[f][cb] - geometry.cornerUV[f][ca]);
-      int k = std::abs(d.x()) < std::abs(d.y()) ? 0 : 1;  // the coordinate constant along the edge
-      hard.push_back(Constraint{{{uvar(f, ca, k), 1.0}, {uvar(f, cb, k), -1.0}}, 0});
-      integerForms.push_back(Constraint{{{uvar(f, ca, k), 1.0}}, 0});
+      IsoEdge ie;
+      ie.e = e;
+      ie.f = mesh.face_handle(he).idx();
+      ie.ca = cornerOf(mesh, he);
+      ie.cb = cornerOf(mesh, mesh.next_halfedge_handle(he));
+      ie.k = edgeK(ie.f, he, &ie.misalignment);
+      ie.faceK = {std::make_pair(ie.f, ie.k), std::make_pair(-1, 0)};
+      auto oh = mesh.opposite_halfedge_handle(he);
+      if (!mesh.is_boundary(oh)) {
+        int g = mesh.face_handle(oh).idx();
+        // The same coordinate seen from g: the transition across e rotates by r_e quarter turns.
+        ie.faceK[1] = {g, cut.rotation[e] % 2 ? 1 - ie.k : ie.k};
+      }
+      iso.push_back(ie);
+    }
+    std::stable_sort(iso.begin(), iso.end(), [](const IsoEdge& a, const IsoEdge& b) { return a.misalignment < b.misalignment; });
+    std::vector<std::array<char, 2>> held(nF, {0, 0});
+    for (const IsoEdge& ie : iso) {
+      bool collapses = false;
+      for (auto [f, k] : ie.faceK)
+        if (f >= 0 && held[f][k]) collapses = true;
+      if (collapses) {
+        ++result.droppedIsoLines;
+        continue;
+      }
+      for (auto [f, k] : ie.faceK)
+        if (f >= 0) held[f][k] = 1;
+      hard.push_back(Constraint{{{uvar(ie.f, ie.ca, ie.k), 1.0}, {uvar(ie.f, ie.cb, ie.k), -1.0}}, 0});
+      integerForms.push_back(Constraint{{{uvar(ie.f, ie.ca, ie.k), 1.0}}, 0});
     }
   }
   // Gauge: the map is defined up to a translation per connected component. A weak spring on one
@@ -198,15 +258,35 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   }
 
   // Constrained least squares by the augmented Lagrangian: one SPD factorization of
-  // H + w CᵀC per rounding round, multiplier updates until the constraints hold to rounding.
-  SpMat H(nX, nX);
-  H.setFromTriplets(hTrip.begin(), hTrip.end());
+  // M = H + w CᵀC per solve, multiplier updates (warm-started from the previous solve) until the
+  // constraints hold to rounding. M's sparsity pattern is that of H plus every constraint that may
+  // ever be imposed (the integer forms enter with weight 0 until rounded), so the symbolic analysis
+  // (fill-reducing ordering) is done once and every later solve is a numeric factorization only.
   double meanDiag = 0;
-  for (int i = 0; i < nX; ++i) meanDiag += H.coeff(i, i);
-  meanDiag = nX > 0 ? meanDiag / nX : 1;
-  for (int i : gaugeVars) hTrip.emplace_back(i, i, 1e-8 * meanDiag);
-  H.setFromTriplets(hTrip.begin(), hTrip.end());
-  const double w = 1e4 * meanDiag;
+  {
+    Eigen::VectorXd diag = Eigen::VectorXd::Zero(nX);
+    for (const Triplet& tr : hTrip)
+      if (tr.row() == tr.col()) diag[tr.row()] += tr.value();
+    meanDiag = nX > 0 ? diag.sum() / nX : 1;
+  }
+  if (!(meanDiag > 0) || !std::isfinite(meanDiag)) {
+    result.status = Status::invalid("parameterization energy is degenerate (zero-area faces?)");
+    return result;
+  }
+  // Penalty weight of the augmented Lagrangian: 1e4 above the energy's mean diagonal, so the
+  // multiplier iteration contracts by ~1e-4 per step.
+  double w = 1e4 * meanDiag;
+  std::vector<Constraint> candidates = firstForms;
+  const std::size_t nFirst = firstForms.size();
+  candidates.insert(candidates.end(), integerForms.begin(), integerForms.end());
+
+  std::vector<Triplet> patternTrip;  // weight-0 entries: every candidate's CᵀC pattern
+  for (const Constraint& c : candidates)
+    for (auto [i, a] : c.terms)
+      for (auto [j, b] : c.terms) patternTrip.emplace_back(i, j, 0.0);
+  Eigen::SimplicialLDLT<SpMat> ldlt;
+  bool analyzed = false;
+  Eigen::VectorXd lambda;  // multipliers of `hard`, in order (new rows start at 0)
 
   Eigen::VectorXd x = Eigen::VectorXd::Zero(nX);
   auto evaluate = [&](const Constraint& c) {
@@ -214,22 +294,32 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     for (auto [i, coef] : c.terms) v += coef * x[i];
     return v;
   };
+  int solves = 0;
   // Returns the largest constraint violation (infinity when the system could not be solved).
   // A violation that does not vanish means the constraints are inconsistent.
   auto solve = [&]() -> double {
+    ++solves;
     const int nC = static_cast<int>(hard.size());
-    std::vector<Triplet> ct;
+    std::vector<Triplet> ct, mt = hTrip;
+    mt.insert(mt.end(), patternTrip.begin(), patternTrip.end());
+    for (int i : gaugeVars) mt.emplace_back(i, i, 1e-8 * meanDiag);
     Eigen::VectorXd d(nC);
     for (int r = 0; r < nC; ++r) {
-      for (auto [i, coef] : hard[r].terms) ct.emplace_back(r, i, coef);
+      for (auto [i, coef] : hard[r].terms) {
+        ct.emplace_back(r, i, coef);
+        for (auto [j, b] : hard[r].terms) mt.emplace_back(i, j, w * coef * b);
+      }
       d[r] = hard[r].rhs;
     }
-    SpMat C(nC, nX);
+    SpMat C(nC, nX), M(nX, nX);
     C.setFromTriplets(ct.begin(), ct.end());
-    SpMat M = H + w * SpMat(C.transpose() * C);
-    Eigen::SimplicialLDLT<SpMat> ldlt(M);
+    M.setFromTriplets(mt.begin(), mt.end());
+    if (!analyzed) ldlt.analyzePattern(M), analyzed = true;
+    ldlt.factorize(M);
     if (ldlt.info() != Eigen::Success) return 1e300;
-    Eigen::VectorXd lambda = Eigen::VectorXd::Zero(nC);
+    Eigen::VectorXd old = lambda;
+    lambda = Eigen::VectorXd::Zero(nC);
+    lambda.head(std::min<Eigen::Index>(nC, old.size())) = old.head(std::min<Eigen::Index>(nC, old.size()));
     double violation = 1e300;
     for (int it = 0; it < 40; ++it) {
       Eigen::VectorXd xi = ldlt.solve(rhs + C.transpose() * (w * d - lambda));
@@ -249,6 +339,49 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   };
   constexpr double kFeasible = 1e-7;  // violation (uv units) below which the constraints hold
 
+  // Folded or degenerate faces of the current map: uv area <= kMinAreaRatio · target (the corner
+  // positions cornerUV are CCW in B̄_t, so sign det J = sign of the uv triangle's area).
+  auto foldedFaces = [&](const Eigen::VectorXd& y) {
+    std::vector<int> out;
+    for (int t = 0; t < nF; ++t) {
+      Vec2 u0(y[uvar(t, 0, 0)], y[uvar(t, 0, 1)]), u1(y[uvar(t, 1, 0)], y[uvar(t, 1, 1)]),
+          u2(y[uvar(t, 2, 0)], y[uvar(t, 2, 1)]);
+      Vec2 a = u1 - u0, b = u2 - u0;
+      if (!(0.5 * (a.x() * b.y() - a.y() * b.x()) > kMinAreaRatio * targetArea[t])) out.push_back(t);
+    }
+    return out;
+  };
+  // Stiffening (Bommes et al. 2009, Sec. 5): raise the weight of folded faces and their neighbours
+  // and re-solve, until no face is folded or `rounds` re-solves are spent. The constraints (and the
+  // integers already rounded) stay; only the distortion moves to where it does no harm.
+  auto stiffen = [&](int rounds) {
+    std::vector<int> folded = foldedFaces(x);
+    for (int round = 0; round < rounds && !folded.empty(); ++round) {
+      std::vector<char> bump(nF, 0);
+      for (int t : folded) {
+        bump[t] = 1;
+        for (auto ff : mesh.ff_range(Mesh::FaceHandle(t))) bump[ff.idx()] = 1;
+      }
+      double maxStiffness = 1;
+      for (int t = 0; t < nF; ++t) {
+        if (bump[t]) stiffness[t] = std::min(stiffness[t] * kStiffenFactor, kMaxStiffness);
+        maxStiffness = std::max(maxStiffness, stiffness[t]);
+      }
+      // The multiplier iteration contracts by ~stiffness·meanDiag / w per step: raise w with the
+      // stiffness, but only so far (kMaxPenaltyBoost) that M's condition number (~w / meanDiag)
+      // keeps the solution's rounding error (~cond · 1e-16 · |uv|) far below kFeasible.
+      w = 1e4 * meanDiag * std::min(maxStiffness, kMaxPenaltyBoost);
+      assembleEnergy();
+      Eigen::VectorXd before = x;
+      if (solve() > kFeasible) {
+        x = before;
+        break;
+      }
+      folded = foldedFaces(x);
+    }
+    return static_cast<int>(folded.size());
+  };
+
   if (reportProgress(progress, "parameterization", 0.0, "continuous solve")) {
     result.status = Status::cancelled();
     return result;
@@ -257,16 +390,30 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     result.status = Status::internal("parameterization constraints are inconsistent before rounding");
     return result;
   }
-  // Greedy rounding (MIQ): singular vertices first, then the forms closest to an integer, in
-  // batches that halve when a batch makes the constraints inconsistent; a form that cannot be
-  // rounded alone is left continuous and reported.
-  std::vector<Constraint> candidates = firstForms;
-  const std::size_t nFirst = firstForms.size();
-  candidates.insert(candidates.end(), integerForms.begin(), integerForms.end());
+  result.foldsBeforeRounding = static_cast<int>(foldedFaces(x).size());
+  int folds = stiffen(options.stiffening_rounds);
+
+  // Greedy rounding (MIQ) that refuses fold-overs (in the spirit of Bommes et al. 2013, Sec. 4: an
+  // integer-grid map is only valid without folds, and naive rounding is what creates them):
+  // singular vertices first, then the forms closest to an integer, in batches. A batch is accepted
+  // when the constraints stay consistent and no new face folds; otherwise it is halved. A single
+  // form that would fold faces is tried at its other neighbouring integer; when both fold, the one
+  // folding fewer faces is kept (the map must be integral) and counted in foldingRoundings.
+  // A form whose integer the constraints cannot meet at all is left continuous and reported.
   std::vector<char> done(candidates.size(), 0);
-  int rounded = 0, unroundable = 0, solves = 0;
-  std::size_t batch = std::max<std::size_t>(1, candidates.size() / std::max(1, options.rounding_batches));
-  Eigen::VectorXd accepted = x;
+  int rounded = 0, unroundable = 0, foldingRoundings = 0;
+  const std::size_t maxBatch = std::max<std::size_t>(1, candidates.size() / std::max(1, options.rounding_batches));
+  std::size_t batch = maxBatch;
+  Eigen::VectorXd accepted = x, acceptedLambda = lambda;
+  auto revert = [&](std::size_t before) {
+    hard.resize(before);
+    x = accepted;
+    lambda = acceptedLambda;
+  };
+  auto accept = [&]() {
+    accepted = x;
+    acceptedLambda = lambda;
+  };
   while (true) {
     std::vector<int> open;
     std::vector<double> frac(candidates.size(), 0);
@@ -289,21 +436,46 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       c.rhs = std::round(evaluate(c));
       hard.push_back(c);
     }
-    ++solves;
-    if (solve() <= kFeasible) {
+    bool feasible = solve() <= kFeasible;
+    // Past the solve budget, folds no longer veto a rounding (plain greedy MIQ from there on).
+    const bool foldAware = solves <= options.max_fold_aware_solves;
+    int newFolds = feasible ? static_cast<int>(foldedFaces(x).size()) : 0;
+    if (feasible && (newFolds <= folds || !foldAware)) {
       for (std::size_t k = 0; k < take; ++k) done[open[k]] = 1;
       rounded += static_cast<int>(take);
-      accepted = x;
-      batch = std::min(batch * 2, std::max<std::size_t>(1, candidates.size() / std::max(1, options.rounding_batches)));
+      if (newFolds > folds) foldingRoundings += static_cast<int>(take);
+      folds = newFolds;
+      accept();
+      batch = std::min(batch * 2, maxBatch);
+    } else if (take > 1) {
+      revert(before);
+      batch = std::max<std::size_t>(1, take / 2);
+    } else if (!feasible) {
+      revert(before);
+      done[open[0]] = 1;
+      ++unroundable;
     } else {
-      hard.resize(before);
-      x = accepted;
-      if (take > 1) {
-        batch = std::max<std::size_t>(1, take / 2);
-      } else {
-        done[open[0]] = 1;
-        ++unroundable;
+      // One form, consistent but folding: try the integer on its other side.
+      Eigen::VectorXd firstX = x, firstLambda = lambda;
+      const double n = hard.back().rhs;
+      revert(before);
+      const double v0 = evaluate(candidates[open[0]]);  // its continuous value (x = accepted again)
+      Constraint c = candidates[open[0]];
+      c.rhs = n + (v0 >= n ? 1.0 : -1.0);
+      hard.push_back(c);
+      bool feasible2 = solve() <= kFeasible;
+      int folds2 = feasible2 ? static_cast<int>(foldedFaces(x).size()) : nF + 1;
+      if (folds2 > newFolds) {  // keep the first choice
+        hard.back().rhs = n;
+        x = firstX;
+        lambda = firstLambda;
+        folds2 = newFolds;
       }
+      if (folds2 > folds) ++foldingRoundings;
+      folds = folds2;
+      done[open[0]] = 1;
+      ++rounded;
+      accept();
     }
     if (reportProgress(progress, "parameterization", 1.0 - double(open.size()) / candidates.size(), "rounding")) {
       result.status = Status::cancelled();
@@ -314,8 +486,14 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     result.status = Status::internal("parameterization constraints became inconsistent after rounding");
     return result;
   }
+  if (folds > 0) folds = stiffen(options.stiffening_rounds);
+  result.foldingRoundings = foldingRoundings;
+  result.solves = solves;
+  for (const Constraint& c : candidates) {
+    double v = evaluate(c);
+    result.maxIntegerResidual = std::max(result.maxIntegerResidual, std::abs(v - std::round(v)));
+  }
   result.unroundable = unroundable;
-  result.solves = solves + 2;
   result.integerVariables = rounded;
 
   SeamlessMap& map = result.map;
@@ -334,6 +512,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       map.rotation[e] = cut.rotation[e];
       map.translation[e] = Vec2(std::round(t.x()), std::round(t.y()));
     }
+  map.flippedFaces = foldedFaces(x);
   double energy = 0;
   for (int t = 0; t < nF; ++t) {
     const auto& p = geometry.cornerUV[t];
@@ -343,7 +522,6 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     U << (u[1] - u[0]).x(), (u[2] - u[0]).x(), (u[1] - u[0]).y(), (u[2] - u[0]).y();
     Mat2 J = U * X.inverse();
     energy += geometry.area[t] * (J - cut.frame[t].inverse() / h).squaredNorm();
-    if (!(J.determinant() > 0)) map.flippedFaces.push_back(t);
   }
   result.energy = energy / std::max(geometry.totalArea, 1e-300) * h * h;
   result.seconds = timer.seconds();

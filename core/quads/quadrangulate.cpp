@@ -21,6 +21,14 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
   r.map = param.map;
   r.gridSpacing = param.gridSpacing;
   r.parameterizationSeconds = param.seconds;
+  r.integerVariables = param.integerVariables;
+  r.unroundable = param.unroundable;
+  r.foldingRoundings = param.foldingRoundings;
+  r.droppedIsoLines = param.droppedIsoLines;
+  r.solves = param.solves;
+  r.foldsBeforeRounding = param.foldsBeforeRounding;
+  r.maxIntegerResidual = param.maxIntegerResidual;
+  for (int s : cut.cut.singularity) r.singularities += s != 0;
   if (reportProgress(progress, "quads", 0.0, "extracting")) {
     r.status = Status::cancelled();
     return r;

@@ -24,6 +24,14 @@ struct QuadrangulateResult {
   std::vector<QuadProblem> problems;  // where and why the extraction is not clean (empty when it is)
   double gridSpacing = 0;
   double parameterizationSeconds = 0, extractionSeconds = 0;
+  int singularities = 0;             // singular vertices of the combed field (cut graph)
+  int integerVariables = 0;          // integer conditions met (ParameterizeResult)
+  int unroundable = 0;               // integer conditions left continuous
+  int foldingRoundings = 0;          // roundings kept although they fold faces
+  int droppedIsoLines = 0;           // feature / boundary edges left off the grid (would collapse a face)
+  int solves = 0;                    // linear solves of the parameterization
+  int foldsBeforeRounding = 0;       // folded faces of the continuous map
+  double maxIntegerResidual = 0;     // worst integer condition after rounding
 };
 
 QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, const FrameField& field,

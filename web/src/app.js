@@ -1,61 +1,94 @@
-// App: UI state of the design tool — which mesh (URL parameter, gallery, file picker, drag-and-drop),
-// the direction constraints (with undo/redo), solve/cancel through the SolverClient (wasm in a Web
-// Worker), and the readouts. Drawing is the Viewer's job; solving is the wasm module's.
+// App: UI state of the design tool — which mesh (URL parameter, gallery, file picker, drag-and-drop,
+// restored session), the design (DesignModel: every primitive, parameter and automatic constraint,
+// with undo/redo), solve/cancel through the SolverClient (wasm in a Web Worker), the views and the
+// readouts, save/load/autosave and exports. Drawing is the Viewer's job; solving is the wasm module's.
 import { SolverClient } from '@metricframe/solver-client';
 import { Viewer } from './viewer.js';
-import { DirectionTool } from './direction_tool.js';
-import { ConstraintList } from './constraint_list.js';
-import { computeMeshInfo, angleToNearestVector } from './mesh_info.js';
+import { SurfaceTools } from './surface_tools.js';
+import { DesignModel, kDefaultParams, kDefaultAutos, kParamRanges } from './design_model.js';
+import { computeMeshInfo, angleToNearestVector, projectOntoFace, cross, norm } from './mesh_info.js';
 import { kGallery, kDefaultMesh, galleryEntry } from './gallery.js';
 import { singularityColor, formatIndex, glyphStride } from './field_view.js';
+import { metricMeasures, heatmap } from './views.js';
+import { drawConvergence, timingRows } from './plots.js';
+import { quadObj, uvObj, download, baseName } from './exports.js';
+import { saveSession, loadSession, clearSession } from './persistence.js';
+import { checkFetchUrl, intParam, fileNameOf } from './safe_url.js';
 
 const kSymmetries = [1, 2, 4, 6];
+const kTools = ['orbit', 'direction', 'frame', 'brush', 'curve'];
+const kToolKeys = { o: 'orbit', d: 'direction', f: 'frame', b: 'brush', c: 'curve' };
+const kAutoSolveMaxFaces = 30000;   // "automatically when cheap": spot-sized meshes re-solve in well under a second
+const kAutoSolveDelayMs = 250;
+const kToolHelp = {
+  orbit: 'Drag to orbit · right-drag to pan · wheel to zoom · click a constraint to select it',
+  direction: 'Press on a face and drag along the surface · a click selects',
+  frame: 'Drag the first direction d₁; d₂ follows at the angle set below, lengths l₁, l₂',
+  brush: 'Paint the faces that get size s; release to add the region',
+  curve: 'Drag along the surface to sketch a curve the field follows',
+};
 
 export class App {
-  constructor(doc = document) {
+  constructor(doc = document, { storage = window.localStorage } = {}) {
     this.doc = doc;
+    this.storage = storage;
     this.$ = (id) => doc.getElementById(id);
     this.viewer = new Viewer(this.$('viewport'));
     this.client = new SolverClient();
-    this.constraints = new ConstraintList();
-    this.mesh = null;         // {name, stats, info, faceCount}
-    this.result = null;       // {report, field, summary, stale}
-    this.busy = null;         // null | 'loading' | 'solving'
-    this.error = null;        // last error message shown, or null
+    this.model = new DesignModel();
+    this.mesh = null;         // {name, source, bytes, positions, indices, report, info}
+    this.result = null;       // see solve()
+    this.busy = null;         // null | 'loading' | 'solving' | 'exporting'
+    this.error = null;
     this.message = '';
-    this.progress = null;     // {stage, fraction, message} while solving
+    this.progress = null;
     this.cancelRequested = false;
-    this.symmetry = 4;
-    this.align = false;
     this.tool = 'orbit';
-    this.loads = 0;           // completed mesh loads (tests wait on it)
-    this.solves = 0;          // completed solves
+    this.solveQuads = false;
+    this.autoSolve = false;
+    this.autoSolveTimer = null;
+    this.surfaceMode = 'plain';
+    this.features = null;     // {angle, polylines} of the last geometry() call
+    this.showFeatures = false;
+    this.restoreOffer = null; // the autosaved session offered back, until restored or discarded
+    this.autosaves = 0;
+    this.autosaveError = null;
+    this.loads = 0;
+    this.solves = 0;
+    this.exports = 0;
 
-    this.directionTool = new DirectionTool(this.viewer, {
-      onDirection: (face, d) => this.constraints.add(face, d),
-      onClick: (face) => {
-        const c = this.constraints.items.find((x) => x.face === face);
-        this.constraints.select(c ? c.id : null);
-      },
+    this.tools = new SurfaceTools(this.viewer, {
+      onDirection: (face, d) => this.addDirection(face, d),
+      onStroke: (faces) => this.model.addScale(faces, this.numberOption('opt-scale', 2)),
+      onCurve: (points) => this.model.addCurve(points, this.optionalNumber('opt-rate')),
+      onClick: (face) => { const c = this.model.itemAtFace(face); this.model.select(c ? c.id : null); },
     });
-    this.constraints.onChange(() => this.constraintsChanged());
+    this.model.onChange(() => this.designChanged());
     this.bindUi();
+    this.setTool('orbit');
   }
 
   // ---- start-up and loading ---------------------------------------------------------------------
 
   async start(search = window.location.search) {
     const params = new URLSearchParams(search);
-    const N = Number(params.get('N') || params.get('symmetry'));
-    if (kSymmetries.includes(N)) { this.symmetry = N; this.$('symmetry').value = String(N); }
-    if (params.get('tool') === 'direction') this.setTool('direction');
+    const N = intParam(params.get('N') ?? params.get('symmetry'), kSymmetries);
+    if (N !== null) this.model.setParams({ symmetry: N });
+    const tool = params.get('tool');
+    if (kTools.includes(tool)) this.setTool(tool);
+    const saved = loadSession(this.storage);
+    if (saved) this.offerRestore(saved);
     const mesh = params.get('mesh') || kDefaultMesh;
     const entry = galleryEntry(mesh);
-    if (entry) await this.loadUrl(entry.url, entry.file);
-    else await this.loadUrl(mesh, fileNameOf(mesh));
+    if (entry) return this.loadGallery(entry);
+    const checked = checkFetchUrl(mesh, 'the mesh URL parameter', window.location.href);
+    if (checked.error) { this.showError(`Not loading the mesh: ${checked.error}.`); return false; }
+    return this.loadUrl(checked.url.href, fileNameOf(checked.url), { kind: 'url', url: checked.url.href });
   }
 
-  async loadUrl(url, name) {
+  loadGallery(entry) { return this.loadUrl(entry.url, entry.file, { kind: 'gallery', name: entry.name }); }
+
+  async loadUrl(url, name, source) {
     let bytes;
     this.setBusy('loading', `Loading ${name}…`);
     try {
@@ -67,7 +100,7 @@ export class App {
       this.showError(`Could not fetch ${name}: ${messageOf(e)}`);
       return false;
     }
-    return this.loadBytes(bytes, name);
+    return this.loadBytes(bytes, name, source);
   }
 
   async loadFile(file) {
@@ -78,24 +111,27 @@ export class App {
       this.showError(`Could not read ${file.name}: ${messageOf(e)}`);
       return false;
     }
-    return this.loadBytes(bytes, file.name);
+    return this.loadBytes(bytes, file.name, { kind: 'file' });
   }
 
   // The previous mesh stays (drawn, and in the solver) unless the new one loads.
-  async loadBytes(bytes, name) {
+  async loadBytes(bytes, name, source = { kind: 'file' }) {
     this.setBusy('loading', `Loading ${name}…`);
     const previous = this.mesh;
     try {
       // The client transfers (detaches) what it is given: it gets a copy, `bytes` stays for restoring.
       const { positions, indices, report } = await this.client.loadMesh(bytes.slice(), name);
       const info = computeMeshInfo(positions, indices);
-      this.mesh = { name, bytes, positions, report: report || {}, info };
+      this.mesh = { name, source, bytes, positions, indices, report: report || {}, info };
       this.result = null;
-      this.constraints.reset();
+      this.features = null;
       this.viewer.setMesh(positions, indices, info);
+      this.tools.radius = this.numberOption('opt-radius', 6) / 100 * info.bbox.diag;
+      this.model.reset(info.faceCount);
       this.setBusy(null);
       this.showMessage(`Loaded ${name}.`);
       this.loads++;
+      if (this.showFeatures) this.updateFeatures();
       this.render();
       return true;
     } catch (e) {
@@ -107,46 +143,143 @@ export class App {
     }
   }
 
-  // A failed load may have cost the solver its mesh (the worker may be re-created after an error):
-  // hand it the previous mesh again, quietly.
   async restoreSolverMesh(previous) {
     try { await this.client.loadMesh(previous.bytes.slice(), previous.name); } catch { /* shown on next solve */ }
   }
 
-  // ---- solving ----------------------------------------------------------------------------------
+  // ---- the design -------------------------------------------------------------------------------
 
-  design() {
-    return {
-      format: 'metricframe-design',
-      version: 1,
-      parameters: { symmetry: this.symmetry },
-      auto: { features: this.align, boundary: this.align },
-      directions: this.constraints.items.map((c) => ({ face: c.face, direction: c.direction.slice() })),
-    };
+  design() { return this.model.toDesign(); }
+
+  addDirection(face, d) {
+    if (this.tool === 'frame') {
+      const l1 = this.numberOption('opt-l1', 0.05), l2 = this.numberOption('opt-l2', 0.1);
+      const angle = Math.max(5, Math.min(175, this.numberOption('opt-angle', 90))) * Math.PI / 180;
+      // d₂ = d₁ turned by the angle about the face normal (in the face plane).
+      const n = [0, 1, 2].map((k) => this.mesh.info.normals[3 * face + k]);
+      const b = cross(n, d);
+      const d2 = projectOntoFace(this.mesh.info, face, d.map((x, k) => Math.cos(angle) * x + Math.sin(angle) * b[k]));
+      const l = norm(d2);
+      this.model.addFrame(face, d, d2.map((x) => x / l), l1, l2);
+    } else {
+      const c = this.model.addDirection(face, d, this.optionalNumber('opt-length'));
+      if (!c) this.showError('That face has a frame: it fixes the face’s metric, so a direction there would repeat or contradict it. Delete the frame first.');
+    }
   }
 
-  // Downloads the design as a file (a local blob URL: no network).
+  designChanged() {
+    this.viewer.setConstraints(this.model.items, this.model.selectedId);
+    this.markStale();
+    this.autosave();
+    if (this.autoSolve && this.mesh && this.mesh.info.faceCount <= kAutoSolveMaxFaces && (!this.result || this.result.stale)) {
+      clearTimeout(this.autoSolveTimer);
+      this.autoSolveTimer = setTimeout(() => this.autoSolveNow(), kAutoSolveDelayMs);
+    }
+  }
+
+  // Auto re-solve: now if idle, else once the running solve ends (solve() calls back here).
+  autoSolveNow() {
+    if (!this.autoSolve || !this.mesh || (this.result && !this.result.stale)) return;
+    if (this.busy) { this.autoSolvePending = true; return; }
+    this.solve();
+  }
+
+  designKey() { return JSON.stringify(this.design()); }
+
+  markStale() {
+    if (this.result && !this.result.stale && this.result.designKey !== this.designKey()) this.result.stale = true;
+    this.render();
+  }
+
+  // ---- persistence ------------------------------------------------------------------------------
+
+  autosave() {
+    if (!this.mesh || this.restoreOffer) return;   // never overwrite a session still offered back
+    this.autosaveError = saveSession(this.storage, { mesh: this.mesh, design: this.design(), views: { ...this.viewer.visibility } });
+    if (!this.autosaveError) this.autosaves++;
+  }
+
+  offerRestore(saved) {
+    this.restoreOffer = saved;
+    const n = designItemCount(saved.design);
+    const when = new Date(saved.savedAt);
+    this.$('restore-text').textContent = `Restore the session of ${Number.isNaN(when.getTime()) ? 'earlier' : when.toLocaleString()}: ` +
+      `${saved.mesh.name} with ${n} constraint${n === 1 ? '' : 's'}?`;
+    this.$('restore-banner').hidden = false;
+  }
+
+  async restoreSession() {
+    const saved = this.restoreOffer;
+    if (!saved || this.busy) return false;
+    this.dismissRestore();
+    const src = saved.mesh.source || {};
+    let ok = false;
+    if (src.kind === 'gallery' && galleryEntry(src.name)) ok = await this.loadGallery(galleryEntry(src.name));
+    else if (src.kind === 'url') {
+      const c = checkFetchUrl(src.url, 'the saved mesh URL', window.location.href);
+      ok = c.error ? (this.showError(`Cannot restore: ${c.error}.`), false) : await this.loadUrl(c.url.href, saved.mesh.name, { kind: 'url', url: c.url.href });
+    } else if (saved.mesh.bytes) ok = await this.loadBytes(saved.mesh.bytes, saved.mesh.name, { kind: 'file' });
+    else { this.showError(`Cannot restore: ${saved.mesh.name} was too large to keep in the browser; open it again, then load the design.`); }
+    if (!ok) return false;
+    try {
+      this.model.loadDesign(saved.design);
+      if (saved.views) this.setViews(saved.views);
+      this.showMessage(`Restored the session: ${saved.mesh.name}, ${this.model.items.length} constraints.`);
+      return true;
+    } catch (e) {
+      this.showError(`Could not restore the design: ${messageOf(e)}`);
+      return false;
+    }
+  }
+
+  dismissRestore(discard = false) {
+    this.restoreOffer = null;
+    this.$('restore-banner').hidden = true;
+    if (discard) clearSession(this.storage);
+    this.autosave();
+  }
+
   saveDesign() {
     if (!this.mesh) return;
-    const design = { ...this.design(), description: `designed on ${this.mesh.name} in the metricframe web app` };
-    const blob = new Blob([JSON.stringify(design, null, 2) + '\n'], { type: 'application/json' });
-    const a = this.doc.createElement('a');
-    a.href = URL.createObjectURL(blob);
-    a.download = `${this.mesh.name.replace(/\.[^.]*$/, '')}-design.json`;
-    a.click();
-    setTimeout(() => URL.revokeObjectURL(a.href), 0);
+    const design = this.model.toDesign(`designed on ${this.mesh.name} in the metricframe web app`);
+    download(this.doc, JSON.stringify(design, null, 2) + '\n', `${baseName(this.mesh.name)}-design.json`, 'application/json');
+    this.exports++;
   }
+
+  async loadDesignFile(file) {
+    if (!this.mesh) return false;
+    let json;
+    try {
+      json = JSON.parse(await file.text());
+    } catch (e) {
+      this.showError(`Could not read the design ${file.name}: not valid JSON (${messageOf(e)}).`);
+      return false;
+    }
+    try {
+      this.model.loadDesign(json);
+      this.showMessage(`Loaded the design ${file.name}: ${this.model.items.length} constraints.`);
+      return true;
+    } catch (e) {
+      this.showError(`Could not use the design ${file.name}: ${sentence(messageOf(e))} The current design is unchanged.`);
+      return false;
+    }
+  }
+
+  // ---- solving ----------------------------------------------------------------------------------
 
   async solve() {
     if (!this.mesh || this.busy) return;
+    clearTimeout(this.autoSolveTimer);
     this.cancelRequested = false;
     this.setBusy('solving', 'Solving…');
     this.progress = { stage: 'start', fraction: 0, message: '' };
     this.render();
     const design = this.design();
-    const constraints = this.constraints.items.map((c) => ({ ...c, direction: c.direction.slice() }));
+    const designKey = JSON.stringify(design);
+    const items = this.model.snapshotItems();
+    const quads = this.solveQuads;
     try {
-      const answer = await this.client.solve(design, {}, {
+      const answer = await this.client.solve(design, { quads, warm_start: true }, {
         onProgress: (stage, fraction, message) => {
           this.progress = { stage, fraction, message: message || '' };
           this.renderProgress();
@@ -154,12 +287,26 @@ export class App {
       });
       const report = answer.report || {};
       const field = fieldOf(answer, this.mesh.positions);
-      this.result = { report, field, constraints, align: design.auto.features, summary: this.summarize(report, field, constraints), stale: false };
+      const measures = answer.metricAxes ? metricMeasures(answer.metricAxes) : null;
+      this.result = {
+        report, field, designKey, design, stale: false,
+        summary: this.summarize(report, field, items),
+        energyHistory: answer.energyHistory ? Array.from(answer.energyHistory) : [],
+        timings: answer.timings || report.timings_s || {},
+        metricAxes: answer.metricAxes || null,
+        measures,
+        quads: answer.quadIndices ? { positions: answer.quadPositions, indices: answer.quadIndices } : null,
+        uv: answer.uv || null,
+      };
       this.viewer.setField(field);
+      this.viewer.setSolveLayers({ metricAxes: answer.metricAxes, quadPositions: answer.quadPositions, quadIndices: answer.quadIndices, uv: answer.uv });
+      if (this.result.quads && !quads) this.result.quads = null;
+      this.applySurfaceMode();
       this.solves++;
       this.setBusy(null);
       const s = this.result.summary;
-      this.showMessage(`Solved: ${s.singularity_count} singularities, index sum ${fmt(s.index_sum)}.`);
+      const q = this.result.quads ? `, ${this.result.quads.indices.length / 4} quads` : '';
+      this.showMessage(`Solved: ${s.singularity_count} singularities, index sum ${fmt(s.index_sum)}${q}.`);
     } catch (e) {
       this.setBusy(null);
       if (this.cancelRequested) this.showMessage('Solve cancelled.');
@@ -167,6 +314,7 @@ export class App {
     } finally {
       this.progress = null;
       this.render();
+      if (this.autoSolvePending) { this.autoSolvePending = false; setTimeout(() => this.autoSolveNow(), 0); }
     }
   }
 
@@ -176,13 +324,11 @@ export class App {
     this.client.cancel();
   }
 
-  // Plain numbers for the readout and the test hook: index sum, singularity counts by index, and per
-  // constrained face the angle between its constraint and the nearest of the field's N vectors.
-  summarize(report, field, constraints) {
+  summarize(report, field, items) {
     const N = field.symmetry;
     const byIndex = {};
     for (const s of field.singularities) if (s.index !== 0) byIndex[s.index] = (byIndex[s.index] || 0) + 1;
-    const alignment = constraints.map((c) => ({
+    const alignment = items.filter((c) => c.kind === 'direction').map((c) => ({
       id: c.id, face: c.face,
       angle_deg: angleToNearestVector(this.mesh.info, c.face, c.direction, field.vectors, N),
     }));
@@ -201,7 +347,90 @@ export class App {
     };
   }
 
+  // ---- exports ----------------------------------------------------------------------------------
+
+  exportQuads() {
+    const q = this.result && this.result.quads;
+    if (!q) { this.showError('No quad mesh yet: turn on “Quads” and solve.'); return; }
+    download(this.doc, quadObj(q.positions, q.indices, this.mesh.name), `${baseName(this.mesh.name)}-quads.obj`);
+    this.exports++;
+  }
+
+  exportUv() {
+    const uv = this.result && this.result.uv;
+    if (!uv) { this.showError('No parameterization yet: turn on “Quads” and solve.'); return; }
+    download(this.doc, uvObj(this.mesh.positions, this.mesh.indices, uv, this.mesh.name), `${baseName(this.mesh.name)}-uv.obj`);
+    this.exports++;
+  }
+
+  // The field file is written by the solver (fieldToJson): the solved design is solved once more with
+  // field_json (warm-started, so the metric stage converges at once).
+  async exportField() {
+    if (!this.result || this.busy) { if (!this.result) this.showError('Nothing to export yet: solve first.'); return; }
+    this.setBusy('exporting', 'Writing the field file…');
+    try {
+      const answer = await this.client.solve(this.result.design, { field_json: true, warm_start: true });
+      download(this.doc, JSON.stringify(answer.field) + '\n', `${baseName(this.mesh.name)}-field.json`, 'application/json');
+      this.exports++;
+      this.setBusy(null);
+      this.showMessage('Field file written.');
+    } catch (e) {
+      this.setBusy(null);
+      this.showError(`Could not write the field file: ${messageOf(e)}`);
+    }
+  }
+
+  // ---- views ------------------------------------------------------------------------------------
+
+  setViews(patch) {
+    const clean = {};
+    for (const [k, v] of Object.entries(patch)) if (k in this.viewer.visibility && typeof v === 'boolean') clean[k] = v;
+    this.viewer.setVisibility(clean);
+    for (const el of this.doc.querySelectorAll('input[data-view]')) el.checked = !!this.viewer.visibility[el.dataset.view];
+    this.autosave();
+    this.render();
+  }
+
+  setSurfaceMode(mode) { this.surfaceMode = mode; this.applySurfaceMode(); this.render(); }
+
+  applySurfaceMode() {
+    const mode = this.surfaceMode;
+    this.heatLegend = null;
+    if ((mode === 'size' || mode === 'anisotropy') && this.result?.measures) {
+      const h = heatmap(mode, this.result.measures);
+      this.viewer.setSurfaceMode('heatmap', h.colors);
+      this.heatLegend = h.legend;
+    } else if (mode === 'checker' && this.result?.uv) {
+      this.viewer.setSurfaceMode('checker');
+    } else {
+      this.viewer.setSurfaceMode('plain');
+    }
+  }
+
+  async updateFeatures() {
+    if (!this.mesh) return;
+    const angle = this.model.params.feature_angle_deg;
+    try {
+      const g = await this.client.geometry({ feature_angle_deg: angle });
+      const P = this.mesh.positions;
+      const polylines = g.curves.map((c) => {
+        const pts = Array.from(c.vertices, (v) => [P[3 * v], P[3 * v + 1], P[3 * v + 2]]);
+        if (c.closed && pts.length) pts.push(pts[0]);
+        return pts;
+      });
+      this.features = { angle, count: g.curves.length, edges: g.feature.reduce((t, x) => t + x, 0) };
+      this.viewer.setFeatures(polylines);
+      this.viewer.setVisibility({ features: this.showFeatures });
+    } catch (e) {
+      this.showError(`Could not detect features: ${messageOf(e)}`);
+    }
+    this.render();
+  }
+
   // ---- UI ---------------------------------------------------------------------------------------
+
+  numberOption(id, fallback) { const v = Number(this.$(id).value); return Number.isFinite(v) && v > 0 ? v : fallback; }
+  optionalNumber(id) { const t = this.$(id).value.trim(); if (!t) return null; const v = Number(t); return Number.isFinite(v) ? v : null; }
 
   bindUi() {
     const $ = this.$;
@@ -212,7 +441,7 @@ export class App {
       b.textContent = e.name;
       b.title = e.title;
       b.dataset.mesh = e.name;
-      b.addEventListener('click', () => { if (!this.busy) this.loadUrl(e.url, e.file); });
+      b.addEventListener('click', () => { if (!this.busy) this.loadGallery(e); });
       gallery.appendChild(b);
     }
     $('open-file').addEventListener('click', () => $('file-input').click());
@@ -221,20 +450,63 @@ export class App {
       ev.target.value = '';
       if (file && !this.busy) this.loadFile(file);
     });
+    $('load-design').addEventListener('click', () => $('design-input').click());
+    $('design-input').addEventListener('change', (ev) => {
+      const file = ev.target.files[0];
+      ev.target.value = '';
+      if (file) this.loadDesignFile(file);
+    });
+    $('save-design').addEventListener('click', () => this.saveDesign());
+    $('export-quads').addEventListener('click', () => this.exportQuads());
+    $('export-uv').addEventListener('click', () => this.exportUv());
+    $('export-field').addEventListener('click', () => this.exportField());
     $('wireframe').addEventListener('change', (ev) => this.viewer.setWireframe(ev.target.checked));
     $('reset-view').addEventListener('click', () => this.viewer.frame());
+    $('help-button').addEventListener('click', () => this.toggleHelp(true));
+    $('help-close').addEventListener('click', () => this.toggleHelp(false));
+    $('restore-yes').addEventListener('click', () => this.restoreSession());
+    $('restore-no').addEventListener('click', () => this.dismissRestore(true));
     for (const r of this.doc.querySelectorAll('input[name="tool"]')) {
       r.addEventListener('change', () => { if (r.checked) this.setTool(r.value); });
     }
+    $('opt-radius').addEventListener('change', () => {
+      if (this.mesh) this.tools.radius = this.numberOption('opt-radius', 6) / 100 * this.mesh.info.bbox.diag;
+    });
     $('delete-constraint').addEventListener('click', () => this.deleteSelected());
-    $('clear-constraints').addEventListener('click', () => this.constraints.clear());
-    $('undo').addEventListener('click', () => this.constraints.undo());
-    $('redo').addEventListener('click', () => this.constraints.redo());
-    $('save-design').addEventListener('click', () => this.saveDesign());
-    $('symmetry').addEventListener('change', (ev) => { this.symmetry = Number(ev.target.value); this.markStale(); });
-    $('align-features').addEventListener('change', (ev) => { this.align = ev.target.checked; this.markStale(); });
+    $('clear-constraints').addEventListener('click', () => this.model.clear());
+    $('undo').addEventListener('click', () => this.model.undo());
+    $('redo').addEventListener('click', () => this.model.redo());
+    // Parameters: one undoable edit per change; out-of-range values are refused with the range.
+    for (const key of ['lambda_star', 'omega_c', 'w_s', 'w_d', 'w_c', 'w_a', 'target_quads']) {
+      $(`p-${key}`).addEventListener('change', (ev) => this.editNumber('params', key, ev.target));
+    }
+    $('symmetry').addEventListener('change', (ev) => this.model.setParams({ symmetry: Number(ev.target.value) }));
+    $('reset-params').addEventListener('click', () => this.model.setParams({ ...kDefaultParams, feature_angle_deg: this.model.params.feature_angle_deg }));
+    for (const [id, key] of [['auto-curvature', 'curvature'], ['auto-features', 'features'], ['auto-boundary', 'boundary'], ['auto-sizing', 'feature_sizing']]) {
+      $(id).addEventListener('change', (ev) => this.model.setAutos({ [key]: ev.target.checked }));
+    }
+    $('auto-epsilon').addEventListener('change', (ev) => this.editNumber('autos', 'epsilon_rel', ev.target));
+    $('auto-smin').addEventListener('change', (ev) => this.editNumber('autos', 's_min', ev.target));
+    $('auto-smax').addEventListener('change', (ev) => this.editNumber('autos', 's_max', ev.target));
+    $('feature-angle').addEventListener('input', (ev) => { $('feature-angle-value').textContent = `${ev.target.value}°`; });
+    $('feature-angle').addEventListener('change', (ev) => {
+      this.model.setParams({ feature_angle_deg: Number(ev.target.value) });
+      if (this.showFeatures) this.updateFeatures();
+    });
+    $('show-features').addEventListener('change', (ev) => {
+      this.showFeatures = ev.target.checked;
+      if (this.showFeatures && (!this.features || this.features.angle !== this.model.params.feature_angle_deg)) this.updateFeatures();
+      else this.viewer.setVisibility({ features: this.showFeatures });
+      this.render();
+    });
+    $('solve-quads').addEventListener('change', (ev) => { this.solveQuads = ev.target.checked; this.render(); });
+    $('auto-solve').addEventListener('change', (ev) => { this.autoSolve = ev.target.checked; if (this.autoSolve) this.autoSolveNow(); });
     $('solve').addEventListener('click', () => this.solve());
     $('cancel').addEventListener('click', () => this.cancel());
+    for (const el of this.doc.querySelectorAll('input[data-view]')) {
+      el.addEventListener('change', () => this.setViews({ [el.dataset.view]: el.checked }));
+    }
+    $('surface-mode').addEventListener('change', (ev) => this.setSurfaceMode(ev.target.value));
     this.doc.addEventListener('keydown', (ev) => this.keydown(ev));
 
     const viewport = $('viewport');
@@ -251,51 +523,73 @@ export class App {
     });
   }
 
+  // A number field of the parameters or autos: empty clears an optional one; out of range is refused.
+  editNumber(group, key, input) {
+    const text = input.value.trim();
+    const optional = (group === 'params' ? kDefaultParams : kDefaultAutos)[key] === null;
+    let value = null;
+    if (text) {
+      value = Number(text);
+      const [lo, hi, exLo, exHi] = kParamRanges[key];
+      const ok = Number.isFinite(value) && (exLo ? value > lo : value >= lo) && (exHi ? value < hi : value <= hi)
+        && (key !== 'target_quads' || Number.isInteger(value));
+      if (!ok) {
+        this.showError(`${key} must be ${key === 'target_quads' ? 'a whole number ' : 'a number '}in ${exLo ? '(' : '['}${lo}, ${hi}${exHi ? ')' : ']'}; kept ${this.model[group][key] ?? 'auto'}.`);
+        this.renderParams();
+        return;
+      }
+    } else if (!optional) { this.renderParams(); return; }
+    if (group === 'autos' && ((key === 's_min' && value !== null && this.model.autos.s_max !== null && value > this.model.autos.s_max)
+      || (key === 's_max' && value !== null && this.model.autos.s_min !== null && value < this.model.autos.s_min))) {
+      this.showError('s_min must not exceed s_max.');
+      this.renderParams();
+      return;
+    }
+    if (group === 'params') this.model.setParams({ [key]: value }); else this.model.setAutos({ [key]: value });
+  }
+
   keydown(ev) {
     const t = ev.target;
     const typing = t && (t.tagName === 'SELECT' || t.tagName === 'TEXTAREA'
-      || (t.tagName === 'INPUT' && !['radio', 'checkbox', 'button', 'file'].includes(t.type)));
+      || (t.tagName === 'INPUT' && !['radio', 'checkbox', 'button', 'file', 'range'].includes(t.type)));
     if (typing) return;   // keys belong to the control being edited
     const mod = ev.ctrlKey || ev.metaKey;
-    if (mod && ev.key.toLowerCase() === 'z') {
+    const key = ev.key.toLowerCase();
+    if (mod && key === 'z') {
       ev.preventDefault();
-      if (ev.shiftKey) this.constraints.redo(); else this.constraints.undo();
-    } else if (mod && ev.key.toLowerCase() === 'y') {
+      if (ev.shiftKey) this.model.redo(); else this.model.undo();
+    } else if (mod && key === 'y') {
       ev.preventDefault();
-      this.constraints.redo();
+      this.model.redo();
+    } else if (mod && key === 's') {
+      ev.preventDefault();
+      this.saveDesign();
+    } else if (mod && ev.key === 'Enter') {
+      ev.preventDefault();
+      this.solve();
     } else if (ev.key === 'Delete' || ev.key === 'Backspace') {
-      if (this.constraints.selectedId !== null) { ev.preventDefault(); this.deleteSelected(); }
+      if (this.model.selectedId !== null) { ev.preventDefault(); this.deleteSelected(); }
     } else if (ev.key === 'Escape') {
-      this.directionTool.abort();
-      this.constraints.select(null);
+      if (!this.$('help').hidden) this.toggleHelp(false);
+      else if (this.busy === 'solving') this.cancel();
+      else { this.tools.abort(); this.model.select(null); }
+    } else if (ev.key === '?') {
+      this.toggleHelp(this.$('help').hidden);
+    } else if (!mod && !ev.altKey && kToolKeys[key]) {
+      this.setTool(kToolKeys[key]);
     }
   }
 
-  deleteSelected() {
-    if (this.constraints.selectedId !== null) this.constraints.remove(this.constraints.selectedId);
-  }
+  toggleHelp(show) { this.$('help').hidden = !show; if (show) this.$('help-close').focus(); }
+
+  deleteSelected() { if (this.model.selectedId !== null) this.model.remove(this.model.selectedId); }
 
   setTool(tool) {
-    this.tool = tool === 'direction' ? 'direction' : 'orbit';
-    this.directionTool.setActive(this.tool === 'direction');
-    this.$('viewport').classList.toggle('direction-tool', this.tool === 'direction');
+    this.tool = kTools.includes(tool) ? tool : 'orbit';
+    this.tools.setMode(this.tool);
+    this.$('viewport').dataset.tool = this.tool;
     for (const r of this.doc.querySelectorAll('input[name="tool"]')) r.checked = r.value === this.tool;
-    this.render();
-  }
-
-  constraintsChanged() {
-    this.viewer.setConstraints(this.constraints.items, this.constraints.selectedId);
-    this.markStale();
-  }
-
-  // The drawn field no longer answers the current design (it stays drawn until the next solve).
-  markStale() {
-    if (this.result && !this.result.stale) {
-      const same = JSON.stringify(this.design().directions) === JSON.stringify(
-        this.result.constraints.map((c) => ({ face: c.face, direction: c.direction })))
-        && this.symmetry === this.result.summary.symmetry && this.align === this.result.align;
-      if (!same) this.result.stale = true;
-    }
+    for (const o of this.doc.querySelectorAll('.tool-options')) o.hidden = o.dataset.tool !== this.tool;
     this.render();
   }
 
@@ -311,40 +605,90 @@ export class App {
   render() {
     const $ = this.$;
     const busy = !!this.busy;
-    // Mesh
     $('mesh-name').textContent = this.mesh ? this.mesh.name : '—';
     fillStats($('mesh-stats'), this.mesh ? meshStats(this.mesh) : []);
-    // Constraints
-    const list = $('constraint-list');
-    list.replaceChildren(...this.constraints.items.map((c, i) => {
-      const li = this.doc.createElement('li');
-      li.textContent = `#${i + 1}  face ${c.face}  (${c.direction.map((x) => x.toFixed(2)).join(', ')})`;
-      li.dataset.id = String(c.id);
-      li.classList.toggle('selected', c.id === this.constraints.selectedId);
-      li.addEventListener('click', () => this.constraints.select(c.id === this.constraints.selectedId ? null : c.id));
-      return li;
-    }));
-    $('constraint-count').textContent = String(this.constraints.items.length);
-    $('delete-constraint').disabled = this.constraints.selectedId === null;
-    $('clear-constraints').disabled = this.constraints.items.length === 0;
+    this.renderConstraints();
+    this.renderParams();
     $('save-design').disabled = !this.mesh;
-    $('undo').disabled = !this.constraints.canUndo;
-    $('redo').disabled = !this.constraints.canRedo;
-    // Solve
+    $('load-design').disabled = !this.mesh;
+    $('export-quads').disabled = busy || !this.result?.quads;
+    $('export-uv').disabled = busy || !this.result?.uv;
+    $('export-field').disabled = busy || !this.result;
     $('solve').disabled = busy || !this.mesh;
     $('cancel').disabled = this.busy !== 'solving';
     $('open-file').disabled = busy;
+    $('restore-yes').disabled = busy;
     for (const b of $('gallery').children) b.disabled = busy;
     this.renderProgress();
     fillStats($('result-stats'), this.result ? resultStats(this.result) : []);
+    fillStats($('timings'), this.result ? timingRows(this.result.timings) : []);
+    drawConvergence($('convergence'), this.result ? this.result.energyHistory : []);
     this.renderLegend();
-    // Status
+    this.renderHeatLegend();
     const status = $('status');
     status.textContent = this.error || this.message;
     status.className = `status ${this.error ? 'error' : 'info'}`;
-    $('hint').textContent = this.tool === 'direction'
-      ? 'Drag on a face to set a direction · click an arrow’s face to select it'
-      : 'Drag to orbit · right-drag to pan · wheel to zoom';
+    $('hint').textContent = kToolHelp[this.tool];
+    $('tool-help').textContent = kToolHelp[this.tool];
+  }
+
+  renderConstraints() {
+    const $ = this.$;
+    const m = this.model;
+    $('constraint-list').replaceChildren(...m.items.map((c, i) => {
+      const li = this.doc.createElement('li');
+      li.textContent = `#${i + 1}  ${describe(c)}`;
+      li.dataset.id = String(c.id);
+      li.dataset.kind = c.kind;
+      li.classList.toggle('selected', c.id === m.selectedId);
+      li.addEventListener('click', () => m.select(c.id === m.selectedId ? null : c.id));
+      return li;
+    }));
+    $('constraint-count').textContent = String(m.items.length);
+    $('delete-constraint').disabled = m.selectedId === null;
+    $('clear-constraints').disabled = m.items.length === 0;
+    $('undo').disabled = !m.canUndo;
+    $('redo').disabled = !m.canRedo;
+    // The selected item's numbers, editable.
+    const box = $('edit-selected');
+    const sel = m.items.find((c) => c.id === m.selectedId);
+    const fields = sel ? editableFields(sel) : [];
+    box.hidden = !fields.length;
+    box.replaceChildren(...fields.map(([key, label, optional]) => {
+      const l = this.doc.createElement('label');
+      l.className = 'row';
+      l.append(`${label} `);
+      const input = this.doc.createElement('input');
+      input.type = 'number'; input.step = 'any'; input.id = `edit-${key}`;
+      input.value = sel[key] ?? '';
+      input.placeholder = optional ? 'none' : '';
+      input.addEventListener('change', () => {
+        const t = input.value.trim();
+        const v = Number(t);
+        if (!t && optional) m.updateItem(sel.id, { [key]: null });
+        else if (Number.isFinite(v) && (key === 'rate' || v > 0)) m.updateItem(sel.id, { [key]: v });
+        else { this.showError(`${label} must be ${key === 'rate' ? 'a number' : 'a positive number'}.`); input.value = sel[key] ?? ''; }
+      });
+      l.append(input);
+      return l;
+    }));
+  }
+
+  renderParams() {
+    const $ = this.$;
+    const p = this.model.params, a = this.model.autos;
+    const set = (id, v) => { const el = $(id); if (this.doc.activeElement !== el) el.value = v === null || v === undefined ? '' : String(v); };
+    for (const key of ['lambda_star', 'omega_c', 'w_s', 'w_d', 'w_c', 'w_a', 'target_quads']) set(`p-${key}`, p[key]);
+    $('symmetry').value = String(p.symmetry);
+    $('feature-angle').value = String(p.feature_angle_deg);
+    $('feature-angle-value').textContent = `${p.feature_angle_deg}°`;
+    $('auto-curvature').checked = a.curvature;
+    $('auto-features').checked = a.features;
+    $('auto-boundary').checked = a.boundary;
+    $('auto-sizing').checked = a.feature_sizing;
+    set('auto-epsilon', a.epsilon_rel);
+    set('auto-smin', a.s_min);
+    set('auto-smax', a.s_max);
   }
 
   renderProgress() {
@@ -359,7 +703,7 @@ export class App {
   renderLegend() {
     const legend = this.$('legend');
     const field = this.result && this.result.field;
-    if (!field || !this.result.summary.singularity_count) { legend.hidden = true; return; }
+    if (!field || !this.result.summary.singularity_count || !this.viewer.visibility.singularities) { legend.hidden = true; return; }
     legend.hidden = false;
     const N = field.symmetry;
     const byIndex = this.result.summary.singularities_by_index;
@@ -376,6 +720,24 @@ export class App {
     }));
   }
 
+  renderHeatLegend() {
+    const box = this.$('heat-legend');
+    const l = this.heatLegend;
+    box.hidden = !l;
+    if (!l) return;
+    this.$('heat-legend-title').textContent = l.title;
+    this.$('heat-legend-items').replaceChildren(...l.stops.map((s) => {
+      const li = this.doc.createElement('li');
+      const sw = this.doc.createElement('span');
+      sw.className = 'swatch square';
+      sw.style.background = s.color;
+      const label = this.doc.createElement('span');
+      label.textContent = s.label;
+      li.append(sw, label);
+      return li;
+    }));
+  }
+
   // Plain data for tests (window.__metricframe.state) — a copy, never the live objects.
   snapshot() {
     const r = this.result;
@@ -384,30 +746,62 @@ export class App {
       error: this.error,
       message: this.message,
       tool: this.tool,
-      symmetry: this.symmetry,
-      align: this.align,
+      symmetry: this.model.params.symmetry,
+      params: { ...this.model.params },
+      autos: { ...this.model.autos },
       loads: this.loads,
       solves: this.solves,
+      exports: this.exports,
+      autosaves: this.autosaves,
+      restoreOffered: !!this.restoreOffer,
+      views: { ...this.viewer.visibility },
+      surfaceMode: this.viewer.surfaceMode,
+      features: this.features ? { ...this.features } : null,
       mesh: this.mesh ? {
         name: this.mesh.name, faces: this.mesh.info.faceCount, vertices: this.mesh.info.vertexCount,
         mean_edge: this.mesh.info.meanEdge, bbox_diagonal: this.mesh.info.bbox.diag,
         report: JSON.parse(JSON.stringify(this.mesh.report)),
       } : null,
-      constraints: this.constraints.items.map((c) => ({ id: c.id, face: c.face, direction: c.direction.slice() })),
-      selected: this.constraints.selectedId,
-      canUndo: this.constraints.canUndo,
-      canRedo: this.constraints.canRedo,
+      constraints: this.model.snapshotItems(),
+      design: this.design(),
+      selected: this.model.selectedId,
+      canUndo: this.model.canUndo,
+      canRedo: this.model.canRedo,
       progress: this.progress ? { ...this.progress } : null,
       result: r ? { ...JSON.parse(JSON.stringify(r.summary)), stale: r.stale,
-        report: JSON.parse(JSON.stringify(r.report || {})) } : null,
+        report: JSON.parse(JSON.stringify(r.report || {})),
+        energy_history: r.energyHistory.slice(), timings: { ...r.timings },
+        has_metric: !!r.metricAxes, quad_count: r.quads ? r.quads.indices.length / 4 : null,
+        has_uv: !!r.uv } : null,
       frames: this.viewer.frames,
     };
   }
 }
 
-// The solve answer as {symmetry, vectors #F·N·3, singularities [{vertex, index (units 1/N), position}]}:
-// the client returns flat typed arrays (singularityVertices, singularityIndices); positions come from
-// the loaded mesh's vertices.
+// ---- helpers ----------------------------------------------------------------------------------------
+
+function describe(c) {
+  const v = (d) => d.map((x) => x.toFixed(2)).join(', ');
+  if (c.kind === 'direction') return `direction · face ${c.face} (${v(c.direction)})${c.length ? ` · length ${fmt(c.length)}` : ''}`;
+  if (c.kind === 'frame') return `frame · face ${c.face} · l₁ ${fmt(c.l1)}, l₂ ${fmt(c.l2)}`;
+  if (c.kind === 'scale') return `scale s = ${fmt(c.s)} · ${c.faces.length} faces`;
+  if (c.kind === 'curve') return `curve · ${c.points.length} points · rate ${c.rate ?? 'κ'}`;
+  return c.kind;
+}
+
+function editableFields(c) {
+  if (c.kind === 'direction') return [['length', 'Length', true]];
+  if (c.kind === 'frame') return [['l1', 'l₁', false], ['l2', 'l₂', false]];
+  if (c.kind === 'scale') return [['s', 'Size s', false]];
+  if (c.kind === 'curve') return [['rate', 'Rate r', true]];
+  return [];
+}
+
+function designItemCount(d) {
+  return ['directions', 'frames', 'scales', 'curves', 'angles'].reduce((t, k) => t + (Array.isArray(d[k]) ? d[k].length : 0), 0);
+}
+
+// The solve answer as {symmetry, vectors #F·N·3, singularities [{vertex, index (units 1/N), position}]}.
 function fieldOf(answer, positions) {
   const N = answer.symmetry ?? answer.report?.field?.symmetry;
   const vectors = answer.vectors;
@@ -422,7 +816,6 @@ function fieldOf(answer, positions) {
   return { symmetry: N, vectors, singularities };
 }
 
-// The loader report's mesh facts worth a glance, in a fixed order (report keys: DESIGN.md).
 const kMeshStatKeys = ['edges', 'boundary_loops', 'components', 'genus', 'euler_characteristic', 'format'];
 function meshStats(mesh) {
   const m = (mesh.report && (mesh.report.mesh || mesh.report)) || {};
@@ -446,6 +839,18 @@ function resultStats(result) {
     ['index sum', fmt(s.index_sum)],
   ];
   if (s.max_alignment_deg !== null) rows.push(['max constraint angle', `${s.max_alignment_deg.toFixed(3)}°`]);
+  const m = result.report.metric;
+  if (m) {
+    rows.push(['GN iterations', `${m.iterations}${m.converged ? '' : ' (not converged)'}`]);
+    if (typeof m.size_deviation_pct === 'number') rows.push(['size deviation', `${m.size_deviation_pct.toFixed(2)} %`]);
+    if (typeof m.angle_deviation_deg === 'number') rows.push(['angle deviation', `${m.angle_deviation_deg.toFixed(2)}°`]);
+  }
+  const q = result.report.quads;
+  if (q) {
+    rows.push(['quads', `${q.count}${q.pure_quad ? ', pure' : ''}${q.manifold ? ', manifold' : ''}`]);
+    if (typeof q.irregular_vertices === 'number') rows.push(['irregular vertices', q.irregular_vertices]);
+    if (typeof q.min_scaled_jacobian === 'number') rows.push(['min scaled Jacobian', fmt(q.min_scaled_jacobian)]);
+  }
   if (s.timings_s.total !== undefined) rows.push(['solve time', `${Number(s.timings_s.total).toFixed(2)} s`]);
   if (s.glyph_stride > 1) rows.push(['glyphs', `every ${s.glyph_stride}th face`]);
   if (result.stale) rows.push(['', 'design changed: solve again']);
@@ -464,7 +869,3 @@ function fillStats(dl, rows) {
 function fmt(x) { return typeof x === 'number' && !Number.isInteger(x) ? String(Number(x.toPrecision(4))) : String(x); }
 function sentence(text) { return /[.!?]$/.test(text) ? text : `${text}.`; }
 function messageOf(e) { return (e && e.message) || String(e); }
-function fileNameOf(url) {
-  try { return decodeURIComponent(new URL(url, window.location.href).pathname.split('/').pop()) || url; }
-  catch { return String(url); }
-}

@@ -1,16 +1,30 @@
-// Viewer: the three.js scene of the design tool — camera framed from the bounding box, OrbitControls,
-// render on demand, picking (Raycaster in NDC), and the drawables: the shaded mesh (flat normals), its
-// wireframe, constraint arrows, field glyphs and singularities. clear() disposes what it drew.
-// Knows nothing of the UI or the solver: App hands it plain arrays.
+// Viewer: the three.js scene of the design tool and of <metricframe-viewer> — camera framed from the
+// bounding box, OrbitControls, render on demand, picking (Raycaster in NDC), and the drawables: the
+// shaded mesh (flat normals; plain, heatmap or checkerboard), its wireframe, the user's primitives
+// (arrows, frames, scale regions, curves), field glyphs, singularities, metric ellipses, the quad mesh
+// (overlay or alone) and feature curves. Each layer can be shown or hidden (setVisibility).
+// clear() disposes what it drew. Knows nothing of the UI or the solver: it is handed plain arrays.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { buildFieldGlyphs, buildSingularities } from './field_view.js';
+import { buildMetricEllipses, buildQuads, checkerTexture, buildPolylines, buildTube, buildFacePatch, buildStreamlines } from './views.js';
+import { pointAt } from './surface_tools.js';
 
 const kSurfaceColor = 0xd9d4c7;
 const kWireColor = 0x2b2b2b;
 const kArrowColor = 0xc2187a;
 const kArrowSelectedColor = 0xff7f0e;
 const kPreviewColor = 0x8e44ad;
+const kScaleUpColor = 0xf08c00;     // regions with s > 1 (larger quads)
+const kScaleDownColor = 0x1c7ed6;   // regions with s < 1 (smaller quads)
+const kCurveColor = 0x2b8a3e;
+const kFeatureColor = 0xd9480f;
+
+// Layers and whether they start visible.
+export const kDefaultVisibility = Object.freeze({
+  surface: true, constraints: true, glyphs: true, streamlines: false, singularities: true, ellipses: false,
+  quads: false, quadOnly: false, features: false,
+});
 const kFov = 35;
 
 export class Viewer {
@@ -39,8 +53,20 @@ export class Viewer {
     this.meshGroup = new THREE.Group();
     this.constraintGroup = new THREE.Group();
     this.fieldGroup = new THREE.Group();
+    this.singularityGroup = new THREE.Group();
+    this.ellipseGroup = new THREE.Group();
+    this.quadLineGroup = new THREE.Group();
+    this.quadSolidGroup = new THREE.Group();
+    this.featureGroup = new THREE.Group();
+    this.streamlineGroup = new THREE.Group();
     this.previewGroup = new THREE.Group();
-    this.scene.add(this.meshGroup, this.constraintGroup, this.fieldGroup, this.previewGroup);
+    this.field = null;
+    this.groups = [this.meshGroup, this.constraintGroup, this.fieldGroup, this.streamlineGroup, this.singularityGroup, this.ellipseGroup,
+      this.quadLineGroup, this.quadSolidGroup, this.featureGroup, this.previewGroup];
+    this.scene.add(...this.groups);
+    this.visibility = { ...kDefaultVisibility };
+    this.surfaceMode = 'plain';        // 'plain' | 'heatmap' | 'checker'
+    this.checker = null;
 
     this.surface = null;
     this.wireframe = null;
@@ -78,6 +104,8 @@ export class Viewer {
   setMesh(positions, indices, info) {
     this.clear();
     this.info = info;
+    this.positions = positions;
+    this.indices = indices;
     const indexed = new THREE.BufferGeometry();
     indexed.setAttribute('position', new THREE.BufferAttribute(positions, 3));
     indexed.setIndex(new THREE.BufferAttribute(indices, 1));
@@ -90,6 +118,7 @@ export class Viewer {
       polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,   // lines drawn on it stay visible
     });
     this.surface = new THREE.Mesh(flat, material);
+    this.plainMaterial = material;
     const wire = new THREE.WireframeGeometry(indexed);
     this.wireframe = new THREE.LineSegments(wire, new THREE.LineBasicMaterial({
       color: kWireColor, transparent: true, opacity: 0.18, depthWrite: false,
@@ -97,6 +126,7 @@ export class Viewer {
     this.wireframe.visible = this.wireframeVisible;
     indexed.dispose();
     this.meshGroup.add(this.surface, this.wireframe);
+    this.applyVisibility();
     this.frame();
     this.requestRender();
   }
@@ -110,8 +140,8 @@ export class Viewer {
     const radius = Math.max(diag / 2, 1e-9);
     const vfov = THREE.MathUtils.degToRad(kFov);
     const hfov = 2 * Math.atan(Math.tan(vfov / 2) * this.camera.aspect);
-    // 0.8: a bounding sphere is loose around most shapes; the mesh itself still fits.
-    const dist = radius / Math.sin(Math.min(vfov, hfov) / 2) * 0.8;
+    // 0.95: a bounding sphere is loose around most shapes, tight around a cube; both still fit.
+    const dist = radius / Math.sin(Math.min(vfov, hfov) / 2) * 0.95;
     // Three-quarter view from slightly above (y up), looking across the longer horizontal extent.
     const dir = (max[2] - min[2] > max[0] - min[0] ? new THREE.Vector3(1, 0.35, -0.5)
       : new THREE.Vector3(0.5, 0.35, 1)).normalize();
@@ -130,31 +160,131 @@ export class Viewer {
     this.requestRender();
   }
 
-  // constraints: [{id, face, direction}]; the selected one is drawn in another colour.
-  setConstraints(constraints, selectedId) {
+  // items: DesignModel items (direction, frame, scale, curve); the selected one in another colour.
+  setConstraints(items, selectedId) {
     disposeChildren(this.constraintGroup);
     if (!this.info) return;
-    for (const c of constraints) {
-      this.constraintGroup.add(this.makeArrow(c.face, c.direction,
-        c.id === selectedId ? kArrowSelectedColor : kArrowColor));
+    const info = this.info;
+    for (const c of items) {
+      const selected = c.id === selectedId;
+      const color = selected ? kArrowSelectedColor : kArrowColor;
+      if (c.kind === 'direction') {
+        this.constraintGroup.add(this.makeArrow(c.face, c.direction, color, c.length ? 1.15 : 1));
+      } else if (c.kind === 'frame') {
+        const m = Math.max(c.l1, c.l2);
+        this.constraintGroup.add(this.makeArrow(c.face, c.d1, color, 1.3 * c.l1 / m));
+        this.constraintGroup.add(this.makeArrow(c.face, c.d2, selected ? kArrowSelectedColor : 0x6741d9, 1.3 * c.l2 / m));
+      } else if (c.kind === 'scale') {
+        const col = selected ? kArrowSelectedColor : (c.s >= 1 ? kScaleUpColor : kScaleDownColor);
+        this.constraintGroup.add(buildFacePatch(this.positions, this.indices, info.normals, c.faces, 0.04 * info.meanEdge, col, selected ? 0.55 : 0.35));
+      } else if (c.kind === 'curve') {
+        const pts = c.points.map((p) => this.surfacePoint(p.face, p.bary, 0.15 * info.meanEdge));
+        const tube = buildTube(pts, Math.min(0.12 * info.meanEdge, 0.004 * info.bbox.diag), selected ? kArrowSelectedColor : kCurveColor);
+        if (tube) this.constraintGroup.add(tube);
+      }
     }
     this.requestRender();
   }
 
-  // The arrow being dragged (null to hide).
-  setPreview(face, direction) {
+  // A point of face f at barycentric weights, lifted along the face normal.
+  surfacePoint(f, bary, lift) {
+    const p = pointAt(this.positions, this.indices, f, bary);
+    return [0, 1, 2].map((k) => p[k] + lift * this.info.normals[3 * f + k]);
+  }
+
+  // What a tool is drawing (null to hide): {kind: 'arrow', face, direction} | {kind: 'faces', faces}
+  // | {kind: 'polyline', points}.
+  setPreview(p) {
     disposeChildren(this.previewGroup);
-    if (face !== null && direction) this.previewGroup.add(this.makeArrow(face, direction, kPreviewColor));
+    if (p && this.info) {
+      if (p.kind === 'arrow' && p.face !== null && p.direction) this.previewGroup.add(this.makeArrow(p.face, p.direction, kPreviewColor));
+      if (p.kind === 'faces' && p.faces.length) this.previewGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, p.faces, 0.05 * this.info.meanEdge, kPreviewColor, 0.4));
+      if (p.kind === 'polyline' && p.points.length >= 2) this.previewGroup.add(buildPolylines([p.points], kPreviewColor, 'curve-preview'));
+    }
+    this.requestRender();
+  }
+
+  // ---- solve layers ---------------------------------------------------------------------------
+
+  // {metricAxes?, quadPositions?, quadIndices?, uv?} from a solve; absent parts clear their layer.
+  setSolveLayers({ metricAxes, quadPositions, quadIndices, uv } = {}) {
+    for (const g of [this.ellipseGroup, this.quadLineGroup, this.quadSolidGroup]) disposeChildren(g);
+    this.uv = uv || null;
+    if (!this.info) return;
+    if (metricAxes && metricAxes.length === 6 * this.info.faceCount) this.ellipseGroup.add(buildMetricEllipses(this.info, metricAxes));
+    if (quadPositions && quadIndices && quadIndices.length) {
+      const { lines, solid } = buildQuads(quadPositions, quadIndices, 0.25 * this.info.meanEdge);
+      this.quadLineGroup.add(lines);
+      this.quadSolidGroup.add(solid, buildQuads(quadPositions, quadIndices, 0).lines);
+    }
+    if (this.surfaceMode === 'checker' && !this.uv) this.setSurfaceMode('plain');
+    this.applyVisibility();
+  }
+
+  // Feature / boundary curves: polylines of [x,y,z].
+  setFeatures(polylines) {
+    disposeChildren(this.featureGroup);
+    if (polylines && polylines.length) this.featureGroup.add(buildPolylines(polylines, kFeatureColor, 'features'));
+    this.applyVisibility();
+  }
+
+  // 'plain', 'heatmap' (colors: Float32Array #F·3, one colour per face) or 'checker' (the solve's uv).
+  setSurfaceMode(mode, colors = null) {
+    if (!this.surface) return false;
+    const geom = this.surface.geometry;
+    const F = this.info.faceCount;
+    if (this.surface.material !== this.plainMaterial) this.surface.material.dispose();
+    this.surface.material = this.plainMaterial;
+    this.surfaceMode = 'plain';
+    if (mode === 'heatmap' && colors && colors.length === 3 * F) {
+      const c = new Float32Array(9 * F);
+      for (let f = 0; f < F; f++) for (let k = 0; k < 3; k++) c.set(colors.subarray(3 * f, 3 * f + 3), 9 * f + 3 * k);
+      geom.setAttribute('color', new THREE.BufferAttribute(c, 3));
+      this.surface.material = new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.9, metalness: 0, flatShading: true,
+        side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 });
+      this.surfaceMode = 'heatmap';
+    } else if (mode === 'checker' && this.uv && this.uv.length === 6 * F) {
+      // One grid unit = one checker square: the 2×2 texture repeats every 2 units.
+      const uv = new Float32Array(6 * F);
+      for (let i = 0; i < 6 * F; i++) uv[i] = this.uv[i] / 2;
+      geom.setAttribute('uv', new THREE.BufferAttribute(uv, 2));
+      this.checker ??= checkerTexture();
+      this.surface.material = new THREE.MeshStandardMaterial({ map: this.checker, roughness: 0.9, metalness: 0, flatShading: true,
+        side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 });
+      this.surfaceMode = 'checker';
+    }
+    this.requestRender();
+    return this.surfaceMode === mode;
+  }
+
+  setVisibility(patch) { Object.assign(this.visibility, patch); this.applyVisibility(); }
+
+  applyVisibility() {
+    const v = this.visibility;
+    const quadOnly = v.quadOnly && this.quadSolidGroup.children.length > 0;
+    this.meshGroup.visible = v.surface && !quadOnly;
+    this.constraintGroup.visible = v.constraints && !quadOnly;
+    this.fieldGroup.visible = v.glyphs && !quadOnly;
+    // Streamlines are traced when first shown (tracing costs time on big meshes).
+    if (v.streamlines && this.field && this.info && !this.streamlineGroup.children.length) {
+      this.streamlineGroup.add(buildStreamlines(this.positions, this.indices, this.info, this.field.vectors, this.field.symmetry));
+    }
+    this.streamlineGroup.visible = v.streamlines && !quadOnly;
+    this.singularityGroup.visible = v.singularities;
+    this.ellipseGroup.visible = v.ellipses && !quadOnly;
+    this.quadLineGroup.visible = v.quads && !quadOnly;
+    this.quadSolidGroup.visible = quadOnly;
+    this.featureGroup.visible = v.features;
     this.requestRender();
   }
 
   // A solid arrow (shaft + head) lying on face f along `direction`, a few faces long: lines are 1 px
   // in WebGL, too thin to see among the field glyphs.
-  makeArrow(face, direction, color) {
+  makeArrow(face, direction, color, relLength = 1) {
     const info = this.info;
     const n = new THREE.Vector3().fromArray(info.normals, 3 * face);
     const h = info.edgeLength[face];
-    const length = Math.min(4 * Math.max(h, info.meanEdge), 0.08 * info.bbox.diag);   // a few faces, at most 8% of the size
+    const length = relLength * Math.min(4 * Math.max(h, info.meanEdge), 0.08 * info.bbox.diag);   // a few faces, at most 8% of the size
     const origin = new THREE.Vector3().fromArray(info.centroids, 3 * face).addScaledVector(n, 0.1 * length);
     const d = new THREE.Vector3().fromArray(direction).normalize();
     const material = new THREE.MeshStandardMaterial({ color, roughness: 0.6, metalness: 0 });
@@ -175,20 +305,24 @@ export class Viewer {
   setField(field) {
     this.clearField();
     if (!this.info || !field) return;
+    this.field = field;
     this.fieldGroup.add(buildFieldGlyphs(this.info, field.vectors, field.symmetry));
     const s = buildSingularities(this.info, field.singularities || [], field.symmetry);
-    if (s) this.fieldGroup.add(s);
+    if (s) this.singularityGroup.add(s);
+    this.applyVisibility();
+  }
+
+  clearField() {
+    this.field = null;
+    for (const g of [this.fieldGroup, this.singularityGroup, this.streamlineGroup]) disposeChildren(g);
     this.requestRender();
   }
 
-  clearField() { disposeChildren(this.fieldGroup); this.requestRender(); }
-
   // Everything drawn goes, with its GPU resources.
   clear() {
-    for (const g of [this.meshGroup, this.constraintGroup, this.fieldGroup, this.previewGroup]) {
-      disposeChildren(g);
-    }
-    this.surface = null; this.wireframe = null; this.info = null;
+    if (this.surface && this.surface.material !== this.plainMaterial) this.plainMaterial.dispose();
+    for (const g of this.groups) disposeChildren(g);
+    this.surface = null; this.wireframe = null; this.info = null; this.uv = null; this.surfaceMode = 'plain'; this.field = null;
     this.requestRender();
   }
 
@@ -225,6 +359,7 @@ export class Viewer {
 
   dispose() {
     this.clear();
+    if (this.checker) this.checker.dispose();
     this.resizeObserver.disconnect();
     this.controls.dispose();
     this.renderer.dispose();

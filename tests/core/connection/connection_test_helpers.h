@@ -31,6 +31,25 @@ inline LoadMeshResult planarGrid(int n, double x0 = 0, double size = 1) {
   return loadMeshFromBuffer(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(), "grid.obj");
 }
 
+// planarGrid with vertex (i, j) moved to displace(i, j, position) (same connectivity): for slivers.
+inline LoadMeshResult displacedPlanarGrid(int n, const std::function<Vec2(int, int, Vec2)>& displace) {
+  std::ostringstream obj;
+  obj.precision(17);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const Vec2 p = displace(i, j, Vec2(double(i) / n, double(j) / n));
+      obj << "v " << p.x() << ' ' << p.y() << " 0\n";
+    }
+  auto id = [n](int i, int j) { return j * (n + 1) + i + 1; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      obj << "f " << id(i, j) << ' ' << id(i + 1, j) << ' ' << id(i + 1, j + 1) << '\n';
+      obj << "f " << id(i, j) << ' ' << id(i + 1, j + 1) << ' ' << id(i, j + 1) << '\n';
+    }
+  const std::string s = obj.str();
+  return loadMeshFromBuffer(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(), "grid.obj");
+}
+
 // The face frame B̄_t restricted to the xy plane (for planar meshes in z = 0): Q_t = [e1 e2] (2x2),
 // mapping B̄_t coordinates to world xy coordinates.
 inline Mat2 planarFrame(const Geometry& geo, int t) {

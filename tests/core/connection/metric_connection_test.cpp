@@ -200,18 +200,20 @@ TEST(MetricConnection, PulledBackFlatMetricConvergesToExactTransport) {
   const double oInMax = fitOrder(hs, holInMax), oInEdge = fitOrder(hs, edgeInMax);
   std::printf("[flat pull-back] orders: holonomy max %.2f mean %.2f, edge error %.2f; away from boundary: holonomy max %.2f, edge error %.2f\n",
               oMax, oMean, oEdge, oInMax, oInEdge);
-  // Measured (grids 8..64): edge error max order 1.01, 2.99 away from the boundary; holonomy max
-  // 0.98 (3.88 away from the boundary), mean 2.08. Why those bounds:
-  //  * Boundary faces use their own G_t at the boundary-edge midpoint (Sec. 4.2 gives no midpoint
-  //    average there), an O(h) error in G and an O(1) error in its gradient on a ring of faces: the
-  //    1-form integral over a half dual edge (length O(h)) is off by O(h) there, so order ≥ 1 for the
-  //    maxima over all edges/vertices and ≥ 2 for the mean (that ring holds O(h) of the vertices).
+  // Measured (grids 8..64): edge error max order 1.00, 2.99 away from the boundary; holonomy max
+  // 1.99 (3.88 away from the boundary), mean 2.99. Why those bounds:
+  //  * A face with one boundary edge extrapolates that midpoint's G so that the interpolant's
+  //    centroid value is G_t (exact for a linear G): that midpoint value is O(h²) accurate instead of
+  //    the interior's O(h²) from both sides, so the interpolant's gradient there is O(h) wrong — the
+  //    half-dual-edge integral (length O(h)) errs by O(h²), hence holonomy max order ≥ 2 − slack and
+  //    mean ≥ 3 − slack (those vertices are O(h) of all). The two grid corner faces (two boundary
+  //    edges) keep G_t at both: an O(h) error in G there, so the edge error max stays order 1.
   //  * Inside, g_e is second-order accurate at midpoints, the CR gradient first order, so a half-dual-
   //    edge integral (size O(h)) has an error O(h²)·O(h) = O(h³); a vertex loop is at least as good.
   // The bounds leave ~0.2–0.5 of slack below the measured orders against noise in a 4-point fit.
   EXPECT_GE(oEdge, 0.8);
-  EXPECT_GE(oMax, 0.8);
-  EXPECT_GE(oMean, 1.8);
+  EXPECT_GE(oMax, 1.7);
+  EXPECT_GE(oMean, 2.6);
   EXPECT_GE(oInEdge, 2.5);
   EXPECT_GE(oInMax, 3.0);
   EXPECT_LT(holInMax.back(), 1e-6);  // measured 3.9e-8 at n = 64, against exact corrections ~7e-3
@@ -338,6 +340,13 @@ TEST(MetricConnection, BadInputGivesAClearStatus) {
   r = metricConnection(L.mesh, L.geo, m);
   EXPECT_EQ(r.status.code, StatusCode::InvalidInput);
   EXPECT_NE(r.status.message.find("symmetric"), std::string::npos);
+
+  m.logG.assign(nF, Mat2::Zero());
+  ConnectionOptions badGuard;
+  badGuard.max_gradient_ratio = -1;
+  r = metricConnection(L.mesh, L.geo, m, badGuard);
+  EXPECT_EQ(r.status.code, StatusCode::InvalidInput);
+  EXPECT_NE(r.status.message.find("max_gradient_ratio"), std::string::npos);
 
   m.logG.assign(nF, Mat2::Zero());
   m.logG[2] << 1e4, 0, 0, 1e4;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "core/geometry/geometry.h"
 #include "core/mesh/load_mesh.h"
@@ -369,6 +370,131 @@ TEST(OptimizeMetric, WarmStartCancelAndReport) {
   EXPECT_EQ(j["iterations"].get<int>(), first.iterations);
   EXPECT_TRUE(j["alignment_error_p50"].is_null());  // no double constraints in this design
   EXPECT_EQ(j["energy_history"].size(), first.energy_history.size());
+}
+
+// The energy optimizeMetric evaluates is the header's formula, term by term, evaluated here
+// independently (plain 2x2 matrices, no (m, p, q) split) at a random metric: agreement to rounding.
+TEST(OptimizeMetric, EnergyIsTheDocumentedFormula) {
+  const Mesh mesh = test::makeGrid(6, 5);
+  const Geometry geo = geometryOf(mesh);
+  const int nF = static_cast<int>(mesh.n_faces());
+  Design design;
+  for (int t = 0; t < nF; t += 3) design.frames.push_back({t, Vec3(1, 0.2 * t, 0), Vec3(-0.1 * t, 1, 0), 0.1 + 0.01 * t, 0.2, 1});
+  for (int t = 1; t < nF; t += 6) design.scales.push_back({{t}, 0.05 + 0.01 * t});  // t ≡ 1 mod 3: no frame there
+  const MetricConstraintsResult cr = buildMetricConstraints(mesh, geo, design);
+  ASSERT_TRUE(cr.status.ok()) << cr.status.message;
+  const MetricConstraints& mc = cr.constraints;
+  Metric g;
+  for (int t = 0; t < nF; ++t) {
+    const double a = std::sin(1.3 * t), b = std::cos(0.7 * t), c = std::sin(0.4 * t + 1);
+    g.logG.push_back((Mat2() << a, b, b, c).finished());
+  }
+  MetricOptions zero;
+  zero.max_iterations = 0;
+  const MetricResult r = optimizeMetric(mesh, geo, mc, zero, {}, &g);
+  ASSERT_EQ(r.iterations, 0);
+  const double M = geo.totalArea, lambda = (1 - mc.omega_c / 100) * mc.lambda_star;
+  auto transported = [&](int e, int from, int to) {  // R̄ᵀ 𝔤_to R̄ in B̄_from coordinates
+    const Mat2 R = rotation(transportAngle(mesh, geo.thetaBar, e, from));
+    return Mat2(R.transpose() * g.logG[to] * R);
+  };
+  double Es = 0, Elap = 0;
+  for (int e = 0; e < static_cast<int>(mesh.n_edges()); ++e) {
+    const auto eh = mesh.edge_handle(e);
+    if (mesh.is_boundary(eh) || mc.cut[e]) continue;
+    const int i = mesh.face_handle(mesh.halfedge_handle(eh, 0)).idx(), j = mesh.face_handle(mesh.halfedge_handle(eh, 1)).idx();
+    Es += 0.5 * (geo.area[i] + geo.area[j]) * (g.logG[i] - transported(e, i, j)).squaredNorm();
+  }
+  for (int t = 0; t < nF; ++t) {
+    Mat2 sum = Mat2::Zero();
+    for (auto h : mesh.fh_range(mesh.face_handle(t))) {
+      const auto of = mesh.opposite_face_handle(h);
+      const int e = mesh.edge_handle(h).idx();
+      if (!of.is_valid() || mc.cut[e]) continue;
+      sum += g.logG[t] - transported(e, t, of.idx());
+    }
+    Elap += geo.area[t] * sum.squaredNorm();
+  }
+  double Ss = 0, areaS = 0, Ed = 0, areaD = 0, gauge = 0;
+  for (const ScaleTarget& s : mc.scales) {
+    Ss += geo.area[s.face] * (g.logG[s.face] - Mat2::Identity() * std::log(1 / (s.s * s.s))).squaredNorm();
+    areaS += geo.area[s.face];
+  }
+  for (const LogTarget& d : mc.doubles) {
+    Ed += geo.area[d.face] * (g.logG[d.face] - d.logG).squaredNorm();
+    areaD += geo.area[d.face];
+  }
+  for (int t = 0; t < nF; ++t) gauge += geo.area[t] * g.logG[t].squaredNorm();
+  const double E = (lambda * Es + (1 - lambda) * Elap) / M + mc.w_s / areaS * Ss + mc.w_d / areaD * Ed + kGaugeWeight / M * gauge;
+  // Sums of ~10² positive terms of size ~1: relative rounding ~1e-14.
+  EXPECT_NEAR(r.energy_initial, E, 1e-12 * E);
+  EXPECT_NEAR(r.energy_scale, mc.w_s / areaS * Ss, 1e-12 * E);
+  EXPECT_NEAR(r.energy_direction, mc.w_d / areaD * Ed, 1e-12 * E);
+}
+
+// The linear-design solvers (split direct LDLᵀ and Jacobi-PCG) minimize the same energy. For the
+// quadratic E = xᵀHx − 2bᵀx + c with H ⪰ λ_lo I: E(x) − E(x*) = rᵀH⁻¹r ≤ ‖r‖²/λ_lo and
+// ‖x − x*‖ ≤ ‖r‖/λ_lo, r = Hx − b = ∇E/2. With a double constraint on every face (D = M) the data
+// terms alone give H ⪰ min_t 2 w_d |t|/|M| · I (the smoothness part is PSD), which is λ_lo.
+TEST(OptimizeMetric, LinearSolversAgreeWithinTheGradientBound) {
+  LoadMeshResult lm = loadMeshFromFile(test::examplesDir() + "/spot.obj");
+  ASSERT_TRUE(lm.status.ok()) << lm.status.message;
+  const Geometry geo = geometryOf(lm.mesh);
+  Design d;
+  d.autos.curvature = true;
+  const MetricConstraintsResult cr = buildMetricConstraints(lm.mesh, geo, d);
+  ASSERT_TRUE(cr.status.ok()) << cr.status.message;
+  const int nF = static_cast<int>(lm.mesh.n_faces());
+  ASSERT_EQ(cr.constraints.doubles.size(), static_cast<size_t>(nF));
+  MetricOptions direct, cg;
+  direct.linear_solver = MetricLinearSolver::Direct;
+  cg.linear_solver = MetricLinearSolver::ConjugateGradient;
+  const MetricResult a = optimizeMetric(lm.mesh, geo, cr.constraints, direct);
+  const MetricResult b = optimizeMetric(lm.mesh, geo, cr.constraints, cg);
+  ASSERT_TRUE(a.status.ok()) << a.status.message;
+  ASSERT_TRUE(b.status.ok()) << b.status.message;
+  EXPECT_TRUE(a.linear && b.linear);
+  EXPECT_GT(b.cg_iterations, 0);
+  EXPECT_FALSE(b.cg_fallback);
+  EXPECT_EQ(a.energy_initial, b.energy_initial);
+  EXPECT_NEAR(a.gradient_initial, b.gradient_initial, 1e-12 * a.gradient_initial);
+  // Direct: exact to rounding (condition number × ε ≈ 1e3 · 1e-16, with margin).
+  EXPECT_LE(a.gradient_final, 1e-10 * a.gradient_initial);
+  // CG: its own stopping rule, plus rounding of the final residual evaluation.
+  EXPECT_LE(b.gradient_final, cg.cg_tolerance * b.gradient_initial * (1 + 1e-6) + 1e-10 * a.gradient_initial);
+  double lambdaLo = std::numeric_limits<double>::infinity();
+  for (int t = 0; t < nF; ++t) lambdaLo = std::min(lambdaLo, 2 * cr.constraints.w_d * geo.area[t] / geo.totalArea);
+  const double r = 0.5 * b.gradient_final, rDirect = 0.5 * a.gradient_final;
+  EXPECT_LE(std::abs(b.energy_final - a.energy_final), (r * r + rDirect * rDirect) / lambdaLo + 1e-13 * a.energy_final);
+  double dx = 0;
+  for (int t = 0; t < nF; ++t) dx = std::max(dx, (a.metric.logG[t] - b.metric.logG[t]).norm());
+  // ‖·‖_F of a face's 𝔤 is ≤ √2 ‖(m, p, q)‖ ≤ √2 ‖x − x*‖.
+  EXPECT_LE(dx, std::sqrt(2.0) * (r + rDirect) / lambdaLo + 1e-12);
+  EXPECT_FALSE(std::isnan(a.size_deviation_pct));
+  EXPECT_NEAR(a.size_deviation_pct, b.size_deviation_pct, 1e-3 * a.size_deviation_pct);
+}
+
+// At a converged nonlinear result the gradient is small against the start's.
+TEST(OptimizeMetric, GradientAtResultIsSmall) {
+  const Mesh mesh = test::makeDisk(8);
+  const Geometry geo = geometryOf(mesh);
+  Design design;
+  design.autos.boundary = true;
+  design.scales.push_back({{0}, 1.0});
+  const auto cr = buildMetricConstraints(mesh, geo, design);
+  ASSERT_TRUE(cr.status.ok());
+  const MetricResult r = optimizeMetric(mesh, geo, cr.constraints);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_FALSE(r.linear);
+  // The convergence test accepts ‖∇E‖ ≤ gradient_tol ‖∇E(start)‖ or a step that cannot lower E by a
+  // relative energy_tol; either way a Gauss–Newton minimum has a gradient far below the start's.
+  EXPECT_LE(r.gradient_final, 1e-3 * r.gradient_initial) << r.gradient_final << " vs " << r.gradient_initial;
+  // max_iterations = 0 only evaluates the start.
+  MetricOptions zero;
+  zero.max_iterations = 0;
+  const MetricResult z = optimizeMetric(mesh, geo, cr.constraints, zero, {}, &r.metric);
+  EXPECT_EQ(z.iterations, 0);
+  EXPECT_NEAR(z.energy_initial, r.energy_final, 1e-12 * r.energy_final);
 }
 
 TEST(OptimizeMetric, TestMeshesAutoDesigns) {

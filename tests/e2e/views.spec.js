@@ -1,0 +1,103 @@
+// End to end: a design file loaded through "Load design…" (examples/designs/bob-scales.json: two scale
+// regions on bob), solved with quads; then every view toggled with a screenshot of each (metric
+// ellipses, size heatmap with its legend, parameterization checkerboard, quad overlay, quads only),
+// streamlines of both frame directions, the convergence plot and the timings; the three exports downloaded and their contents checked.
+// The main thread's long tasks during the solve are measured (a PerformanceObserver) and printed.
+import fs from 'node:fs';
+import { test, expect } from '@playwright/test';
+import { collectErrors, state, openApp, solveAndWait } from './helpers.js';
+
+const shot = (page, name) => page.waitForTimeout(150).then(() => page.screenshot({ path: `tests/e2e/screenshots/${name}` }));
+
+async function downloadText(page, selector) {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click(selector)]);
+  return { name: download.suggestedFilename(), text: fs.readFileSync(await download.path(), 'utf8') };
+}
+
+test('views of a solved design: metric, heatmap, checkerboard, quads; convergence; exports', async ({ page }) => {
+  const errors = collectErrors(page);
+  const s0 = await openApp(page, '?mesh=bob_small');
+  const F = s0.mesh.faces;
+  await page.setInputFiles('#design-input', 'examples/designs/bob-scales.json');
+  await page.waitForFunction(() => window.__metricframe.state.constraints.length > 0);
+  let s = await state(page);
+  const file = JSON.parse(fs.readFileSync('examples/designs/bob-scales.json', 'utf8'));
+  expect(s.constraints.filter((c) => c.kind === 'scale').map((c) => c.s)).toEqual(file.scales.map((x) => x.s));
+  expect(s.design.parameters.target_quads).toBe(file.parameters.target_quads);
+
+  // Long tasks (> 50 ms) on the main thread while the worker solves.
+  await page.evaluate(() => {
+    window.__longTasks = [];
+    new PerformanceObserver((list) => { for (const e of list.getEntries()) window.__longTasks.push(e.duration); })
+      .observe({ type: 'longtask', buffered: false });
+  });
+  await page.check('#solve-quads');
+  s = await solveAndWait(page);
+  const longTasks = await page.evaluate(() => window.__longTasks);
+  console.log(`[views] long tasks during solve + draw: ${longTasks.length}, max ${Math.max(0, ...longTasks).toFixed(0)} ms`);
+
+  const r = s.result;
+  expect(r.has_metric).toBe(true);
+  expect(r.quad_count).toBeGreaterThan(0);
+  expect(r.quad_count).toBe(r.report.quads.count);
+  expect(r.has_uv).toBe(true);
+  // Gauss–Newton never increases the energy (it line-searches); the plot has one point per iteration + 1.
+  expect(r.energy_history.length).toBe(r.report.metric.iterations + 1);
+  for (let i = 1; i < r.energy_history.length; i++) expect(r.energy_history[i]).toBeLessThanOrEqual(r.energy_history[i - 1] * (1 + 1e-12));
+  for (const k of ['metric', 'field', 'parameterization', 'quads', 'total']) expect(r.timings[k]).toBeGreaterThanOrEqual(0);
+  await expect(page.locator('#timings dt')).toHaveCount(Object.keys(r.timings).length);
+  await expect(page.locator('#timings')).toContainText('parameterization');
+
+  // Metric ellipses over the size heatmap, with its legend.
+  await page.check('#view-ellipses');
+  await page.uncheck('input[data-view="glyphs"]');
+  await page.selectOption('#surface-mode', 'size');
+  s = await state(page);
+  expect(s.views).toMatchObject({ ellipses: true, glyphs: false });
+  expect(s.surfaceMode).toBe('heatmap');
+  await expect(page.locator('#heat-legend')).toBeVisible();
+  await expect(page.locator('#heat-legend-title')).toHaveText(/Metric size/);
+  await expect(page.locator('#heat-legend-items li')).toHaveCount(5);
+  await shot(page, 'views-metric.png');
+
+  await page.selectOption('#surface-mode', 'anisotropy');
+  await expect(page.locator('#heat-legend-title')).toHaveText(/anisotropy/);
+  await page.uncheck('#view-ellipses');
+  await page.selectOption('#surface-mode', 'checker');
+  expect((await state(page)).surfaceMode).toBe('checker');
+  await expect(page.locator('#heat-legend')).toBeHidden();
+  await shot(page, 'views-checker.png');
+
+  await page.selectOption('#surface-mode', 'plain');
+  await page.check('#view-streamlines');
+  expect((await state(page)).views.streamlines).toBe(true);
+  await shot(page, 'views-streamlines.png');
+  await page.uncheck('#view-streamlines');
+  await page.check('#view-quads');
+  await shot(page, 'views-quads.png');
+  await page.check('#view-quad-only');
+  expect((await state(page)).views.quadOnly).toBe(true);
+  await shot(page, 'views-quad-only.png');
+
+  // Exports: quad OBJ (every face a quad, indices in range), UV OBJ (one vt per corner), field JSON.
+  const q = await downloadText(page, '#export-quads');
+  expect(q.name).toBe('bob_small-quads.obj');
+  const qv = q.text.split('\n').filter((l) => l.startsWith('v ')).length;
+  const qf = q.text.split('\n').filter((l) => l.startsWith('f '));
+  expect(qf).toHaveLength(r.quad_count);
+  for (const l of qf) {
+    const ids = l.split(' ').slice(1).map(Number);
+    expect(ids).toHaveLength(4);
+    for (const i of ids) { expect(i).toBeGreaterThanOrEqual(1); expect(i).toBeLessThanOrEqual(qv); }
+  }
+  const uv = await downloadText(page, '#export-uv');
+  expect(uv.text.split('\n').filter((l) => l.startsWith('vt ')).length).toBe(3 * F);
+  expect(uv.text.split('\n').filter((l) => l.startsWith('f ')).length).toBe(F);
+  const fj = await downloadText(page, '#export-field');
+  const field = JSON.parse(fj.text);
+  expect(field).toMatchObject({ format: 'metricframe-field', version: 1, symmetry: 4, faces: F });
+  expect(field.vectors).toHaveLength(F);
+  expect(field.metric).toHaveLength(F);
+  expect(field.index_sum).toBeCloseTo(0, 9);    // bob is a torus: χ = 0
+  expect(errors).toEqual([]);
+});
