@@ -123,6 +123,7 @@ export class SolverClient {
   #loading = null;        // the same for the load in flight
   #disposed = false;
   #restarts = 0;
+  #onFault = null;        // called with the Error after a crash / out of memory / silent exit (not after cancel)
   #failedStarts = 0;      // consecutive workers that died before answering anything
   #broken = null;         // the Error after kMaxFailedStarts such workers: no more restarts
   #memoryLimitBytes;
@@ -132,9 +133,11 @@ export class SolverClient {
    *   createWorker: how to start a worker (tests); memoryLimitBytes: the wasm heap limit meshes are
    *   checked against before loading (default kWasmMemoryLimitBytes, the module's maximum).
    */
-  constructor({ createWorker = defaultCreateWorker, memoryLimitBytes = kWasmMemoryLimitBytes } = {}) {
+  constructor({ createWorker = defaultCreateWorker, memoryLimitBytes = kWasmMemoryLimitBytes, onFault = null } = {}) {
     if (!(memoryLimitBytes > 0)) throw new TypeError('SolverClient: memoryLimitBytes must be a positive number');
+    if (onFault !== null && typeof onFault !== 'function') throw new TypeError('SolverClient: onFault must be a function');
     this.#createWorker = createWorker;
+    this.#onFault = onFault;
     this.#memoryLimitBytes = memoryLimitBytes;
     this.#start();
   }
@@ -279,15 +282,15 @@ export class SolverClient {
         this.#rejectAll(() => this.#broken);
         return;
       }
-      this.#restart(() => (oom ? outOfMemoryError(what, this.#memoryLimitBytes) : new Error(`solver worker crashed: ${what}`)));
+      this.#faultRestart(() => (oom ? outOfMemoryError(what, this.#memoryLimitBytes) : new Error(`solver worker crashed: ${what}`)));
     });
     worker.addEventListener('messageerror', () => {
-      if (worker === this.#worker) this.#restart(() => new Error('solver worker sent a message that could not be read'));
+      if (worker === this.#worker) this.#faultRestart(() => new Error('solver worker sent a message that could not be read'));
     });
     // A worker that ends without an 'error' event (node worker_threads' 'exit'; browsers have no
     // such event, and there a vanished worker is caught by cancel() or solve's timeoutMs).
     worker.addEventListener('exit', (code) => {
-      if (worker === this.#worker) this.#restart(() => new Error(`solver worker stopped unexpectedly (exit code ${code})`));
+      if (worker === this.#worker) this.#faultRestart(() => new Error(`solver worker stopped unexpectedly (exit code ${code})`));
     });
     // Reload the last mesh first; requests sent after this queue behind it in the worker.
     if (this.#lastMesh) {
@@ -311,6 +314,17 @@ export class SolverClient {
     this.#rejectAll(makeError);
     this.#restarts++;
     if (!this.#disposed) this.#start();
+  }
+
+  // A fault (not a cancel): replace the worker, then tell the owner (the page shows it), also when
+  // no request was pending.
+  #faultRestart(makeError) {
+    this.#restart(makeError);
+    try {
+      this.#onFault?.(makeError());
+    } catch {
+      // a throwing listener must not break the client
+    }
   }
 
   #rejectAll(makeError) {

@@ -34,7 +34,11 @@ export class App {
     this.storage = storage;
     this.$ = (id) => doc.getElementById(id);
     this.viewer = new Viewer(this.$('viewport'));
-    this.client = new SolverClient();
+    this.client = new SolverClient({
+      // The worker crashed or ran out of memory while idle or busy: it is already replaced (with the
+      // last mesh); the design lives here in the page and is untouched.
+      onFault: (e) => this.showError(`${e.message}. The solver was restarted; your design is intact.`),
+    });
     this.model = new DesignModel();
     this.mesh = null;         // {name, source, bytes, positions, indices, report, info}
     this.result = null;       // see solve()
