@@ -161,7 +161,9 @@ int runSolveCommand(int argc, char** argv) {
   options.quads = quads;
   options.metric = true;
   mf::PipelineResult result = mf::runPipeline(loaded.mesh, design, options);
-  if (!result.status.ok()) return fromStatus(meshPath, result.status);
+  // A stage's refusal may concern the mesh or the design (e.g. a constraint the metric cannot meet):
+  // name both files.
+  if (!result.status.ok()) return fromStatus(designPath.empty() ? meshPath : meshPath + " with " + designPath, result.status);
 
   nlohmann::json report = result.report;
   report["timings_s"]["load"] = loadSeconds;

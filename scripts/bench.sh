@@ -25,9 +25,10 @@ echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESH
 echo "== quadrangulation, full pipeline (native)"; run $B/bench_quads --targets 5000 "${QUAD_MESHES[@]}"
 echo "== field factorisation: Eigen SimplicialLDLT vs our SupernodalCholesky (native, side by side)"
 run $B/bench_cholesky --runs 3 "${FIELD_MESHES[@]}"
-echo "== field solve and metric + field: native and wasm (node), side by side, medians of 3"
+echo "== field solve, metric + field, and g-connection + field: native and wasm (node), side by side, medians of 3"
 mkdir -p build/bench
 $B/bench_field --runs 3 "${FIELD_MESHES[@]}" > build/bench/native.jsonl || true
 $B/bench_field --runs 3 --metric "${FIELD_MESHES[@]}" >> build/bench/native.jsonl || true
+$B/bench_connection --json --metric curvature --runs 3 "${FIELD_MESHES[@]}" >> build/bench/native.jsonl || true
 node --no-experimental-fetch bench/wasm_bench.mjs --runs 3 --metric "${FIELD_MESHES[@]}" > build/bench/wasm.jsonl || true
 node bench/compare.mjs build/bench/native.jsonl build/bench/wasm.jsonl

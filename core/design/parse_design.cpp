@@ -122,7 +122,7 @@ using Keys = std::vector<const char*>;
 // `v` must be an object whose keys are all in `allowed`; an unknown key gets the nearest allowed
 // one as a suggestion when it is within two edits (and less than half the key).
 void expectObject(const json& v, const std::string& path, const Keys& allowed) {
-  if (!v.is_object()) fail(path.empty() ? "design" : path, "expected an object, got " + describe(v));
+  if (!v.is_object()) fail(path, "expected an object, got " + describe(v));
   for (const auto& item : v.items()) {
     const std::string& key = item.key();
     if (std::any_of(allowed.begin(), allowed.end(), [&](const char* k) { return key == k; })) continue;
@@ -506,7 +506,7 @@ std::string plainMessage(const std::exception& e) {
 }
 
 Design readDesign(const json& root, long faceCount) {
-  if (!root.is_object()) fail("design", "expected a JSON object, got " + describe(root));
+  if (!root.is_object()) fail("", "expected a JSON object, got " + describe(root));
   const json* format = find(root, "format");
   if (!format) fail("format", "missing (a design file starts with \"format\": \"metricframe-design\")");
   if (!format->is_string() || format->get_ref<const std::string&>() != kFormat)

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 #include "core/metric/metric.h"
 
@@ -163,6 +164,13 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
       if (auto e = checkFace(fp.face, src); !e.empty()) return bad(e);
       if (!(fp.l1 > 0) || !(fp.l2 > 0) || !std::isfinite(fp.l1) || !std::isfinite(fp.l2))
         return bad(src + ": lengths l1, l2 must be positive");
+      // The same range as a direction's length (below): beyond it log g leaves what the solve and
+      // the frame construction resolve, and the failure would surface under a wrong name.
+      constexpr double kMinFrameLength = 1e-6, kMaxFrameLength = 1e3;
+      for (const auto& [key, l] : {std::pair<const char*, double>{"l1", fp.l1}, {"l2", fp.l2}})
+        if (!(l >= kMinFrameLength && l <= kMaxFrameLength))
+          return bad(src + "." + key + ": " + num(l) + " is out of range [" + num(kMinFrameLength) + ", " +
+                     num(kMaxFrameLength) + "] (world units): rescale the mesh or the lengths");
       const auto d1 = projectDirection(geometry, fp.face, fp.d1);
       const auto d2 = projectDirection(geometry, fp.face, fp.d2);
       if (!d1 || !d2) return bad(src + ": a direction is zero or normal to face " + std::to_string(fp.face));

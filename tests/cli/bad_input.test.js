@@ -155,8 +155,9 @@ describe('metricframe solve --design on bad design files', parallel, () => {
       assert.equal(r.code, 2, r.stderr);
       const lines = r.stderr.split('\n').filter((l) => l.length > 0);
       assert.equal(lines.length, 1, JSON.stringify(r.stderr));
-      // The design's problems name the design file; conflicts found once the mesh is known name the mesh.
-      assert.ok(lines[0].startsWith(`metricframe: ${f}: `) || lines[0].startsWith(`metricframe: ${mesh}: `), lines[0]);
+      // The design's problems name the design file; those found once the mesh is known (conflicts,
+      // what the metric cannot meet) name the mesh with the design.
+      assert.ok(lines[0].startsWith(`metricframe: ${f}: `) || lines[0].startsWith(`metricframe: ${mesh} with ${f}: `), lines[0]);
       assert.match(lines[0], c.refused);
     });
   }

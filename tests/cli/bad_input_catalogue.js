@@ -261,6 +261,8 @@ export function designCases() {
     { id: 'design_negative_scale', text: d('"scales": [{"faces": [0], "s": -2}]'), refused: /scales\[0\]\.s/, why: 'a negative size' },
     { id: 'design_zero_direction', text: d('"directions": [{"face": 0, "direction": [0, 0, 0]}]'), refused: /directions\[0\]\.direction/,
       why: 'a zero direction vector' },
+    { id: 'design_frame_extreme_lengths', text: d('"frames": [{"face": 0, "d1": [1, 0, 0], "d2": [0, 1, 0], "l1": 1e-8, "l2": 1e8}]'),
+      refused: /frames\[0\]\.l1.*out of range/, why: 'frame lengths far beyond what the metric can meet' },
     { id: 'design_conflict_scales', text: d('"scales": [{"faces": [1], "s": 1}, {"faces": [1], "s": 3}]'),
       refused: /scales\[0\].*scales\[1\].*face 1/, why: 'one face given two sizes' },
     { id: 'design_conflict_frames',
