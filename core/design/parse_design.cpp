@@ -24,6 +24,8 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "core/common/text.h"
+
 namespace mf {
 namespace {
 
@@ -60,32 +62,12 @@ std::string join(const std::string& path, const std::string& key) {
 }
 std::string at(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
-// Printable-ASCII rendering of user text for messages: anything else as \xNN, at most 40 bytes.
-std::string sanitize(const std::string& s, std::size_t maxLen = 40) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (i == maxLen) {
-      out += "...";
-      break;
-    }
-    unsigned char c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\') {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    }
-  }
-  return out;
-}
+// Printable-ASCII rendering of user text for messages (quotes and backslashes escaped too, since
+// the text is shown inside quotes), at most 40 bytes.
+std::string sanitize(const std::string& s, std::size_t maxLen = 40) { return escapeForMessage(s, maxLen, "\"\\"); }
 std::string quote(const std::string& s) { return "\"" + sanitize(s) + "\""; }
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.15g", v);
-  return buf;
-}
+std::string num(double v) { return formatNumber(v, 15); }  // the user's value, exactly
 
 // What a JSON value is, for "expected X, got Y" messages.
 std::string describe(const json& v) {

@@ -120,6 +120,15 @@ std::vector<int> postorder(const std::vector<int>& parent) {
   return post;
 }
 
+// A itself when compressed, else a compressed copy held in `storage`.
+template <typename Matrix>
+const Matrix& compressedForm(const Matrix& A, Matrix& storage) {
+  if (A.isCompressed()) return A;
+  storage = A;
+  storage.makeCompressed();
+  return storage;
+}
+
 }  // namespace
 
 template <typename Scalar>
@@ -128,13 +137,7 @@ Status SupernodalCholesky<Scalar>::analyzePattern(const SparseMatrix& Ain) {
   try {
     if (Ain.rows() != Ain.cols()) return Status::internal("cholesky: the matrix is not square");
     SparseMatrix compressed;
-    const SparseMatrix* Ap = &Ain;
-    if (!Ain.isCompressed()) {
-      compressed = Ain;
-      compressed.makeCompressed();
-      Ap = &compressed;
-    }
-    const SparseMatrix& A = *Ap;
+    const SparseMatrix& A = compressedForm(Ain, compressed);
     const int n = static_cast<int>(A.rows());
     n_ = n;
     if (n == 0) {  // nothing to factor; solve() returns the empty vector
@@ -341,13 +344,7 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
   if (!analyzed_) return Status::internal("cholesky: factorize() before analyzePattern()");
   try {
     SparseMatrix compressed;
-    const SparseMatrix* Ap = &Ain;
-    if (!Ain.isCompressed()) {
-      compressed = Ain;
-      compressed.makeCompressed();
-      Ap = &compressed;
-    }
-    const SparseMatrix& A = *Ap;
+    const SparseMatrix& A = compressedForm(Ain, compressed);
     if (A.rows() != n_ || A.cols() != n_ || A.nonZeros() != static_cast<long>(patternInner_.size()) ||
         !std::equal(patternOuter_.begin(), patternOuter_.end(), A.outerIndexPtr()) ||
         !std::equal(patternInner_.begin(), patternInner_.end(), A.innerIndexPtr()))
@@ -365,10 +362,7 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
     // Left-looking: supernode K, once factorised, waits in the list of the supernode holding its
     // next unused row (updateRow[K] indexes its rows), updates it, and moves on.
     std::vector<int> head(S, -1), next(S, -1), updateRow(S, 0), local(n_, -1);
-    // Workspace for one update block: at most (rows of K) × (rows of K) entries.
-    long maxRows = 0;
-    for (int s = 0; s < S; ++s) maxRows = std::max<long>(maxRows, rowStart_[s + 1] - rowStart_[s]);
-    std::vector<Scalar> W(static_cast<std::size_t>(maxRows * maxRows));
+    std::vector<Scalar> W;  // workspace of one update block, grown to the largest block met
     for (int s = 0; s < S; ++s) {
       const int first = superFirst_[s], last = superFirst_[s + 1] - 1, cols = last - first + 1;
       const int m = rowStart_[s + 1] - rowStart_[s];
@@ -387,6 +381,8 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
         Panel Lk(values_.data() + panelStart_[k], mk, ck);
         const auto B = Lk.middleRows(p0, mk - p0);
         const auto C = Lk.middleRows(p0, p1 - p0);
+        const std::size_t block = static_cast<std::size_t>(mk - p0) * static_cast<std::size_t>(p1 - p0);
+        if (W.size() < block) W.resize(block);
         Panel Wk(W.data(), mk - p0, p1 - p0);
         if (ck <= 8) Wk.noalias() = B.lazyProduct(C.adjoint());  // small inner size: no blocking overhead
         else Wk.noalias() = B * C.adjoint();

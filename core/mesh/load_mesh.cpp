@@ -12,6 +12,7 @@
 #include <fstream>
 #include <new>
 
+#include "core/common/text.h"
 #include "core/mesh/build_mesh.h"
 #include "core/mesh/mesh_topology.h"
 #include "core/mesh/triangle_soup.h"
@@ -125,27 +126,18 @@ LoadMeshResult load(const std::uint8_t* data, std::size_t size, const std::strin
   return r;
 }
 
-// Messages quote tokens of the input (e.g. an unknown PLY keyword): bytes outside printable ASCII
-// are written as \xNN, so a message is always one printable line (found by mesh_loader_fuzzer: a
-// NUL inside a PLY header keyword ended the CLI's line early).
-std::string printable(const std::string& m) {
-  static const char* hex = "0123456789abcdef";
-  std::string out;
-  for (unsigned char c : m) {
-    if (c >= 0x20 && c < 0x7f) out += char(c);
-    else out += std::string("\\x") + hex[c >> 4] + hex[c & 15];
-  }
-  return out;
-}
 }  // namespace
 
 LoadMeshResult loadMeshFromBuffer(const std::uint8_t* data, std::size_t size, const std::string& name,
                                   const LoadMeshOptions& options) {
   try {
     LoadMeshResult r = load(data, size, name, options);
-    r.status.message = printable(r.status.message);
+    // Messages quote tokens of the input (e.g. an unknown PLY keyword): bytes outside printable
+    // ASCII become \xNN, so a message is always one printable line (found by mesh_loader_fuzzer: a
+    // NUL inside a PLY header keyword ended the CLI's line early).
+    r.status.message = escapeForMessage(r.status.message);
     for (auto* list : {&r.report.problems, &r.report.repairs})
-      for (MeshProblem& p : *list) p.message = printable(p.message);
+      for (MeshProblem& p : *list) p.message = escapeForMessage(p.message);
     return r;
   } catch (const std::bad_alloc&) {
     LoadMeshResult r;

@@ -97,7 +97,7 @@ ReadSoupResult readOff(const std::uint8_t* data, std::size_t size, const LoadMes
   if (need > static_cast<double>(left)) {
     refuseSoup(r, "truncated",
                at(headerLine) + "header promises " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
-                   " faces (at least " + shortNumber(need) +  // a double: may exceed any integer type
+                   " faces (at least " + formatNumber(need) +  // a double: may exceed any integer type
                    " bytes) but only " + std::to_string(left) + " bytes follow",
                1, {headerLine});
     return r;

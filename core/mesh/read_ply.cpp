@@ -187,7 +187,7 @@ ReadSoupResult readPly(const std::uint8_t* data, std::size_t size, const LoadMes
   }
   if (need > static_cast<long double>(left)) {
     refuseSoup(r, "truncated",
-               "header promises elements needing at least " + shortNumber(static_cast<double>(need)) +
+               "header promises elements needing at least " + formatNumber(static_cast<double>(need)) +
                    " bytes but only " + std::to_string(left) + " bytes follow end_header");
     return r;
   }

@@ -5,23 +5,16 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "core/common/status.h"
+#include "core/common/text.h"
 #include "core/common/types.h"
 #include "core/mesh/load_mesh.h"
 
 namespace mf {
 
-// A number for a message: shortest of 6 significant digits ("336", "1e-10"), not std::to_string's
-// fixed six decimals ("336.000000", "0.000000").
-inline std::string shortNumber(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
-  return buffer;
-}
 
 struct TriangleSoup {
   std::vector<Vec3> positions;                    // #V input vertices (input numbering, 0-based)

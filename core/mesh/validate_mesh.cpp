@@ -127,7 +127,7 @@ ValidateMeshResult validateMesh(const TriangleSoup& soup, const LoadMeshOptions&
     for (long t : degenerate) faces.push_back(soup.triangleFace[t]);
     P.add(true, "degenerate_face",
           std::to_string(degenerate.size()) + " degenerate triangle(s) (repeated vertex or area <= " +
-              shortNumber(options.degenerate_area_rel) + " * diagonal^2) removed: " + joinFaces(soup, faces),
+              formatNumber(options.degenerate_area_rel) + " * diagonal^2) removed: " + joinFaces(soup, faces),
           degenerate.size(), faces);
   }
   {

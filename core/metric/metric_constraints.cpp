@@ -6,9 +6,9 @@
 #include <cmath>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <utility>
 
+#include "core/common/text.h"
 #include "core/metric/metric.h"
 
 namespace mf {
@@ -31,11 +31,7 @@ Vec3 point(const Mesh& mesh, OpenMesh::VertexHandle v) {
   return {p[0], p[1], p[2]};
 }
 
-std::string num(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
-}
+std::string num(double x) { return formatNumber(x); }
 
 // Projects a world direction onto face t, unit in ḡ. Empty when it is normal to the face.
 std::optional<Vec2> projectDirection(const Geometry& g, int t, const Vec3& d) {
