@@ -15,7 +15,7 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MF_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-option(MF_FUZZ "Build libFuzzer harnesses (clang only)" OFF)
+option(MF_FUZZ "Build libFuzzer harnesses (clang only; implies MF_SANITIZE)" OFF)
 option(MF_TESTS "Build the GoogleTest suites" ON)
 
 # ---------------------------------------------------------------- dependencies
@@ -51,19 +51,18 @@ if(EMSCRIPTEN)
   add_compile_options(-fexceptions)
   add_link_options(-fexceptions)
 endif()
-if(MF_SANITIZE)
+if(MF_SANITIZE OR MF_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(MF_FUZZ AND NOT EMSCRIPTEN)
-  # libFuzzer (scripts/fuzz.sh): every library is built with coverage instrumentation and the
-  # sanitizers (fuzzer-no-link); only the harnesses link libFuzzer's main (-fsanitize=fuzzer).
+  # libFuzzer (scripts/fuzz.sh): on top of the sanitizers every library gets coverage instrumentation
+  # (fuzzer-no-link); only the harnesses link libFuzzer's main (-fsanitize=fuzzer). The same tree
+  # builds the test suites that scripts/sanitize.sh runs, so one clang build serves both.
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MF_FUZZ needs clang with libFuzzer: CXX=clang++ cmake -DMF_FUZZ=ON ...")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined -g)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # ---------------------------------------------------------------- core modules

@@ -4,10 +4,11 @@
 #   design_parser_fuzzer  mf::parseDesign (+ designToJson round trip)
 # Usage: scripts/fuzz.sh [seconds-per-harness, default 600] [harness ...]
 #   scripts/fuzz.sh 30        the bounded run npm test uses
-# Builds in build/fuzz, or $MF_FUZZ_BUILD if set (CXX=clang++, -DMF_FUZZ=ON; incremental). Seeds: tests/fuzz/corpus/<harness>/
-# (read only); the growing corpus lives in build/fuzz/corpus/<harness>/. A crash, leak, timeout
+# Builds in the sanitizer tree shared with sanitize.sh (scripts/sanitizer_tree.sh: build/sanitize, or
+# $MF_SANITIZE_BUILD; clang, -DMF_FUZZ=ON; incremental). Seeds: tests/fuzz/corpus/<harness>/
+# (read only); the growing corpus lives in build/sanitize/corpus/<harness>/. A crash, leak, timeout
 # (-timeout=5 s, re-checked alone with 25 s so machine load is not a finding) or OOM is written to tests/fuzz/crashes/<harness>-<kind>-<sha1> and fails the run:
-# reproduce with build/fuzz/<harness> <file>, then keep it as tests/fuzz/regressions/<name>.
+# reproduce with build/sanitize/<harness> <file>, then keep it as tests/fuzz/regressions/<name>.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 say() { echo "[fuzz] $*"; }
@@ -17,14 +18,10 @@ shift || true
 harnesses=("$@")
 [ ${#harnesses[@]} -gt 0 ] || harnesses=(mesh_loader_fuzzer design_parser_fuzzer)
 JOBS=${MF_JOBS:-2}
-B=${MF_FUZZ_BUILD:-build/fuzz}
 t0=$(date +%s)
-
-if [ ! -f "$B/CMakeCache.txt" ]; then
-  say "configure $B (clang, MF_FUZZ=ON)"
-  CC=clang CXX=clang++ cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMF_FUZZ=ON -DMF_TESTS=ON \
-    >$B-configure.log 2>&1 || { cat $B-configure.log; die "cmake configure failed"; }
-fi
+. scripts/sanitizer_tree.sh
+B=$SANITIZER_TREE
+configure_sanitizer_tree fuzz || die "cmake configure failed"
 say "build ${harnesses[*]}"
 cmake --build $B -j"$JOBS" --target "${harnesses[@]}" || die "build failed (compiler errors above)"
 t1=$(date +%s)

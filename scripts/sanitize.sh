@@ -2,7 +2,8 @@
 # Runs every native GoogleTest suite under AddressSanitizer + UndefinedBehaviorSanitizer (+ LeakSanitizer).
 # Usage: scripts/sanitize.sh [ctest -R regex]
 #   MF_TARGETS="test_design test_mesh" scripts/sanitize.sh   build (and run) only those suites
-# Configures build/asan (RelWithDebInfo, -DMF_SANITIZE=ON; incremental), builds the test_* executables
+# Configures the clang sanitizer tree shared with fuzz.sh (scripts/sanitizer_tree.sh: build/sanitize,
+# RelWithDebInfo, ASan + UBSan + libFuzzer coverage; incremental), builds the test_* executables
 # and runs ctest. Any sanitizer report aborts its test (UBSan is built non-recovering), so "zero
 # reports" is the same as "ctest passed".
 set -uo pipefail
@@ -11,27 +12,24 @@ say() { echo "[sanitize] $*"; }
 die() { echo "[sanitize] FAILED: $*" >&2; exit 1; }
 JOBS=${MF_JOBS:-2}
 t0=$(date +%s)
-if [ ! -f build/asan/CMakeCache.txt ]; then
-  say "configure build/asan (RelWithDebInfo, MF_SANITIZE=ON)"
-  cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMF_SANITIZE=ON >build/asan-configure.log 2>&1 \
-    || { cat build/asan-configure.log; die "cmake configure failed"; }
-else
-  cmake build/asan >/dev/null || die "cmake re-configure failed"
-fi
-targets=${MF_TARGETS:-$(cmake --build build/asan --target help | sed -n 's/^\.\.\. \(test_[A-Za-z0-9_]*\).*/\1/p')}
+. scripts/sanitizer_tree.sh
+B=$SANITIZER_TREE
+configure_sanitizer_tree sanitize || die "cmake configure failed"
+targets=${MF_TARGETS:-$(cmake --build $B --target help | sed -n 's/^\.\.\. \(test_[A-Za-z0-9_]*\).*/\1/p')}
 [ -n "$targets" ] || die "no test_* targets found"
 say "build $(echo $targets | tr '\n' ' ')"
 # shellcheck disable=SC2086
-cmake --build build/asan -j"$JOBS" --target $targets || die "build failed (compiler errors above)"
+cmake --build $B -j"$JOBS" --target $targets || die "build failed (compiler errors above)"
 t1=$(date +%s)
 say "built in $((t1 - t0)) s"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 filter=()
 [ $# -gt 0 ] && filter=(-R "$1")
-# Suites not built this time (MF_TARGETS) appear as <target>_NOT_BUILT placeholders: skip those.
-[ -n "${MF_TARGETS:-}" ] && filter+=(-E "_NOT_BUILT")
-ctest --test-dir build/asan --output-on-failure -j"$JOBS" "${filter[@]}"
+# Suites not built this time (MF_TARGETS) appear as <target>_NOT_BUILT placeholders: skip those;
+# the fuzz regressions replay is fuzz.sh's.
+if [ -n "${MF_TARGETS:-}" ]; then filter+=(-E "_NOT_BUILT|^fuzz_regressions_"); else filter+=(-E "^fuzz_regressions_"); fi
+ctest --test-dir $B --output-on-failure -j"$JOBS" "${filter[@]}"
 rc=$?
 say "tests ran in $(( $(date +%s) - t1 )) s, total $(( $(date +%s) - t0 )) s"
 [ $rc -eq 0 ] || die "ctest reported failures (sanitizer reports above, if any)"

@@ -10,22 +10,32 @@
 # meshes it covered).
 set -uo pipefail
 cd "$(dirname "$0")/.."
+start=$(date +%s)
+since() { echo "   ($(( $(date +%s) - start )) s since the start)"; }
 bash scripts/setup.sh || exit 1
 bash scripts/build.sh || exit 1
+since
 failed=()
 echo "== native tests (ctest)"
 ctest --test-dir build/native --output-on-failure -j"$(nproc)" || failed+=(native)
+since
 echo "== CLI bad-input catalogue (node --test)"
 node --test tests/cli/ || failed+=(cli)
+since
 echo "== wasm tests (ctest, node)"
 ctest --test-dir build/wasm --output-on-failure || failed+=(wasm)
+since
 echo "== sanitizers (ASan + UBSan + LSan: the untrusted-input suites, mesh and design)"
 MF_TARGETS="test_mesh test_design" bash scripts/sanitize.sh || failed+=(sanitizers)
+since
 echo "== fuzzing (libFuzzer, bounded: 20 s per harness; npm run fuzz runs longer)"
 bash scripts/fuzz.sh 20 || failed+=(fuzz)
+since
 echo "== JS API tests (node --test)"
 node --test tests/wasm/ || failed+=(js-api)
+since
 echo "== browser tests (Playwright)"
 npx playwright test --config tests/e2e/playwright.config.js || failed+=(e2e)
+since
 if [ ${#failed[@]} -gt 0 ]; then echo "FAILED layers: ${failed[*]}"; exit 1; fi
 echo "all test layers passed"

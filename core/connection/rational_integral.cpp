@@ -119,32 +119,29 @@ GaussLegendreRule gaussLegendre01(int n) {
   if (n <= 0) return rule;
   rule.nodes.resize(n);
   rule.weights.resize(n);
-  for (int i = 0; i < (n + 1) / 2; ++i) {
-    double x = std::cos(kPi * (i + 0.75) / (n + 0.5));
-    double dp = 0;
-    for (int it = 0; it < 100; ++it) {
-      // P_n(x) and P_n'(x) by the three-term recurrence.
-      double p0 = 1, p1 = x;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      const double pn = n == 1 ? x : p1, pnm1 = n == 1 ? 1 : p0;
-      dp = n * (x * pn - pnm1) / (x * x - 1);
-      const double dx = pn / dp;
-      x -= dx;
-      if (std::abs(dx) < 1e-16) break;
-    }
-    // Recompute P_n' at the converged node for the weight.
+  // P_n'(x) by the three-term recurrence and P_n' = n (x P_n − P_{n−1}) / (x² − 1); P_n(x) through pn.
+  auto derivative = [n](double x, double& pn) {
     double p0 = 1, p1 = x;
     for (int k = 2; k <= n; ++k) {
       const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
       p0 = p1;
       p1 = p2;
     }
-    const double pn = n == 1 ? x : p1, pnm1 = n == 1 ? 1 : p0;
-    dp = n * (x * pn - pnm1) / (x * x - 1);
+    pn = n == 1 ? x : p1;
+    const double pnm1 = n == 1 ? 1 : p0;
+    return n * (x * pn - pnm1) / (x * x - 1);
+  };
+  for (int i = 0; i < (n + 1) / 2; ++i) {
+    double x = std::cos(kPi * (i + 0.75) / (n + 0.5));
+    for (int it = 0; it < 100; ++it) {  // Newton on P_n
+      double pn;
+      const double dp = derivative(x, pn);
+      const double dx = pn / dp;
+      x -= dx;
+      if (std::abs(dx) < 1e-16) break;
+    }
+    double pn;
+    const double dp = derivative(x, pn);  // at the converged node, for the weight
     const double w = 2 / ((1 - x * x) * dp * dp);
     // Map [−1, 1] → [0, 1]: s = (1 ∓ x)/2, weight w/2.
     rule.nodes[i] = 0.5 * (1 - x);

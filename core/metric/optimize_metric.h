@@ -91,6 +91,9 @@ struct MetricResult {
   // Table 1's θ_δ: mean over angle and double constraints of |angle_g(d1, d2) − target| in degrees,
   // angle_g = acos(d1ᵀ g d2 / (|d1|_g |d2|_g)), target = acos(cosAngle). NaN when there are none.
   double angle_deviation_deg = 0;
+  // The same deviations per face, for heatmaps: the largest over the constraints on the face; NaN on
+  // faces without a sizing (resp. angle) constraint. Size #F each.
+  std::vector<double> face_size_deviation_pct, face_angle_deviation_deg;
   // Fig. 6's alignment error over double-constrained faces, in our column convention for F:
   // ‖Fᵀ g F − C‖²_F (zero iff F is g-orthonormal with the wanted angle; the paper writes the same
   // condition as ‖F⁻ᵀ g⁻¹ F⁻¹ − I‖² with F's rows as frame vectors). Median and 90th percentile; NaN

@@ -49,9 +49,11 @@ Mesh icosphere(double R, int level) {
   return makeMesh(p, f);
 }
 
-Mesh cylinder(double R, double height, int nTheta, int nZ) {
-  std::vector<Vec3> p;
-  std::vector<std::array<int, 3>> f;
+namespace {
+
+// The open cylinder's vertices and faces (rows j = 0..nZ of nTheta vertices, vertex id j·nTheta + i).
+void cylinderSides(double R, double height, int nTheta, int nZ, std::vector<Vec3>& p,
+                   std::vector<std::array<int, 3>>& f) {
   for (int j = 0; j <= nZ; ++j)
     for (int i = 0; i < nTheta; ++i) {
       double a = 2 * kPi * i / nTheta;
@@ -64,23 +66,22 @@ Mesh cylinder(double R, double height, int nTheta, int nZ) {
       f.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
       f.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
     }
+}
+
+}  // namespace
+
+Mesh cylinder(double R, double height, int nTheta, int nZ) {
+  std::vector<Vec3> p;
+  std::vector<std::array<int, 3>> f;
+  cylinderSides(R, height, nTheta, nZ, p, f);
   return makeMesh(p, f);
 }
 
 Mesh cappedCylinder(double R, double height, int nTheta, int nZ) {
   std::vector<Vec3> p;
   std::vector<std::array<int, 3>> f;
-  for (int j = 0; j <= nZ; ++j)
-    for (int i = 0; i < nTheta; ++i) {
-      double a = 2 * kPi * i / nTheta;
-      p.emplace_back(R * std::cos(a), R * std::sin(a), height * j / nZ);
-    }
+  cylinderSides(R, height, nTheta, nZ, p, f);
   auto id = [&](int i, int j) { return j * nTheta + (i % nTheta); };
-  for (int j = 0; j < nZ; ++j)
-    for (int i = 0; i < nTheta; ++i) {
-      f.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      f.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
   const int bottom = static_cast<int>(p.size());
   p.emplace_back(0, 0, 0);
   const int top = static_cast<int>(p.size());
