@@ -89,7 +89,7 @@ mf_module(linalg DEPS mf_common)                # sparse Cholesky shared by the 
 mf_module(mesh DEPS mf_common ${MF_OPENMESH})
 mf_module(geometry DEPS mf_mesh)
 mf_module(design DEPS mf_geometry)
-mf_module(metric DEPS mf_design)
+mf_module(metric DEPS mf_design mf_linalg)
 mf_module(field DEPS mf_geometry mf_linalg)       # takes a Connection (core/field/connection.h) as input
 mf_module(connection DEPS mf_metric mf_field)     # builds the g-connection the field stage reads
 mf_module(quads DEPS mf_field)

@@ -1,19 +1,29 @@
 // bench_cholesky: the field stage's sparse factorisation, Eigen's SimplicialLDLT against our
-// SupernodalCholesky (core/linalg), on the complex Hermitian smoothness system of each mesh (the
-// Euclidean connection, shifted as in solve_field.cpp), side by side in one run, medians of N:
+// SupernodalCholesky (core/linalg), on the complex Hermitian smoothness system of each mesh
+// (assembleFieldSystem of solve_field.h with the Euclidean connection, N = 4, shifted by 1e-8),
+// side by side in one run, medians of N:
 //   {"bench":"cholesky","mesh":"igea.obj","unknowns":268686,"runs":3,"simplicial_s":…,"supernodal_s":…,
-//    "ratio":…,"simplicial_entries":…,"supernodal_entries":…,"supernodes":…,"max_difference":…}
-// Times are analysis + factorisation (what a first solve pays); max_difference compares one solve.
+//    "ratio":…,"simplicial_entries":…,"supernodal_entries":…,"supernodes":…,"max_difference":…,
+//    "supernodal_1thread_s":…,"threads_used":…,"nd_s":…,"amd_fill":…,"nd_fill":…,"amd_flops":…,"nd_flops":…,
+//    "*_cpu_s":…}
+// supernodal_s is the default (minimum degree, 2 threads natively); supernodal_1thread_s the same on
+// one thread; nd_s nested dissection by coordinate bisection of the face centroids (2 threads).
+// fill = nnz(L), flops = Σ_j nnz(L_j)². Times are analysis + factorisation (what a first solve
+// pays), wall clock, with the process CPU time beside them (*_cpu_s, for a loaded machine);
+// max_difference compares one solve.
 //   bench_cholesky [--runs N] MESH...
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <complex>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
 #include "core/common/timer.h"
+#include "core/field/connection.h"
+#include "core/field/solve_field.h"
 #include "core/geometry/geometry.h"
 #include "core/linalg/supernodal_cholesky.h"
 #include "core/mesh/load_mesh.h"
@@ -21,6 +31,9 @@
 namespace {
 using Complex = std::complex<double>;
 using Sparse = Eigen::SparseMatrix<Complex, Eigen::ColMajor, int>;
+
+// CPU time of the whole process (all threads), seconds.
+double cpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -51,39 +64,59 @@ int main(int argc, char** argv) {
     }
     const mf::Mesh& mesh = loaded.mesh;
     const int F = static_cast<int>(mesh.n_faces());
-    std::vector<Eigen::Triplet<Complex>> trip;
-    for (auto e : mesh.edges()) {
-      if (mesh.is_boundary(e)) continue;
-      const int f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)).idx();
-      const int f1 = mesh.face_handle(mesh.halfedge_handle(e, 1)).idx();
-      const double w = std::clamp(g.geometry.length[e.idx()] / g.geometry.dualLength[e.idx()], 1e-6, 1e6);
-      const Complex r = std::polar(1.0, 4 * g.geometry.thetaBar[e.idx()]);
-      trip.emplace_back(f0, f0, w);
-      trip.emplace_back(f1, f1, w);
-      trip.emplace_back(f1, f0, -w * r);
-      trip.emplace_back(f0, f1, -w * std::conj(r));
+    mf::FieldSystemResult system =
+        mf::assembleFieldSystem(mesh, g.geometry, mf::euclideanConnection(g.geometry), 4, std::vector<double>(F, 1e-8));
+    if (!system.status.ok()) {
+      std::printf("{\"bench\":\"cholesky\",\"mesh\":\"%s\",\"error\":\"%s\"}\n", name.c_str(), system.status.message.c_str());
+      ++failures;
+      continue;
     }
-    for (int t = 0; t < F; ++t) trip.emplace_back(t, t, 1e-8);
-    Sparse P(F, F);
-    P.setFromTriplets(trip.begin(), trip.end());
-    P.makeCompressed();
+    const Sparse& P = system.matrix;
     Eigen::VectorXcd b = Eigen::VectorXcd::Ones(F);
-    std::vector<double> simplicial, supernodal;
+    std::vector<double> simplicial, supernodal, serial, nd, simplicialCpu, supernodalCpu, serialCpu, ndCpu;
     Eigen::VectorXcd xs, xn;
-    long simplicialEntries = 0, supernodalEntries = 0;
-    int supernodes = 0;
+    long simplicialEntries = 0, supernodalEntries = 0, amdFill = 0, ndFill = 0;
+    double amdFlops = 0, ndFlops = 0;
+    int supernodes = 0, threadsUsed = 0;
     bool ok = true;
-    for (int r = 0; r < runs && ok; ++r) {
+    auto timed = [&](std::vector<double>& wall, std::vector<double>& cpu, auto&& f) {
+      const double c0 = cpuSeconds();
       mf::Timer t;
-      Eigen::SimplicialLDLT<Sparse> ldlt(P);
-      simplicial.push_back(t.seconds());
-      ok = ldlt.info() == Eigen::Success;
-      if (r == 0) { xs = ldlt.solve(b); simplicialEntries = ldlt.matrixL().nestedExpression().nonZeros(); }
-      mf::Timer t2;
-      mf::SupernodalCholesky<Complex> chol;
-      ok = ok && chol.compute(P).ok();
-      supernodal.push_back(t2.seconds());
-      if (r == 0) { xn = chol.solve(b); supernodalEntries = chol.storedEntries(); supernodes = chol.supernodes(); }
+      f();
+      wall.push_back(t.seconds());
+      cpu.push_back(cpuSeconds() - c0);
+    };
+    for (int r = 0; r < runs && ok; ++r) {
+      timed(simplicial, simplicialCpu, [&] {
+        Eigen::SimplicialLDLT<Sparse> ldlt(P);
+        ok = ldlt.info() == Eigen::Success;
+        if (r == 0) { xs = ldlt.solve(b); simplicialEntries = ldlt.matrixL().nestedExpression().nonZeros(); }
+      });
+      timed(supernodal, supernodalCpu, [&] {
+        mf::SupernodalCholesky<Complex> chol;
+        ok = ok && chol.compute(P).ok();
+        if (r == 0) {
+          xn = chol.solve(b);
+          supernodalEntries = chol.storedEntries();
+          supernodes = chol.supernodes();
+          amdFill = chol.factorEntries();
+          amdFlops = chol.factorFlops();
+          threadsUsed = chol.threadsUsed();
+        }
+      });
+      timed(serial, serialCpu, [&] {
+        mf::CholeskyOptions o;
+        o.threads = 1;
+        mf::SupernodalCholesky<Complex> chol(o);
+        ok = ok && chol.compute(P).ok();
+      });
+      timed(nd, ndCpu, [&] {
+        mf::CholeskyOptions o;
+        o.ordering = mf::CholeskyOrdering::NestedDissection;
+        mf::SupernodalCholesky<Complex> chol(o);
+        ok = ok && chol.analyzePattern(P, g.geometry.centroid).ok() && chol.factorize(P).ok();
+        if (r == 0) { ndFill = chol.factorEntries(); ndFlops = chol.factorFlops(); }
+      });
     }
     if (!ok) {
       std::printf("{\"bench\":\"cholesky\",\"mesh\":\"%s\",\"error\":\"factorisation failed\"}\n", name.c_str());
@@ -93,9 +126,13 @@ int main(int argc, char** argv) {
     const double a = median(simplicial), s = median(supernodal);
     std::printf("{\"bench\":\"cholesky\",\"mesh\":\"%s\",\"unknowns\":%d,\"runs\":%d,\"simplicial_s\":%.4f,"
                 "\"supernodal_s\":%.4f,\"ratio\":%.2f,\"simplicial_entries\":%ld,\"supernodal_entries\":%ld,"
-                "\"supernodes\":%d,\"max_difference\":%.3g}\n",
+                "\"supernodes\":%d,\"max_difference\":%.3g,\"supernodal_1thread_s\":%.4f,\"threads_used\":%d,"
+                "\"nd_s\":%.4f,\"amd_fill\":%ld,\"nd_fill\":%ld,\"amd_flops\":%.4g,\"nd_flops\":%.4g,"
+                "\"simplicial_cpu_s\":%.4f,\"supernodal_cpu_s\":%.4f,\"supernodal_1thread_cpu_s\":%.4f,\"nd_cpu_s\":%.4f}\n",
                 name.c_str(), F, runs, a, s, a / s, simplicialEntries + F, supernodalEntries, supernodes,
-                (xs - xn).cwiseAbs().maxCoeff() / xs.cwiseAbs().maxCoeff());
+                (xs - xn).cwiseAbs().maxCoeff() / xs.cwiseAbs().maxCoeff(), median(serial), threadsUsed, median(nd),
+                amdFill, ndFill, amdFlops, ndFlops, median(simplicialCpu), median(supernodalCpu), median(serialCpu),
+                median(ndCpu));
     std::fflush(stdout);
   }
   return failures ? 1 : 0;

@@ -1,7 +1,8 @@
 // bench_metric: Table-1-style rows for the metric stage (paper Sec. 5, Table 1).
 //   bench_metric [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg]
 //                [--json] [--history] MESH...
-// --json prints one JSON object per mesh (with the closest row of the paper's Table 1 beside it);
+// --json prints one JSON object per mesh (with the closest row of the paper's Table 1 of the same
+// kind of design beside it: curvature, features + sizing, or curves);
 // Prints per mesh: #T, constraint counts per type, iterations, time (constraints / metric), S_δ, θ_δ,
 // alignment error p50/p90 (initial → final), peak resident memory (getrusage, whole process so far).
 #include <sys/resource.h>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <cctype>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -23,27 +25,45 @@
 
 namespace {
 
-// Rows of the paper's Table 1 (Jiang et al. 2015; their machine, times in s) used as references:
-// the dense principal-curvature designs (only F constraints) and the features + sizing CAD part.
+// Rows of the paper's Table 1 (Jiang et al. 2015; their machine, times in s) used as references, by
+// kind of design: dense principal-curvature double constraints (F only); features + sizing on CAD
+// parts (uniform scales l, directional lengths ld and a few F); geodesic-curvature curve constraints κ.
+enum class DesignKind { Curvature, FeaturesSizing, Curves };
 struct PaperRow {
   const char* model;
   int faces;
-  bool curvature;  // dense double constraints from curvature (else: features + sizing)
+  DesignKind kind;
   double time_s, size_dev_pct, angle_dev_deg;
 };
 const PaperRow kPaperRows[] = {
-    {"Horse", 40000, true, 11.5, 24.6, 10.7},         {"Dragon_stand", 49000, true, 14.1, 27.6, 14.2},
-    {"Elephant", 50000, true, 16.1, 47.8, 16.2},      {"Bunny", 60000, true, 45.3, 29.2, 17.4},
-    {"Bimba", 100000, true, 57.9, 36.1, 16.6},        {"Pegasus", 100000, true, 52.8, 40.2, 16.1},
-    {"Dragon", 139000, true, 51.2, 38.8, 14.9},       {"Lucy", 300000, true, 166, 33.3, 13.2},
-    {"Fandisk", 30000, false, 130, 0.588, 0.0273},    {"Cad-part", 20000, false, 65.1, 6.55, 0.0349},
+    {"Horse", 40000, DesignKind::Curvature, 11.5, 24.6, 10.7},
+    {"Dragon_stand", 49000, DesignKind::Curvature, 14.1, 27.6, 14.2},
+    {"Elephant", 50000, DesignKind::Curvature, 16.1, 47.8, 16.2},
+    {"Bunny", 60000, DesignKind::Curvature, 45.3, 29.2, 17.4},
+    {"Bimba", 100000, DesignKind::Curvature, 57.9, 36.1, 16.6},
+    {"Pegasus", 100000, DesignKind::Curvature, 52.8, 40.2, 16.1},
+    {"Dragon", 139000, DesignKind::Curvature, 51.2, 38.8, 14.9},
+    {"Lucy", 300000, DesignKind::Curvature, 166, 33.3, 13.2},
+    {"Fandisk", 30000, DesignKind::FeaturesSizing, 130, 0.588, 0.0273},
+    {"Cad-part", 20000, DesignKind::FeaturesSizing, 65.1, 6.55, 0.0349},
+    {"Smooth-feature", 10000, DesignKind::Curves, 14.3, 0.0773, 21.9},
+    {"Sharp-sphere", 20000, DesignKind::Curves, 12.7, 1.18, 15.8},
+    {"Sydney", 39000, DesignKind::Curves, 162, 2.69, 7.13e-3},
 };
 
-// The paper's row of the same kind of design closest in #T (ratio).
-const PaperRow& closestPaperRow(size_t faces, bool curvature) {
+// The paper's row for the same model (file name starting with the model's name, any case) if it has
+// one of this kind of design, else the row of the same kind closest in #T (ratio).
+const PaperRow& closestPaperRow(const std::string& mesh, size_t faces, DesignKind kind) {
   const PaperRow* best = nullptr;
+  auto lower = [](std::string v) {
+    for (char& ch : v) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return v;
+  };
+  const std::string name = lower(mesh);
+  for (const PaperRow& r : kPaperRows)
+    if (r.kind == kind && name.rfind(lower(r.model) + ".", 0) == 0) return r;
   for (const PaperRow& r : kPaperRows) {
-    if (r.curvature != curvature) continue;
+    if (r.kind != kind) continue;
     if (!best || std::abs(std::log(double(r.faces) / faces)) < std::abs(std::log(double(best->faces) / faces))) best = &r;
   }
   return *best;
@@ -124,7 +144,10 @@ int main(int argc, char** argv) {
     const double cpuMetric = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
     const char* name = std::strrchr(path.c_str(), '/');
     if (json) {
-      const PaperRow& p = closestPaperRow(lm.mesh.n_faces(), design.autos.curvature);
+      const DesignKind kind = design.autos.curvature        ? DesignKind::Curvature
+                              : design.autos.feature_sizing ? DesignKind::FeaturesSizing
+                                                            : DesignKind::Curves;
+      const PaperRow& p = closestPaperRow(name ? name + 1 : path, lm.mesh.n_faces(), kind);
       nlohmann::json j;
       j["bench"] = "metric";
       j["mesh"] = name ? name + 1 : path;
@@ -148,6 +171,7 @@ int main(int argc, char** argv) {
       j["alignment_error_p90"] = num(r.alignment_error_p90);
       j["peak_mb"] = peakMemoryMB();
       j["cg_iterations"] = r.cg_iterations;
+      j["start_from_linearized"] = r.start_from_linearized;
       j["factorizations"] = r.factorizations;
       j["profile_cpu_s"] = {{"build", r.time_build_s}, {"assembly", r.time_assembly_s}, {"factor", r.time_factor_s},
                             {"solve", r.time_solve_s}, {"energy", r.time_energy_s}};
@@ -169,6 +193,14 @@ int main(int argc, char** argv) {
                   r.alignment_error_initial_p50, r.alignment_error_initial_p90, r.energy_initial, r.energy_final);
     else
       std::printf("%-22s   energy %.4g -> %.4g\n", "", r.energy_initial, r.energy_final);
+    {
+      const DesignKind kind = design.autos.curvature        ? DesignKind::Curvature
+                              : design.autos.feature_sizing ? DesignKind::FeaturesSizing
+                                                            : DesignKind::Curves;
+      const PaperRow& p = closestPaperRow(name ? name + 1 : path, lm.mesh.n_faces(), kind);
+      std::printf("%-22s   paper Table 1, closest row of this kind: %s, #T %d, %.3g s, S_d %.3g %%, th_d %.3g deg\n", "", p.model,
+                  p.faces, p.time_s, p.size_dev_pct, p.angle_dev_deg);
+    }
     std::printf("%-22s   cpu %.3f s; profile: build %.3f assembly %.3f factor %.3f (%d) solve %.3f energy %.3f cg %d\n", "", cpuMetric,
                 r.time_build_s, r.time_assembly_s, r.time_factor_s, r.factorizations, r.time_solve_s, r.time_energy_s,
                 r.cg_iterations);

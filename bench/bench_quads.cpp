@@ -5,6 +5,7 @@
 //    "median_s":…,"min_s":…,"max_s":…,"timings_s":{…},"quads":{count, pure_quad, manifold, closed, …}}
 //   bench_quads [--runs N] [--targets 5000,20000] [--auto curvature,features,boundary] [--no-metric] MESH...
 // Default: 1 run, targets 5000 and 20000, --auto features,boundary,curvature (the design).
+// A target of 0 ("--targets 0") leaves the density to the pipeline's default (#faces / 5, as the CLI).
 // --no-metric: Euclidean field (g = ḡ) aligned to features and boundaries, no metric stage.
 // "quads" also holds the parameterization's diagnostics (singularities, integer conditions, solves,
 // folds before rounding, worst integer residual).
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
       targets.clear();
       std::stringstream list(argv[++i]);
       std::string item;
-      while (std::getline(list, item, ',')) targets.push_back(std::max(1L, std::atol(item.c_str())));
+      while (std::getline(list, item, ',')) targets.push_back(std::max(0L, std::atol(item.c_str())));
     } else if (!std::strcmp(argv[i], "--auto") && i + 1 < argc) {
       autos = argv[++i];
     } else if (!std::strcmp(argv[i], "--no-metric")) {
@@ -71,7 +72,8 @@ int main(int argc, char** argv) {
     options.quads = true;
     options.metric = metric;
     for (long target : targets) {
-      design.params.target_quads = target;
+      if (target > 0) design.params.target_quads = target;
+      else design.params.target_quads.reset();
       std::vector<double> seconds;
       nlohmann::json timings, quads;
       bool failed = false;

@@ -32,7 +32,7 @@ void printUsage(std::FILE* out) {
                "  --out-field F.json    write the field (docs/field-format.md)\n"
                "  --report R.json       write the report (docs/report-format.md)\n"
                "  --quads               quadrangulate (seamless integer-grid map + quad extraction)\n"
-               "  --target-quads N      quad density: about N quads (default #faces / 5)\n"
+               "  --target-quads N      quad density: about N quads (default #faces / 5, at least 100)\n"
                "  --quad-size H         or: grid spacing in world units for a unit frame\n"
                "  --out-quads Q.obj     write the quad mesh (implies --quads)\n"
                "  --out-uv UV.obj       write the input mesh with per-corner UVs (implies --quads)\n"

@@ -10,8 +10,7 @@ if [ -d "$M" ]; then
   LOAD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
   FIELD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
   METRIC_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
-  # skull and igea are left out of the quads bench until the parameterization's re-solves are cheaper.
-  QUAD_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off")
+  QUAD_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off" "$M/skull.obj" "$M/igea.obj")
 else
   echo "(../shared/meshes absent: benchmarking the shipped examples only)"
   LOAD_MESHES=(examples/meshes/spot.obj examples/meshes/bob_small.obj)
@@ -20,9 +19,22 @@ fi
 B=build/native
 run() { if [ -x "$1" ]; then "$@"; else echo "($1 not built)"; fi; }
 echo "== mesh loading (native)";           run $B/bench_load "${LOAD_MESHES[@]}"
-echo "== metric optimization (native)";    run $B/bench_metric --auto curvature "${METRIC_MESHES[@]}"
+echo "== metric optimization, Table-1 rows: native and wasm (node) side by side"
+mkdir -p build/bench
+metric_rows() {  # $1: native command prefix or the wasm runner; the three designs of Table 1's kinds
+  if [ -d "$M" ]; then
+    "$@" --auto features,sizing "$M/fandisk.off"
+    "$@" --auto boundary "$M/camelhead.off"
+    "$@" --auto curvature "$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj"
+  else
+    "$@" --auto curvature "${METRIC_MESHES[@]}"
+  fi
+}
+metric_rows $B/bench_metric --json > build/bench/metric_native.jsonl || true
+metric_rows node --no-experimental-fetch bench/wasm_bench_metric.mjs > build/bench/metric_wasm.jsonl || true
+node bench/compare_metric.mjs build/bench/metric_native.jsonl build/bench/metric_wasm.jsonl
 echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESHES[@]}"
-echo "== quadrangulation, full pipeline (native)"; run $B/bench_quads --targets 5000 "${QUAD_MESHES[@]}"
+echo "== quadrangulation, full pipeline (native)"; run $B/bench_quads --targets 5000,20000 "${QUAD_MESHES[@]}"
 echo "== field factorisation: Eigen SimplicialLDLT vs our SupernodalCholesky (native, side by side)"
 run $B/bench_cholesky --runs 3 "${FIELD_MESHES[@]}"
 echo "== field solve, metric + field, and g-connection + field: native and wasm (node), side by side, medians of 3"

@@ -270,7 +270,9 @@ class Session {
   //    (units of 1/N), indexSum (units of 1/N),
   //    metricLog Float32Array #F·3 (a, b, c of 𝔤_t = log g_t = [[a, b], [b, c]] in B̄_t coordinates),
   //    metricAxes Float32Array #F·6 (the unit ellipse {v : vᵀ g_t v = 1} of face t: its two semi-axes
-  //    as world vectors, major first), energyHistory Float64Array (metric Gauss–Newton energy, [0] =
+  //    as world vectors, major first), faceSizeDeviationPct / faceAngleDeviationDeg Float32Array #F (per
+//    face the largest deviation of its size constraints in % / of its angle constraints in degrees,
+//    NaN where the face has none; empty without a metric stage), energyHistory Float64Array (metric Gauss–Newton energy, [0] =
   //    initial; empty without a metric stage), timings {stage: seconds} (report.timings_s),
   //    and with options.quads: quadPositions Float32Array #QV·3, quadIndices Uint32Array #Q·4,
   //    uv Float32Array #F·6 (per corner, in the index buffer's fv_range order: corner k of face t
@@ -385,6 +387,11 @@ class Session {
     }
     out.set("metricLog", copyToJs(logG));
     out.set("metricAxes", copyToJs(axes));
+    // Per-face deviations of the metric from its constraints (the error heatmaps): #F each, NaN on
+    // faces without a size (angle) constraint; empty when the metric stage did not run.
+    auto toFloat = [](const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); };
+    out.set("faceSizeDeviationPct", copyToJs(toFloat(r.faceSizeDeviationPct)));
+    out.set("faceAngleDeviationDeg", copyToJs(toFloat(r.faceAngleDeviationDeg)));
     std::vector<double> history;
     if (r.report.contains("metric") && r.report["metric"].contains("energy_history"))
       for (const auto& e : r.report["metric"]["energy_history"])

@@ -18,7 +18,6 @@ namespace {
 
 using Complex = std::complex<double>;
 using SparseMatrix = Eigen::SparseMatrix<Complex>;
-using Triplet = Eigen::Triplet<Complex>;
 
 // Edge weights w_e = ℓ/ℓ* are clamped to this range: a sliver triangle has ℓ* → 0 on its long edge,
 // and an unbounded weight would make the smoothness term ill-conditioned without changing the field.
@@ -40,7 +39,70 @@ Vec2 halfedgeInFace(const Mesh& mesh, const Geometry& geometry, Mesh::HalfedgeHa
 
 bool finite(const Mat2& m) { return m.allFinite(); }
 
+// w_e = ℓ_e / ℓ*_e, clamped (see kMinEdgeWeight).
+double edgeWeight(const Geometry& geometry, int e) {
+  const double ratio = geometry.length[e] / geometry.dualLength[e];
+  return std::isfinite(ratio) ? std::clamp(ratio, kMinEdgeWeight, kMaxEdgeWeight) : kMaxEdgeWeight;
+}
+
 }  // namespace
+
+FieldSystemResult assembleFieldSystem(const Mesh& mesh, const Geometry& geometry, const Connection& connection, int N,
+                                      const std::vector<double>& diagonal) {
+  FieldSystemResult r;
+  try {
+    const int F = static_cast<int>(mesh.n_faces());
+    const int E = static_cast<int>(mesh.n_edges());
+    if (static_cast<int>(diagonal.size()) != F || static_cast<int>(geometry.length.size()) != E ||
+        static_cast<int>(geometry.dualLength.size()) != E || static_cast<int>(connection.angle.size()) != E) {
+      r.status = Status::internal("field: the system's diagonal, geometry or connection does not match the mesh");
+      return r;
+    }
+    // The edge residual z_f1 − ρ z_f0 with ρ = e^{i N angle_e} contributes w [1, −ρ̄; −ρ, 1] to the
+    // (f0, f1) block: column f0 gets −w ρ in row f1, column f1 gets −w ρ̄ in row f0.
+    r.weight.assign(E, 0.0);
+    std::vector<Complex> rho(E);
+    for (int e = 0; e < E; ++e) {
+      if (mesh.is_boundary(mesh.edge_handle(e))) continue;
+      r.weight[e] = edgeWeight(geometry, e);
+      rho[e] = std::polar(1.0, N * connection.angle[e]);
+      r.traceA += 2 * r.weight[e];
+    }
+    SparseMatrix& P = r.matrix;
+    P.resize(F, F);
+    P.reserve(Eigen::VectorXi::Constant(F, 4));  // valence-3 faces; a polygon face gets more by reallocation
+    std::vector<std::pair<int, Complex>> column;
+    for (int t = 0; t < F; ++t) {
+      const auto fh = mesh.face_handle(t);
+      column.clear();
+      double diag = diagonal[t];
+      for (auto h : mesh.fh_range(fh)) {
+        const auto eh = mesh.edge_handle(h);
+        if (mesh.is_boundary(eh)) continue;
+        const int e = eh.idx(), o = mesh.opposite_face_handle(h).idx();
+        const bool isF0 = mesh.face_handle(mesh.halfedge_handle(eh, 0)).idx() == t;
+        diag += r.weight[e];
+        const Complex v = isF0 ? -r.weight[e] * rho[e] : -r.weight[e] * std::conj(rho[e]);
+        column.emplace_back(o, v);
+      }
+      column.emplace_back(t, Complex(diag, 0));
+      std::sort(column.begin(), column.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      for (std::size_t k = 0; k < column.size(); ++k) {
+        if (k > 0 && column[k].first == column[k - 1].first) {  // two faces sharing two edges
+          P.coeffRef(column[k].first, t) += column[k].second;
+          continue;
+        }
+        P.insert(column[k].first, t) = column[k].second;
+      }
+    }
+    P.makeCompressed();
+  } catch (const std::bad_alloc&) {
+    r.status = Status::invalid("field: out of memory assembling the smoothness system");
+  } catch (const std::exception& e) {
+    r.status = Status::internal(std::string("field: ") + e.what());
+  }
+  return r;
+}
 
 FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connection& connection,
                        const std::vector<DirectionConstraint>& constraints, const FieldOptions& options,
@@ -166,26 +228,6 @@ FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connect
       if (W[t] > 0) constrained[component[t]] = true;
 
     // ---------------------------------------------------------------- assembly
-    // Hermitian F×F system: the edge residual z_f1 − r z_f0 with r = e^{i N angle_e} contributes
-    // w [1, −r̄; −r, 1] to the (f0, f1) entries (z^H A z = Σ w |z_f1 − r z_f0|²).
-    std::vector<Triplet> trip;
-    trip.reserve(static_cast<std::size_t>(E) * 4 + static_cast<std::size_t>(F));
-    EdgeData<double> w(E, 0.0);
-    double traceA = 0;
-    for (int e = 0; e < E; ++e) {
-      const auto eh = mesh.edge_handle(e);
-      if (mesh.is_boundary(eh)) continue;
-      const int f0 = mesh.face_handle(mesh.halfedge_handle(eh, 0)).idx();
-      const int f1 = mesh.face_handle(mesh.halfedge_handle(eh, 1)).idx();
-      const double ratio = geometry.length[e] / geometry.dualLength[e];
-      w[e] = std::isfinite(ratio) ? std::clamp(ratio, kMinEdgeWeight, kMaxEdgeWeight) : kMaxEdgeWeight;
-      const Complex rN = std::polar(1.0, N * connection.angle[e]);
-      trip.emplace_back(f0, f0, Complex(w[e], 0));
-      trip.emplace_back(f1, f1, Complex(w[e], 0));
-      trip.emplace_back(f1, f0, -w[e] * rN);
-      trip.emplace_back(f0, f1, -w[e] * std::conj(rN));
-      traceA += 2 * w[e];
-    }
     // Mass matrix M = area / mean area (dimensionless, ≈ 1 per face).
     const double meanArea = std::max(geometry.totalArea / F, 1e-300);
     std::vector<double> m(F);
@@ -194,21 +236,22 @@ FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connect
       m[t] = std::max(geometry.area[t] / meanArea, 1e-12);
       traceM += m[t];
     }
+    // P = A + diag: the constraint weights on constrained components, the shift εM on free ones.
+    // ε needs trace(A), i.e. the edge weights: computed here as assembleFieldSystem does.
+    double traceA = 0;
+    for (int e = 0; e < E; ++e)
+      if (!mesh.is_boundary(mesh.edge_handle(e))) traceA += 2 * edgeWeight(geometry, e);
     const double scale = traceA > 0 ? traceA / traceM : 1.0;  // typical eigenvalue size of A
     const double epsilon = kEigenShift * scale;
-    SparseMatrix A(F, F);
-    A.setFromTriplets(trip.begin(), trip.end());
-    trip.clear();
-    trip.shrink_to_fit();
-    // P = A + diag: the constraint weights on constrained components, the shift εM on free ones.
-    SparseMatrix P;
-    {
-      SparseMatrix D(F, F);
-      D.reserve(Eigen::VectorXi::Constant(F, 1));
-      for (int t = 0; t < F; ++t)
-        D.insert(t, t) = Complex(constrained[component[t]] ? W[t] : epsilon * m[t], 0);
-      P = A + D;
+    std::vector<double> diagonal(F);
+    for (int t = 0; t < F; ++t) diagonal[t] = constrained[component[t]] ? W[t] : epsilon * m[t];
+    FieldSystemResult system = assembleFieldSystem(mesh, geometry, connection, N, diagonal);
+    if (!system.status.ok()) {
+      r.status = system.status;
+      return r;
     }
+    const SparseMatrix& P = system.matrix;
+    const EdgeData<double>& w = system.weight;
     if (reportProgress(progress, "field", 0.2, "factorising")) {
       r.status = Status::cancelled();
       return r;
@@ -316,7 +359,10 @@ FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connect
       auto normalise = [&](Eigen::VectorXcd& y, std::vector<double>* lambda) {
         std::vector<double> norm2(components, 0.0), energy(components, 0.0);
         Eigen::VectorXcd Ay;
-        if (lambda) Ay = A * y;
+        if (lambda) {
+          Ay = P * y;  // A y = P y − diag y
+          for (int t = 0; t < F; ++t) Ay[t] -= diagonal[t] * y[t];
+        }
         for (int t = 0; t < F; ++t) {
           const int c = component[t];
           if (constrained[c]) continue;

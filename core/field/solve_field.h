@@ -11,7 +11,7 @@
 //   mesh size; clamped to [kMinEdgeWeight, kMaxEdgeWeight] against slivers). The unit-norm term of
 //   Sec. 4.3 is replaced by normalising z_t after the solve (DESIGN.md allows either).
 //  * With constraints: one sparse Hermitian positive definite solve (A + w_a W) z = w_a W c
-//    (complex F×F, SimplicialLDLT).
+//    (complex F×F, SupernodalCholesky, core/linalg).
 //  * Without constraints: the smoothest non-trivial field, the eigenvector of the smallest
 //    eigenvalue of A z = λ M z (M = face areas / mean area), found by inverse power iteration with
 //    the factorised A + εM (Knöppel, Crane, Pinkall, Schröder 2013, "Globally Optimal Direction
@@ -21,7 +21,9 @@
 //  field, never the zero field.
 // Singularities and indices: see field_indices.h.
 #pragma once
+#include <Eigen/SparseCore>
 #include <array>
+#include <complex>
 #include <vector>
 
 #include "core/common/progress.h"
@@ -73,6 +75,19 @@ struct FieldResult {
   int zeroFaces = 0;            // faces where the solve gave z_t = 0 exactly (α_t set to 0)
   double alignmentErrorMaxRad = 0;  // max over constraints of the angle between d and the nearest field vector (in g)
 };
+
+// The Hermitian F×F system matrix of the smoothness energy, A + diag(diagonal), with
+// z^H A z = Σ_{interior e} w_e |z_f1 − e^{i N angle_e} z_f0|² (both triangles stored, compressed
+// columns, sorted rows), as solveField factorises it; weight[e] = w_e (0 on boundary edges).
+// Assembled column by column (each face's column holds the face and its ≤ 3 neighbours).
+struct FieldSystemResult {
+  Status status;
+  Eigen::SparseMatrix<std::complex<double>> matrix;  // A + diag(diagonal)
+  EdgeData<double> weight;                           // w_e, clamped to [1e-6, 1e6]
+  double traceA = 0;                                 // trace of A (without the diagonal added)
+};
+FieldSystemResult assembleFieldSystem(const Mesh& mesh, const Geometry& geometry, const Connection& connection, int N,
+                                      const std::vector<double>& diagonal);
 
 FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connection& connection,
                        const std::vector<DirectionConstraint>& constraints, const FieldOptions& options,

@@ -1,5 +1,7 @@
 #include "core/linalg/supernodal_cholesky.h"
 
+#include "core/linalg/nested_dissection.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/OrderingMethods>
 #include <algorithm>
@@ -8,10 +10,20 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <cstdlib>
+#if defined(__linux__) && !defined(__EMSCRIPTEN__)
+#include <sys/mman.h>
+#endif
+#ifndef __EMSCRIPTEN__
+#include <thread>
+#endif
 
 namespace mf {
 
 namespace {
+
+// Below this much work (multiply-adds, see the thread schedule) a second thread costs more than it saves.
+constexpr double kParallelMinWork = 2e7;
 
 // Lower-triangular pattern of P A Pᵀ in compressed columns (row indices sorted, diagonal included).
 struct LowerPattern {
@@ -131,8 +143,38 @@ const Matrix& compressedForm(const Matrix& A, Matrix& storage) {
 
 }  // namespace
 
+#if defined(__linux__) && !defined(__EMSCRIPTEN__)
+namespace {
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+constexpr std::size_t kLargeBlock = std::size_t(4) << 20;
+}  // namespace
+#endif
+
+void* allocateLarge(std::size_t bytes) {
+#if defined(__linux__) && !defined(__EMSCRIPTEN__)
+  if (bytes >= kLargeBlock) {
+    const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (!p) throw std::bad_alloc();
+    madvise(p, rounded, MADV_HUGEPAGE);  // a hint: failure leaves ordinary pages
+    return p;
+  }
+#endif
+  return ::operator new(bytes);
+}
+
+void deallocateLarge(void* p, std::size_t bytes) noexcept {
+#if defined(__linux__) && !defined(__EMSCRIPTEN__)
+  if (bytes >= kLargeBlock) {
+    std::free(p);
+    return;
+  }
+#endif
+  ::operator delete(p);
+}
+
 template <typename Scalar>
-Status SupernodalCholesky<Scalar>::analyzePattern(const SparseMatrix& Ain) {
+Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::vector<Vec3>* coordinates) {
   analyzed_ = factorized_ = false;
   try {
     if (Ain.rows() != Ain.cols()) return Status::internal("cholesky: the matrix is not square");
@@ -150,30 +192,59 @@ Status SupernodalCholesky<Scalar>::analyzePattern(const SparseMatrix& Ain) {
       scatter_.clear();
       patternOuter_.assign(1, 0);
       patternInner_.clear();
+      threadRanges_.assign(1, {{0, 0}});
+      topSupernodes_.clear();
+      factorEntries_ = 0;
+      factorFlops_ = 0;
       analyzed_ = true;
       return Status::success();
     }
 
     // ---------------------------------------------------------------- fill-reducing ordering
-    // AMD on the symmetric pattern, then the elimination tree's postorder (same fill, contiguous
-    // supernodes).
+    // Nested dissection or AMD on the symmetric pattern, then the elimination tree's postorder (same
+    // fill, contiguous supernodes).
     std::vector<int> perm(n);
     {
-      Eigen::SparseMatrix<double, Eigen::ColMajor, int> pattern(n, n);
-      std::vector<Eigen::Triplet<double, int>> trip;
-      trip.reserve(2 * static_cast<std::size_t>(A.nonZeros()));
+      AdjacencyGraph graph;  // symmetric pattern without the diagonal
+      graph.start.assign(n + 1, 0);
       for (int j = 0; j < n; ++j)
         for (typename SparseMatrix::InnerIterator it(A, j); it; ++it) {
           const int i = static_cast<int>(it.row());
           if (i <= j) continue;
-          trip.emplace_back(i, j, 1.0);
-          trip.emplace_back(j, i, 1.0);
+          ++graph.start[i + 1];
+          ++graph.start[j + 1];
         }
-      for (int j = 0; j < n; ++j) trip.emplace_back(j, j, 1.0);  // Eigen's AMD expects the diagonal
-      pattern.setFromTriplets(trip.begin(), trip.end());
-      Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
-      Eigen::AMDOrdering<int>()(pattern, amd);  // amd.indices()[k] = original index of pivot k
-      for (int k = 0; k < n; ++k) perm[amd.indices()[k]] = k;
+      for (int v = 0; v < n; ++v) graph.start[v + 1] += graph.start[v];
+      graph.adjacency.resize(graph.start[n]);
+      {
+        std::vector<int> fill(graph.start.begin(), graph.start.end() - 1);
+        for (int j = 0; j < n; ++j)
+          for (typename SparseMatrix::InnerIterator it(A, j); it; ++it) {
+            const int i = static_cast<int>(it.row());
+            if (i <= j) continue;
+            graph.adjacency[fill[i]++] = j;
+            graph.adjacency[fill[j]++] = i;
+          }
+      }
+      nestedDissection_ = options_.ordering == CholeskyOrdering::NestedDissection;
+      if (nestedDissection_) {
+        OrderingResult nd = nestedDissectionOrdering(graph, NestedDissectionOptions{}, coordinates);
+        if (!nd.status.ok()) return nd.status;
+        for (int k = 0; k < n; ++k) perm[nd.order[k]] = k;
+      } else {
+        // Eigen's AMD reads a full symmetric pattern with the diagonal.
+        Eigen::SparseMatrix<double, Eigen::ColMajor, int> pattern(n, n);
+        pattern.reserve(Eigen::VectorXi::Constant(n, 1) + Eigen::Map<const Eigen::VectorXi>(graph.start.data() + 1, n) -
+                        Eigen::Map<const Eigen::VectorXi>(graph.start.data(), n));
+        for (int j = 0; j < n; ++j) {
+          pattern.insert(j, j) = 1.0;
+          for (int p = graph.start[j]; p < graph.start[j + 1]; ++p) pattern.insert(graph.adjacency[p], j) = 1.0;
+        }
+        pattern.makeCompressed();
+        Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
+        Eigen::AMDOrdering<int>()(pattern, amd);  // amd.indices()[k] = original index of pivot k
+        for (int k = 0; k < n; ++k) perm[amd.indices()[k]] = k;
+      }
     }
     LowerPattern lower;
     RowPattern rowPattern;
@@ -201,6 +272,12 @@ Status SupernodalCholesky<Scalar>::analyzePattern(const SparseMatrix& Ain) {
             mark[i] = k;
           }
       }
+    }
+    factorEntries_ = 0;
+    factorFlops_ = 0;
+    for (int j = 0; j < n; ++j) {
+      factorEntries_ += colCount[j];
+      factorFlops_ += static_cast<double>(colCount[j]) * static_cast<double>(colCount[j]);
     }
     std::vector<int> children(n, 0);
     for (int j = 0; j < n; ++j)
@@ -288,6 +365,84 @@ Status SupernodalCholesky<Scalar>::analyzePattern(const SparseMatrix& Ain) {
       panelStart_[s + 1] = panelStart_[s] + m * cols;
     }
 
+    // ---------------------------------------------------------------- thread schedule
+    // Subtrees of the supernodal elimination tree are independent (a supernode is updated only by
+    // its descendants). Starting from the roots, the heaviest subtree is split into its root (done
+    // after the threads join) and its children, until the subtrees pack into `threads` bins of
+    // nearly equal work (longest first) — keeping the split with the least estimated time,
+    // max(bin) + top. Work ≈ Σ over columns of (rows below)², the multiply-adds of the updates.
+    threadRanges_.assign(1, {{0, S}});
+    topSupernodes_.clear();
+    {
+      int threads = std::max(1, options_.threads);
+#ifdef __EMSCRIPTEN__
+      threads = 1;  // wasm is built without pthreads
+#endif
+      std::vector<int> sParent(S, -1), firstDescendant(S);
+      std::vector<double> work(S, 0.0);
+      double total = 0;
+      for (int s = 0; s < S; ++s) {
+        const int m = rowStart_[s + 1] - rowStart_[s], cols = superFirst_[s + 1] - superFirst_[s];
+        if (m > cols) sParent[s] = superOf_[rowIndex_[rowStart_[s] + cols]];
+        for (int c = 0; c < cols; ++c) work[s] += static_cast<double>(m - c) * static_cast<double>(m - c);
+        firstDescendant[s] = s;
+        total += work[s];
+      }
+      std::vector<double> subtree(work);
+      for (int s = 0; s < S; ++s)
+        if (sParent[s] != -1) {
+          subtree[sParent[s]] += subtree[s];
+          firstDescendant[sParent[s]] = std::min(firstDescendant[sParent[s]], firstDescendant[s]);
+        }
+      if (threads > 1 && total >= kParallelMinWork) {
+        std::vector<std::vector<int>> childrenOf(S);
+        std::vector<int> frontier;
+        for (int s = 0; s < S; ++s) (sParent[s] == -1 ? frontier : childrenOf[sParent[s]]).push_back(s);
+        std::vector<int> top, bestFrontier, bestTop;
+        double topWork = 0, best = total;
+        auto byWork = [&](int x, int y) { return subtree[x] != subtree[y] ? subtree[x] > subtree[y] : x < y; };
+        auto pack = [&](std::vector<std::vector<int>>* bins) {
+          std::vector<int> f = frontier;
+          std::sort(f.begin(), f.end(), byWork);
+          std::vector<double> load(threads, 0.0);
+          if (bins) bins->assign(threads, {});
+          for (int r : f) {
+            const int b = static_cast<int>(std::min_element(load.begin(), load.end()) - load.begin());
+            load[b] += subtree[r];
+            if (bins) (*bins)[b].push_back(r);
+          }
+          return *std::max_element(load.begin(), load.end());
+        };
+        for (int step = 0; step < 256 && !frontier.empty() && topWork < 0.5 * total; ++step) {
+          const double estimate = pack(nullptr) + topWork;
+          if (estimate < best) {
+            best = estimate;
+            bestFrontier = frontier;
+            bestTop = top;
+          }
+          auto heaviest = std::min_element(frontier.begin(), frontier.end(), byWork);
+          const int r = *heaviest;
+          if (childrenOf[r].empty()) break;
+          frontier.erase(heaviest);
+          frontier.insert(frontier.end(), childrenOf[r].begin(), childrenOf[r].end());
+          top.push_back(r);
+          topWork += work[r];
+        }
+        if (best < 0.9 * total) {  // worth a thread
+          frontier = bestFrontier;
+          std::vector<std::vector<int>> bins;
+          pack(&bins);
+          threadRanges_.assign(threads, {});
+          for (int b = 0; b < threads; ++b) {
+            std::sort(bins[b].begin(), bins[b].end());
+            for (int r : bins[b]) threadRanges_[b].push_back({firstDescendant[r], r + 1});
+          }
+          topSupernodes_ = bestTop;
+          std::sort(topSupernodes_.begin(), topSupernodes_.end());
+        }
+      }
+    }
+
     // ---------------------------------------------------------------- where A's entries go
     scatter_.assign(static_cast<std::size_t>(A.nonZeros()), -1);
     {
@@ -359,20 +514,32 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
       const Scalar v = a[k];
       values_[scatter_[k] >> 1] += (scatter_[k] & 1) ? Eigen::numext::conj(v) : v;
     }
-    // Left-looking: supernode K, once factorised, waits in the list of the supernode holding its
-    // next unused row (updateRow[K] indexes its rows), updates it, and moves on.
-    std::vector<int> head(S, -1), next(S, -1), updateRow(S, 0), local(n_, -1);
-    std::vector<Scalar> W;  // workspace of one update block, grown to the largest block met
-    for (int s = 0; s < S; ++s) {
+    // Left-looking: supernode K, once factorised, waits in a list of the supernode holding its next
+    // unused row (updateRow[K] indexes its rows), updates it, and moves on. The lists are per thread
+    // (heads[worker]); a supernode gathers its updaters from every list and applies them in
+    // increasing K, so the sums run in the same order whatever the number of threads.
+    const int workers = static_cast<int>(threadRanges_.size());
+    std::vector<std::vector<int>> heads(std::max(1, workers), std::vector<int>(S, -1));
+    std::vector<int> next(S, -1), updateRow(S, 0);
+    struct Workspace {
+      std::vector<int> local, updaters;
+      std::vector<Scalar> W;  // one update block, grown to the largest block met
+      int badColumn = -1;     // first column whose pivot was not positive
+      std::string error;      // an exception's message
+    };
+    auto factorSupernode = [&](int s, std::vector<int>& head, Workspace& ws) -> bool {
       const int first = superFirst_[s], last = superFirst_[s + 1] - 1, cols = last - first + 1;
       const int m = rowStart_[s + 1] - rowStart_[s];
       const int* rows = rowIndex_.data() + rowStart_[s];
-      for (int p = 0; p < m; ++p) local[rows[p]] = p;
+      for (int p = 0; p < m; ++p) ws.local[rows[p]] = p;
       Panel L(values_.data() + panelStart_[s], m, cols);
-      int k = head[s];
-      head[s] = -1;
-      while (k != -1) {
-        const int kNext = next[k];
+      ws.updaters.clear();
+      for (std::vector<int>& h : heads) {
+        for (int k = h[s]; k != -1; k = next[k]) ws.updaters.push_back(k);
+        h[s] = -1;
+      }
+      std::sort(ws.updaters.begin(), ws.updaters.end());
+      for (const int k : ws.updaters) {
         const int mk = rowStart_[k + 1] - rowStart_[k], ck = superFirst_[k + 1] - superFirst_[k];
         const int* rk = rowIndex_.data() + rowStart_[k];
         const int p0 = updateRow[k];
@@ -382,15 +549,15 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
         const auto B = Lk.middleRows(p0, mk - p0);
         const auto C = Lk.middleRows(p0, p1 - p0);
         const std::size_t block = static_cast<std::size_t>(mk - p0) * static_cast<std::size_t>(p1 - p0);
-        if (W.size() < block) W.resize(block);
-        Panel Wk(W.data(), mk - p0, p1 - p0);
+        if (ws.W.size() < block) ws.W.resize(block);
+        Panel Wk(ws.W.data(), mk - p0, p1 - p0);
         if (ck <= 8) Wk.noalias() = B.lazyProduct(C.adjoint());  // small inner size: no blocking overhead
         else Wk.noalias() = B * C.adjoint();
         for (int jj = 0; jj < p1 - p0; ++jj) {
           const int column = rk[p0 + jj] - first;
           Scalar* target = L.data() + static_cast<long>(column) * m;
           const Scalar* w = Wk.data() + static_cast<long>(jj) * (mk - p0);
-          for (int ii = jj; ii < mk - p0; ++ii) target[local[rk[p0 + ii]]] -= w[ii];
+          for (int ii = jj; ii < mk - p0; ++ii) target[ws.local[rk[p0 + ii]]] -= w[ii];
         }
         updateRow[k] = p1;
         if (p1 < mk) {
@@ -398,19 +565,17 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
           next[k] = head[t];
           head[t] = k;
         }
-        k = kNext;
       }
       auto D = L.topRows(cols);
       Eigen::LLT<Eigen::Ref<Dense>> llt(D);
       if (llt.info() != Eigen::Success) {
-        int bad = first;
+        ws.badColumn = first;
         for (int j = 0; j < cols; ++j)
           if (!(Eigen::numext::real(D(j, j)) > 0)) {
-            bad = first + j;
+            ws.badColumn = first + j;
             break;
           }
-        return Status::invalid("cholesky: the matrix is not positive definite (pivot " + std::to_string(iperm_[bad]) +
-                               ")");
+        return false;
       }
       if (m > cols) {
         auto X = L.bottomRows(m - cols);
@@ -420,7 +585,44 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
         next[s] = head[t];
         head[t] = s;
       }
-    }
+      return true;
+    };
+    // Independent subtrees (threadRanges_[w]: ranges of supernodes, children before parents) on
+    // `workers` threads, then the supernodes above them (topSupernodes_) on this one.
+    std::vector<Workspace> ws(std::max(1, workers));
+    auto runRanges = [&](int w) {
+      try {
+        ws[w].local.assign(n_, -1);
+        for (const auto& range : threadRanges_[w])
+          for (int s = range.first; s < range.second; ++s)
+            if (!factorSupernode(s, heads[w], ws[w])) return;
+      } catch (const std::exception& e) {
+        ws[w].error = e.what();
+        if (ws[w].error.empty()) ws[w].error = "exception";
+      }
+    };
+#ifndef __EMSCRIPTEN__
+    if (workers > 1) {
+      std::vector<std::thread> pool;
+      for (int w = 1; w < workers; ++w) pool.emplace_back(runRanges, w);
+      runRanges(0);
+      for (std::thread& t : pool) t.join();
+    } else
+#endif
+      for (int w = 0; w < workers; ++w) runRanges(w);
+    auto failure = [&]() -> Status {
+      for (const Workspace& w : ws) {
+        if (!w.error.empty()) return Status::internal("cholesky: " + w.error);
+        if (w.badColumn >= 0)
+          return Status::invalid("cholesky: the matrix is not positive definite (pivot " +
+                                 std::to_string(iperm_[w.badColumn]) + ")");
+      }
+      return Status::success();
+    };
+    if (Status f = failure(); !f.ok()) return f;
+    if (ws[0].local.empty()) ws[0].local.assign(n_, -1);
+    for (const int s : topSupernodes_)
+      if (!factorSupernode(s, heads[0], ws[0])) return failure();
     factorized_ = true;
     return Status::success();
   } catch (const std::bad_alloc&) {

@@ -5,8 +5,9 @@
 // igea it spends seconds in scalar loops. Grouping columns with (nearly) the same row structure into
 // supernodes turns the work into dense panel products that Eigen's blocked kernels do several times
 // faster, natively and in wasm alike. The method is the classical left-looking supernodal Cholesky:
-//   * ordering: approximate minimum degree (Eigen's AMDOrdering) followed by a postorder of the
-//     elimination tree, so that every supernode is a contiguous range of columns;
+//   * ordering: approximate minimum degree (Eigen's AMDOrdering), or on request nested dissection
+//     (nested_dissection.h), followed by a postorder of the elimination tree, so that
+//     every supernode is a contiguous range of columns;
 //   * symbolic analysis: elimination tree and column counts by row subtrees (J. W. H. Liu, "The role
 //     of elimination trees in sparse factorization", SIAM J. Matrix Anal. Appl. 11, 1990), fundamental
 //     supernodes merged with their parent when few explicit zeros result ("relaxed" amalgamation,
@@ -15,7 +16,11 @@
 //   * numeric factorisation: each supernode's dense panel (its rows × its columns) receives the
 //     entries of A, then the updates L_K L_Kᴴ of every earlier supernode K with rows in its columns
 //     (one dense product per pair), then a dense Cholesky of its diagonal block and a triangular
-//     solve for the rows below.
+//     solve for the rows below;
+//   * natively, independent subtrees of the supernodal elimination tree are factorised on
+//     CholeskyOptions::threads threads (std::thread) and the supernodes above them after the join;
+//     each supernode applies its updates in increasing order of the updating supernode whatever the
+//     thread count, so the factor is bitwise the same on 1 or 2 threads. wasm runs one thread.
 // analyzePattern() once per sparsity pattern, factorize() per set of values (it checks the pattern
 // is the analysed one), solve() any number of times. Only the lower triangle of A is read (entries
 // with row >= column); the upper triangle may be stored or not.
@@ -23,11 +28,47 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <complex>
+#include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "core/common/status.h"
+#include "core/common/types.h"
 
 namespace mf {
+
+// Allocator of the factor's panels: on Linux, blocks of 4 MB or more are aligned to 2 MB and marked
+// for transparent huge pages, so the first touch of the (often several hundred MB) factor takes one
+// page fault per 2 MB rather than per 4 kB — in a virtual machine the faults otherwise cost about a
+// tenth of the factorisation. Elsewhere (wasm) it is std::allocator's plain new/delete.
+void* allocateLarge(std::size_t bytes);
+void deallocateLarge(void* p, std::size_t bytes) noexcept;
+template <typename T>
+struct LargeAllocator {
+  using value_type = T;
+  LargeAllocator() = default;
+  template <typename U>
+  LargeAllocator(const LargeAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) { return static_cast<T*>(allocateLarge(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) noexcept { deallocateLarge(p, n * sizeof(T)); }
+  template <typename U>
+  bool operator==(const LargeAllocator<U>&) const noexcept { return true; }
+  template <typename U>
+  bool operator!=(const LargeAllocator<U>&) const noexcept { return false; }
+};
+
+// Measured on the field systems of the shared meshes (bench_cholesky): our nested dissection saves
+// 16 % of the factorisation flops on igea (coordinate bisection) but costs 2–5× more on dragon and
+// skull, whose thin parts minimum degree exploits, so minimum degree is the default.
+enum class CholeskyOrdering {
+  MinimumDegree,     // approximate minimum degree (Eigen's AMDOrdering)
+  NestedDissection,  // nestedDissectionOrdering with minimum degree on its leaves
+};
+
+struct CholeskyOptions {
+  CholeskyOrdering ordering = CholeskyOrdering::MinimumDegree;  // fill-reducing ordering of analyzePattern
+  int threads = 2;  // factorize() splits independent elimination subtrees over this many threads (native; always 1 in wasm); the result does not depend on it
+};
 
 template <typename Scalar>
 class SupernodalCholesky {
@@ -35,8 +76,15 @@ class SupernodalCholesky {
   using SparseMatrix = Eigen::SparseMatrix<Scalar, Eigen::ColMajor, int>;
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
+  SupernodalCholesky() = default;
+  explicit SupernodalCholesky(const CholeskyOptions& options) : options_(options) {}
+
   // Ordering and symbolic factorisation of A's pattern (its values are not read).
-  Status analyzePattern(const SparseMatrix& A);
+  Status analyzePattern(const SparseMatrix& A) { return analyze(A, nullptr); }
+  // The same with a point per unknown (e.g. the face centroids of the field system): nested
+  // dissection then cuts by coordinate bisection (nested_dissection.h), usually with shorter
+  // separators than graph levels. Minimum-degree orderings ignore the points.
+  Status analyzePattern(const SparseMatrix& A, const std::vector<Vec3>& coordinates) { return analyze(A, &coordinates); }
   // Numeric factorisation; A must have the pattern given to analyzePattern. Fails (InvalidInput)
   // when A is not numerically positive definite, naming the column.
   Status factorize(const SparseMatrix& A);
@@ -51,8 +99,14 @@ class SupernodalCholesky {
   bool factorized() const { return factorized_; }
   long storedEntries() const { return static_cast<long>(values_.size()); }  // panel entries incl. explicit zeros
   int supernodes() const { return static_cast<int>(superFirst_.size()) - 1; }
+  long factorEntries() const { return factorEntries_; }  // nnz(L) of the ordering (its fill), without explicit zeros
+  double factorFlops() const { return factorFlops_; }    // Σ_j nnz(L_{:,j})²: multiply-adds of the factorisation, up to lower-order terms
+  bool nestedDissection() const { return nestedDissection_; }  // the ordering analyzePattern used
+  int threadsUsed() const { return static_cast<int>(threadRanges_.size()); }  // threads factorize() runs on (1 when too little work)
 
  private:
+  Status analyze(const SparseMatrix& A, const std::vector<Vec3>* coordinates);
+
   int n_ = 0;
   std::vector<int> iperm_;        // iperm_[k]: original index of the k-th pivot
   std::vector<int> superFirst_;   // supernode s holds columns [superFirst_[s], superFirst_[s + 1])
@@ -62,7 +116,13 @@ class SupernodalCholesky {
   std::vector<long> panelStart_;  // s's panel (rows × columns, column-major) starts at values_[panelStart_[s]]
   std::vector<long> scatter_;     // per stored entry of A: 2·(position in values_) + (1 if conjugated), or −1 if upper
   std::vector<int> patternOuter_, patternInner_;  // A's pattern, to check factorize() gets the same one
-  std::vector<Scalar> values_;
+  std::vector<Scalar, LargeAllocator<Scalar>> values_;
+  std::vector<std::vector<std::pair<int, int>>> threadRanges_;  // per thread: supernode ranges [first, last) of its subtrees
+  std::vector<int> topSupernodes_;  // factorised after the threads, in this order
+  CholeskyOptions options_;
+  long factorEntries_ = 0;
+  double factorFlops_ = 0;
+  bool nestedDissection_ = false;
   bool analyzed_ = false;
   bool factorized_ = false;
 };

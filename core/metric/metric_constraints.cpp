@@ -21,6 +21,14 @@ constexpr double kMinProjectedRel = 1e-6;
 constexpr double kMinFrameSine = 1e-6;
 // Two fully determining targets closer than this (Frobenius, in log space) are the same request.
 constexpr double kSameTargetTol = 1e-9;
+// E_Ac's finite difference ∂_n f ≈ (f(t_n) − f(t)) / h_n uses the neighbour whose unfolded centroid
+// offset o makes the smallest angle with n, and only if that angle is at most 60° (cos ≥ 0.5).
+// Writing o = h_n n + s d, the difference quotient is ∂_n f + (s/h_n) ∂_d f + O(|o|): the bound keeps
+// the tangential leak |s/h_n| ≤ tan 60° and the term's weight 1/h_n² ≤ 4/|o|². Without it a
+// neighbour lying almost along the curve gives h_n → 0 and a term of unbounded stiffness (fandisk's
+// feature strips had h_n = 1.5e-6 against |o| ~ 3e-2, a weight 4e11, which stalled Gauss–Newton);
+// such a face keeps its continuity term and loses only the rate term.
+constexpr double kCurveNeighbourMinCos = 0.5;
 
 Vec2 toFace(const Geometry& g, int t, const Vec3& v) { return {v.dot(g.e1[t]), v.dot(g.e2[t])}; }
 
@@ -253,16 +261,16 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
         if (geometry.feature[e]) mc.cut[e] = true;
 
     // The neighbour of t (not across `curveEdge`) that n points into: the one whose unfolded centroid
-    // offset makes the smallest angle with n, preferring edges that are not cut.
+    // offset makes the smallest angle with n, at most 60° (kCurveNeighbourMinCos), never across a cut edge.
     auto pickNeighbourAlong = [&](int t, int curveEdge, const Vec2& n, CurveConstraint& cc) {
-      double best = 0;
+      double best = kCurveNeighbourMinCos;
       for (auto h : mesh.fh_range(mesh.face_handle(t))) {
         const int e = mesh.edge_handle(h).idx();
         if (e == curveEdge || mesh.is_boundary(mesh.edge_handle(e)) || mc.cut[e]) continue;
         const Vec2 off = unfoldedCentroidOffset(mesh, geometry, t, e);
         const double along = off.dot(n);
         const double cosA = along / off.norm();
-        if (along > 0 && cosA > best) {
+        if (along > 0 && cosA >= best) {
           best = cosA;
           cc.faceN = mesh.opposite_face_handle(h).idx();
           cc.edgeN = e;

@@ -100,7 +100,7 @@ struct CurveConstraint {
   int face = -1;
   Vec2 d{1, 0}, n{0, 1};
   double r = 0;
-  int faceN = -1;       // −1: no usable neighbour, the finite-difference part is dropped
+  int faceN = -1;       // −1: no neighbour within 60° of n, the finite-difference part is dropped
   int edgeN = -1;       // edge between face and faceN
   double hN = 0;        // > 0
   int faceAcross = -1;  // face on the other side of the curve, −1 for a boundary

@@ -2,8 +2,8 @@
 // for the energy.
 #include "core/metric/optimize_metric.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/IterativeLinearSolvers>
-#include <Eigen/SparseCholesky>
 #include <complex>
 #include <ctime>
 #include <Eigen/SparseCore>
@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/common/timer.h"
+#include "core/linalg/supernodal_cholesky.h"
 #include "core/metric/sym2.h"
 
 namespace mf {
@@ -36,13 +37,23 @@ using Vec3d = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// Inexact Gauss–Newton steps (frozen factorization as CG preconditioner): relative residual of the
-// step's linear system, and the CG iterations allowed before refactorizing. A relative residual of
-// 1e-3 keeps the Newton-like local rate (forcing term η_k = 1e-3, Dembo–Eisenstat–Steihaug).
+// Inexact Newton steps (a factorization of the projected Newton matrix, possibly of an earlier
+// iteration, preconditions CG on Newton's matrix): relative residual of the step's linear system, and
+// the CG iterations allowed before refactorizing. A relative residual of 1e-3 keeps the Newton-like
+// local rate (forcing term η_k = 1e-3, Dembo–Eisenstat–Steihaug). The cap is about half a
+// factorization's worth of CG iterations: on fandisk's 43k unknowns one supernodal factorization
+// costs 0.26–0.35 s and one CG iteration (two triangular solves and a product) 10–13 ms, so a longer
+// CG would cost more than the fresh factorization it avoids. Fixed (not timed) so results are
+// reproducible.
 constexpr double kInexactTol = 1e-3;
-constexpr int kFrozenCgIterations = 40;
+constexpr int kFrozenCgIterations = 12;
 // Energy at which the residuals are at rounding level of the log-metric (|r| ~ 1e-14): stop.
 constexpr double kEnergyFloor = 1e-28;
+// Step of the central differences of the analytic residual gradients giving r ∇²r of the nonlinear
+// terms (Newton's part of the Hessian beyond JᵀJ): truncation O(h²) ≈ 1e-8 relative for the O(1)
+// third derivatives of ln uᵀe^𝔤u, rounding O(ε/h) ≈ 1e-12; it only shapes the step (the gradient and
+// the energy stay analytic, and the line search keeps E monotone).
+constexpr double kHessianStep = 1e-4;
 // Unknowns per face: (m, p, q) of 𝔤 = m I + [[p, q], [q, −p]] (sym2.h). Transport leaves m alone and
 // rotates (p, q), so in these coordinates the linear terms never couple the trace with the
 // anisotropy: the normal equations of a linear design split into two independent blocks, which the
@@ -192,9 +203,11 @@ class Problem {
   // Energy (and per group parts) at x.
   double energy(const VecX& x, double parts[kGroups] = nullptr) const;
   Evaluated evaluate(const NonlinearTerm& term, const VecX& x) const;
+  Evaluated evaluateAt(const NonlinearTerm& term, const Vec3d& y0, const Vec3d& y1) const;
 
-  // Gauss–Newton system at x: H = JᵀJ (pattern fixed), rhs = Jᵀ r.
-  void normalEquations(const VecX& x, SpMat& H, VecX& Jtr) const;
+  // Newton system of E/2 at x, rhs = Jᵀr: H = JᵀJ (Gauss–Newton) plus, with secondOrder, the
+  // nonlinear residuals' Σ r ∇²r (½ ∇²E exactly, up to the difference step). Pattern fixed.
+  void normalEquations(const VecX& x, SpMat& H, SpMat& Hproj, VecX& Jtr, bool secondOrder) const;
   // Jᵀr of all residuals (½ ∇E).
   void gradientHalf(const VecX& x, VecX& Jtr) const;
   // Jᵀr of the linear residuals alone (½ their gradient).
@@ -225,8 +238,8 @@ class Problem {
   std::vector<NonlinearTerm> nl_;
 
   double transport(int e, int from) const { return transportAngle(mesh_, geo_.thetaBar, e, from); }
-  double lnQ(const VecX& x, int t, const Vec2& u, Vec3d* grad) const {
-    const sym2::QuadFormGrad q = sym2::quadFormExp(faceLog(x, t), u, u);
+  double lnQ(const Vec3d& y, const Vec2& u, Vec3d* grad) const {
+    const sym2::QuadFormGrad q = sym2::quadFormExp(fromMpq(y), u, u);
     if (grad) *grad = q.grad / q.value;
     return std::log(q.value);
   }
@@ -395,13 +408,20 @@ Status Problem::build() {
 }
 
 Evaluated Problem::evaluate(const NonlinearTerm& term, const VecX& x) const {
+  const Vec3d y0 = x.segment<3>(3 * term.faces[0]);
+  const Vec3d y1 = term.faces[1] >= 0 ? Vec3d(x.segment<3>(3 * term.faces[1])) : Vec3d::Zero();
+  return evaluateAt(term, y0, y1);
+}
+
+// The term at (m, p, q) = y0 on faces[0] and y1 on faces[1] (unused for single-face terms).
+Evaluated Problem::evaluateAt(const NonlinearTerm& term, const Vec3d& y0, const Vec3d& y1) const {
   Evaluated ev;
   Vec3d g0, g1, g2;
   switch (term.kind) {
     case NonlinearTerm::Length: {
       // P(d, d, c) = ln|2d|² − ln(2|d|² + 2c) = ln 2 + ln Q − ln(Q + c), c = 1/l²   (Eq. 7 with Eq. 3)
       const LengthConstraint& L = mc_.lengths[term.index];
-      const sym2::QuadFormGrad q = sym2::quadFormExp(faceLog(x, L.face), L.d, L.d);
+      const sym2::QuadFormGrad q = sym2::quadFormExp(fromMpq(y0), L.d, L.d);
       const double c = 1 / (L.l * L.l);
       ev.r = std::log(2.0) + std::log(q.value) - std::log(q.value + c);
       const Vec3d g = (1 / q.value - 1 / (q.value + c)) * q.grad;
@@ -411,7 +431,7 @@ Evaluated Problem::evaluate(const NonlinearTerm& term, const VecX& x) const {
     case NonlinearTerm::Angle: {
       // P = ln|d1+d2|² − ln(|d1|² + |d2|² + 2γ|d1||d2|)   (Eq. 7 with Eq. 1 / Eq. 10's angle)
       const AngleConstraint& a = mc_.angles[term.index];
-      const Mat2 L = faceLog(x, a.face);
+      const Mat2 L = fromMpq(y0);
       const sym2::QuadFormGrad qs = sym2::quadFormExp(L, a.d1 + a.d2, a.d1 + a.d2);
       const sym2::QuadFormGrad q1 = sym2::quadFormExp(L, a.d1, a.d1), q2 = sym2::quadFormExp(L, a.d2, a.d2);
       const double gam = a.cosAngle;
@@ -428,7 +448,7 @@ Evaluated Problem::evaluate(const NonlinearTerm& term, const VecX& x) const {
       // [(ln|d|²_{t_n} − ln|d|²_t) / h_n − 2r]: finite difference of Eq. 6 along n.
       const CurveConstraint& c = mc_.curves[term.index];
       const Vec2 dn = rotation(transport(c.edgeN, c.face)) * c.d;
-      const double ft = lnQ(x, c.face, c.d, &g0), fn = lnQ(x, c.faceN, dn, &g1);
+      const double ft = lnQ(y0, c.d, &g0), fn = lnQ(y1, dn, &g1);
       ev.r = (fn - ft) / c.hN - 2 * c.r;
       for (int k = 0; k < 3; ++k) {
         ev.grad[k] = -g0[k] / c.hN;
@@ -439,7 +459,7 @@ Evaluated Problem::evaluate(const NonlinearTerm& term, const VecX& x) const {
     case NonlinearTerm::CurveContinuity: {
       const CurveConstraint& c = mc_.curves[term.index];
       const Vec2 dx = rotation(transport(c.edgeAcross, c.face)) * c.d;
-      const double ft = lnQ(x, c.face, c.d, &g0), fx = lnQ(x, c.faceAcross, dx, &g1);
+      const double ft = lnQ(y0, c.d, &g0), fx = lnQ(y1, dx, &g1);
       ev.r = ft - fx;
       for (int k = 0; k < 3; ++k) {
         ev.grad[k] = g0[k];
@@ -510,22 +530,60 @@ void Problem::gradientHalf(const VecX& x, VecX& Jtr) const {
   }
 }
 
-void Problem::normalEquations(const VecX& x, SpMat& H, VecX& Jtr) const {
+void Problem::normalEquations(const VecX& x, SpMat& H, SpMat& Hproj, VecX& Jtr, bool secondOrder) const {
   linearGradient(x, Jtr);
-  std::vector<Triplet> trip;
+  std::vector<Triplet> trip, tripP;
   trip.reserve(nl_.size() * 36);
+  if (secondOrder) tripP.reserve(nl_.size() * 36);
+  double S[6][6];
   for (const auto& t : nl_) {
     const Evaluated ev = evaluate(t, x);
     const int nv = t.faces[1] >= 0 ? 6 : 3;
     auto col = [&](int k) { return 3 * t.faces[k / 3] + k % 3; };
+    for (int k = 0; k < nv; ++k)
+      for (int l = 0; l < nv; ++l) S[k][l] = 0;
+    if (secondOrder && ev.r != 0) {
+      // r ∇²r by central differences of the analytic gradient (step kHessianStep, error O(h²)).
+      const Vec3d y0 = x.segment<3>(3 * t.faces[0]);
+      const Vec3d y1 = nv == 6 ? Vec3d(x.segment<3>(3 * t.faces[1])) : Vec3d::Zero();
+      for (int l = 0; l < nv; ++l) {
+        Vec3d a0 = y0, a1 = y1, b0 = y0, b1 = y1;
+        (l < 3 ? a0 : a1)[l % 3] += kHessianStep;
+        (l < 3 ? b0 : b1)[l % 3] -= kHessianStep;
+        const Evaluated ep = evaluateAt(t, a0, a1), em = evaluateAt(t, b0, b1);
+        for (int k = 0; k < nv; ++k) S[k][l] = ev.r * (ep.grad[k] - em.grad[k]) / (2 * kHessianStep);
+      }
+    }
+    // The term's Hessian of ½r², g gᵀ + r ∇²r, projected onto the positive semidefinite cone
+    // (eigenvalues clamped at 0): the sum with the positive definite linear part then is positive
+    // definite without a global damping shift (which would also damp the smooth long-range modes that
+    // carry the sizes into the interior); where every term is convex it is Newton's exact Hessian.
+    Eigen::Matrix<double, 6, 6> B;
+    for (int k = 0; k < nv; ++k)
+      for (int l = 0; l < nv; ++l) B(k, l) = ev.grad[k] * ev.grad[l] + 0.5 * (S[k][l] + S[l][k]);
+    Eigen::Matrix<double, 6, 6> Bp = B;
+    if (secondOrder) {
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(B.topLeftCorner(nv, nv));
+      if (es.info() == Eigen::Success && es.eigenvalues()[0] < 0) {
+        const Eigen::VectorXd lam = es.eigenvalues().cwiseMax(0.0);
+        Bp.topLeftCorner(nv, nv) = es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
+      }
+    }
     for (int k = 0; k < nv; ++k) {
       Jtr[col(k)] += ev.grad[k] * ev.r;
-      for (int l = 0; l < nv; ++l) trip.emplace_back(col(k), col(l), ev.grad[k] * ev.grad[l]);
+      for (int l = 0; l < nv; ++l) {
+        trip.emplace_back(col(k), col(l), B(k, l));
+        if (secondOrder) tripP.emplace_back(col(k), col(l), Bp(k, l));
+      }
     }
   }
   SpMat Hnl(3 * nF_, 3 * nF_);
   Hnl.setFromTriplets(trip.begin(), trip.end());  // same positions every call: fixed pattern
   H = Hlin_ + Hnl;
+  if (secondOrder) {
+    Hnl.setFromTriplets(tripP.begin(), tripP.end());
+    Hproj = Hlin_ + Hnl;
+  }
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -546,6 +604,7 @@ double meanOr(const std::vector<double>& v) {
 
 // Table 1 / Fig. 6 diagnostics at metric x (see MetricResult).
 void diagnostics(const MetricConstraints& mc, const VecX& x, MetricResult& out) {
+  const int nF = static_cast<int>(x.size() / 3);
   auto gOf = [&](int t) { return expSym(faceLog(x, t)); };
   auto lenG = [](const Mat2& g, const Vec2& d) { return 1 / std::sqrt(d.dot(g * d)); };
   auto angG = [](const Mat2& g, const Vec2& d1, const Vec2& d2) {
@@ -553,26 +612,36 @@ void diagnostics(const MetricConstraints& mc, const VecX& x, MetricResult& out) 
     return std::acos(std::clamp(c, -1.0, 1.0));
   };
   std::vector<double> size, angle, align, align0;
-  for (const auto& l : mc.lengths) size.push_back(std::abs(lenG(gOf(l.face), l.d) - l.l) / l.l * 100);
+  // Per face: the largest deviation of any constraint on it (NaN where there is none).
+  out.face_size_deviation_pct.assign(nF, kNaN);
+  out.face_angle_deviation_deg.assign(nF, kNaN);
+  auto record = [](std::vector<double>& all, std::vector<double>& perFace, int face, double v) {
+    all.push_back(v);
+    double& f = perFace[face];
+    if (std::isnan(f) || v > f) f = v;
+  };
+  auto addSize = [&](int face, double v) { record(size, out.face_size_deviation_pct, face, v); };
+  auto addAngle = [&](int face, double v) { record(angle, out.face_angle_deviation_deg, face, v); };
+  for (const auto& l : mc.lengths) addSize(l.face, std::abs(lenG(gOf(l.face), l.d) - l.l) / l.l * 100);
   for (const auto& s : mc.scales) {
     const Mat2 g = gOf(s.face);
     const double tr = g.trace(), det = g(0, 0) * g(1, 1) - g(0, 1) * g(1, 0);
     const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
-    for (double lam : {tr / 2 + disc, tr / 2 - disc}) size.push_back(std::abs(1 / std::sqrt(lam) - s.s) / s.s * 100);
+    for (double lam : {tr / 2 + disc, tr / 2 - disc}) addSize(s.face, std::abs(1 / std::sqrt(lam) - s.s) / s.s * 100);
   }
   for (const auto& d : mc.doubles) {
     const Mat2 g = gOf(d.face);
     const double l1 = d.F.col(0).norm(), l2 = d.F.col(1).norm();
     const Vec2 d1 = d.F.col(0) / l1, d2 = d.F.col(1) / l2;
-    size.push_back(std::abs(lenG(g, d1) - l1) / l1 * 100);
-    size.push_back(std::abs(lenG(g, d2) - l2) / l2 * 100);
-    angle.push_back(std::abs(angG(g, d1, d2) - std::acos(d.cosAngle)) * 180 / kPi);
+    addSize(d.face, std::abs(lenG(g, d1) - l1) / l1 * 100);
+    addSize(d.face, std::abs(lenG(g, d2) - l2) / l2 * 100);
+    addAngle(d.face, std::abs(angG(g, d1, d2) - std::acos(d.cosAngle)) * 180 / kPi);
     Mat2 C;
     C << 1, d.cosAngle, d.cosAngle, 1;
     align.push_back((d.F.transpose() * g * d.F - C).squaredNorm());
     align0.push_back((d.F.transpose() * d.F - C).squaredNorm());
   }
-  for (const auto& a : mc.angles) angle.push_back(std::abs(angG(gOf(a.face), a.d1, a.d2) - std::acos(a.cosAngle)) * 180 / kPi);
+  for (const auto& a : mc.angles) addAngle(a.face, std::abs(angG(gOf(a.face), a.d1, a.d2) - std::acos(a.cosAngle)) * 180 / kPi);
   out.size_deviation_pct = meanOr(size);
   out.angle_deviation_deg = meanOr(angle);
   out.alignment_error_p50 = percentile(align, 0.5);
@@ -594,7 +663,9 @@ struct SplitSystem {
   const VecXC& bz;
 };
 
-// Solves the split system: directly (SimplicialLDLT, AMD ordering) or by Jacobi-preconditioned CG
+// Solves the split system: directly (SupernodalCholesky, real for m and complex Hermitian for z; measured
+// against Eigen's SimplicialLDLT, factorization CPU s: bunny 0.105 → 0.091, dragon 0.173 → 0.158,
+// skull 5.59 → 3.54) or by Jacobi-preconditioned CG
 // from the guess x (stopping when each block's residual ≤ residualTarget / √2, so the whole gradient
 // 2‖AᵀA x − Aᵀb‖ ≤ 2 residualTarget). Returns false when the method failed (CG: iteration cap).
 bool solveSplit(const SplitSystem& S, bool useCG, double residualTarget, int cgMaxIterations, VecX& x,
@@ -642,13 +713,12 @@ bool solveSplit(const SplitSystem& S, bool useCG, double residualTarget, int cgM
     if (!ok) return false;
   } else {
     CpuTimer tf;
-    Eigen::SimplicialLDLT<SpMat, Eigen::Lower> lm;
-    Eigen::SimplicialLDLT<SpMatC, Eigen::Lower> lz;
-    lm.compute(S.Hm);
-    lz.compute(S.Hz);
+    SupernodalCholesky<double> lm;
+    SupernodalCholesky<Complex> lz;
+    const bool okm = lm.compute(S.Hm).ok(), okz = lz.compute(S.Hz).ok();
     res.time_factor_s += tf.seconds();
     res.factorizations += 2;
-    if (lm.info() != Eigen::Success || lz.info() != Eigen::Success) return false;
+    if (!okm || !okz) return false;
     CpuTimer ts;
     m = lm.solve(S.bm);
     z = lz.solve(S.bz);
@@ -743,43 +813,56 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       return res;
     }
 
-    SpMat H, I(3 * nF, 3 * nF);
+    SpMat H, Hproj, I(3 * nF, 3 * nF);
     I.setIdentity();
     VecX Jtr;
-    Eigen::SimplicialLDLT<SpMat> ldlt;
+    // Supernodal Cholesky of the 3#F Newton system (its 3×3 face blocks make wide supernodes); it
+    // refuses a matrix that is not positive definite, which raises the damping.
+    SupernodalCholesky<double> ldlt;
     bool analyzed = false;
     auto factor = [&](const SpMat& M) {
       CpuTimer tf;
       if (!analyzed) {
-        ldlt.analyzePattern(M);
+        if (!ldlt.analyzePattern(M).ok()) return false;
         analyzed = true;
       }
-      ldlt.factorize(M);
+      const bool ok = ldlt.factorize(M).ok();
       res.time_factor_s += tf.seconds();
       ++res.factorizations;
-      return ldlt.info() == Eigen::Success;
+      return ok;
     };
 
-    // Preconditioned CG on M dx = −Jtr with the current factorization as preconditioner, stopping at
-    // ‖M dx + Jtr‖ ≤ kInexactTol ‖Jtr‖ (an inexact Gauss–Newton step: still a descent direction, and
-    // the line search keeps E monotone). False when the cap is reached.
-    auto frozenPcg = [&](const SpMat& M, const VecX& g, VecX& dx, MetricResult& r) {
+    // Truncated preconditioned CG (Steihaug) on Newton's system M dx = −g, M = H + μ·diag: the
+    // preconditioner is the factorization of the projected matrix (positive definite; the current one
+    // or one of an earlier iteration). It stops at ‖M dx + g‖ ≤ kInexactTol ‖g‖ (an inexact Newton
+    // step with forcing term 1e-3, Dembo–Eisenstat–Steihaug), or on negative curvature pᵀMp ≤ 0 of
+    // the (possibly indefinite) Newton matrix, returning the iterate so far — or, at the first
+    // iteration, the preconditioned gradient step, i.e. the projected-Newton step. Every CG iterate is
+    // a descent direction (gᵀdx < 0), and the line search keeps E monotone.
+    // Returns 2 when converged, 1 when truncated (negative curvature), 0 when the cap was reached.
+    // The cap is kFrozenCgIterations (see there).
+    auto truncatedPcg = [&](const SpMat& M, const VecX& g, VecX& dx, MetricResult& r) {
+      const int cap = kFrozenCgIterations;
       CpuTimer tsv;
+      int outcome = 0;
       dx = VecX::Zero(g.size());
       VecX res_ = -g, z = ldlt.solve(res_), p = z;
       double rz = res_.dot(z);
       const double target = kInexactTol * g.norm();
-      bool ok = false;
-      for (int k = 0; k < kFrozenCgIterations; ++k) {
+      for (int k = 0; k < cap; ++k) {
         const VecX Mp = M * p;
         const double pMp = p.dot(Mp);
-        if (!(pMp > 0)) break;
+        if (!(pMp > 0)) {
+          if (k == 0) dx = p;
+          outcome = 1;
+          break;
+        }
         const double a = rz / pMp;
         dx += a * p;
         res_ -= a * Mp;
         ++r.cg_iterations;
         if (res_.norm() <= target) {
-          ok = true;
+          outcome = 2;
           break;
         }
         z = ldlt.solve(res_);
@@ -788,7 +871,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         rz = rzNew;
       }
       r.time_solve_s += tsv.seconds();
-      return ok && dx.allFinite();
+      return dx.allFinite() ? outcome : 0;
     };
 
     res.linear = !pb.hasNonlinear();
@@ -932,13 +1015,15 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
     double g0 = -1, relDec = std::numeric_limits<double>::infinity();
     std::string why = "iteration limit reached";
     for (int it = 1; it <= options.max_iterations; ++it) {
-      { CpuTimer ta; pb.normalEquations(x, H, Jtr); res.time_assembly_s += ta.seconds(); }
+      { CpuTimer ta; pb.normalEquations(x, H, Hproj, Jtr, true); res.time_assembly_s += ta.seconds(); }
       const double gradNorm = 2 * Jtr.norm();  // ∇E = 2 Jᵀr
       if (!std::isfinite(gradNorm)) {
         why = "non-finite gradient";
         break;
       }
-      if (g0 < 0) g0 = gradNorm;
+      // The reference of the gradient test is ‖∇E‖ at the caller's start (options.gradient_tol), not at
+      // the linearized start, whose small gradient would tighten the test by its own improvement.
+      if (g0 < 0) g0 = std::max(gradNorm, res.gradient_initial);
       if (E <= kEnergyFloor * std::max(1.0, res.energy_initial) || gradNorm == 0 ||
           (relDec < options.energy_tol && gradNorm <= options.gradient_tol * g0)) {
         res.converged = true;
@@ -950,17 +1035,15 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       for (int tries = 0; tries < 12 && !accepted; ++tries) {
         const SpMat M = H + (mu * pb.meanDiag_) * I;
         VecX dx;
-        // The last factorization (of a nearby Gauss–Newton matrix) preconditions CG on this one; a
-        // fresh factorization only when that does not reach kInexactTol within kFrozenCgIterations.
-        bool solved = analyzed && frozenPcg(M, Jtr, dx, res);
-        if (!solved) {
-          if (!factor(M)) {
+        // Newton–CG preconditioned by the last factorization of the projected matrix; a fresh one
+        // (of this iteration's projected matrix) when that does not converge within the cap.
+        int outcome = ldlt.factorized() ? truncatedPcg(M, Jtr, dx, res) : 0;
+        if (outcome == 0) {
+          if (!factor(Hproj + (mu * pb.meanDiag_) * I)) {
             mu = std::max(10 * mu, 1e-12);
             continue;
           }
-          CpuTimer tsv;
-          dx = ldlt.solve(-Jtr);
-          res.time_solve_s += tsv.seconds();
+          truncatedPcg(M, Jtr, dx, res);  // any outcome: its iterate is a descent direction
         }
         if (!dx.allFinite()) {
           mu = std::max(10 * mu, 1e-12);
@@ -979,8 +1062,8 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         }
         if (!accepted) mu = std::max(10 * mu, 1e-12);
         else {
-          // Levenberg–Marquardt gain ratio: actual decrease over the Gauss–Newton model's,
-          // E(x + h) ≈ E + 2 hᵀJᵀr + hᵀJᵀJh for h = α dx. A poor model (or a shortened step)
+          // Levenberg–Marquardt gain ratio: actual decrease over the Newton model's,
+          // E(x + h) ≈ E + 2 hᵀJᵀr + hᵀHh for h = α dx (H = ½∇²E). A poor model (or a shortened step)
           // raises the damping, a good full step lowers it.
           const double model = 2 * alpha * pred - alpha * alpha * dHd;
           const double rho = model > 0 ? (E - En) / model : 0;

@@ -1,5 +1,5 @@
 // optimizeMetric: the metric customization of paper Sec. 3.2–3.3, minimized in log space 𝔤 = ln g
-// by Gauss–Newton with Levenberg–Marquardt damping and a monotone backtracking line search.
+// by a damped inexact Newton method (Gauss–Newton plus second-order terms, Levenberg–Marquardt damping) and a monotone backtracking line search.
 //
 // Energy (DESIGN.md "Reading of the paper"; |X| is the total area of the faces in X, ‖·‖ the
 // Frobenius norm, R̄ the hinge rotation taking B̄_t coordinates to those of the neighbour):
@@ -25,15 +25,20 @@
 // phase on z = p + iq, so the linear terms (smoothness, scales, doubles, gauge) split exactly into a
 // real #F least-squares problem in m and a complex one in z (trace and anisotropy decouple).
 // Solvers:
-//  - linear designs: the two split normal equations, by sparse LDLᵀ (AMD) up to kDirectMaxFaces
-//    faces, above that (when scales/doubles cover ≥ half the area, so the system is well
+//  - linear designs: the two split normal equations, by supernodal Cholesky (core/linalg) up to
+//    kDirectMaxFaces faces, above that (when scales/doubles cover ≥ half the area, so the system is well
 //    conditioned) by Jacobi-preconditioned CG started from the data targets (stopping at
 //    ‖∇E‖ ≤ cg_tolerance ‖∇E(start)‖; a direct solve if CG reaches its cap). One "iteration".
-//  - otherwise Gauss–Newton with Levenberg–Marquardt damping (gain-ratio update) and a monotone
-//    backtracking line search on the interleaved 3#F system, whose pattern is analyzed once; the last
-//    factorization preconditions CG for the next systems (inexact steps, relative residual 1e-3),
-//    refactorizing only when that needs more than a few CG iterations. Designs with single lengths
-//    start from the isotropic, linearized problem's minimizer when that lowers E.
+//  - otherwise a damped inexact Newton method with a monotone backtracking line search on the
+//    interleaved 3#F system (pattern analyzed once). Newton's matrix is JᵀJ plus the nonlinear
+//    residuals' Σ r ∇²r (central differences of their analytic gradients): Gauss–Newton alone
+//    converges only linearly here, because the residuals stay large at the optimum (single lengths
+//    that the smoothness keeps from being met). Each term's block of ½∇²r² is also projected onto
+//    the positive semidefinite cone; that projected matrix (always positive definite) is factorized
+//    by SupernodalCholesky and preconditions truncated CG (Steihaug) on Newton's own, possibly
+//    indefinite, matrix; the factorization is reused while CG converges within a few iterations.
+//    Levenberg–Marquardt damping μ (gain-ratio update) on top. Designs with single lengths start
+//    from the isotropic, linearized problem's minimizer when that lowers E.
 #pragma once
 #include <vector>
 
@@ -66,7 +71,7 @@ struct MetricOptions {
   int max_iterations = 50;        // Gauss–Newton iterations (outer); 0: only evaluate the start
   double energy_tol = 1e-9;       // stop when the relative energy decrease of a step is below this ...
   double gradient_tol = 1e-6;     // ... and ‖∇E‖ ≤ gradient_tol · ‖∇E(start)‖ (or E ≤ 1e-28)
-  double initial_damping = 1e-8;  // Levenberg–Marquardt μ, relative to the mean diagonal of JᵀJ
+  double initial_damping = 1e-8;  // Levenberg–Marquardt μ, relative to the mean diagonal of the linear part
   int max_line_search = 12;       // halvings of the step before the damping is raised
   MetricLinearSolver linear_solver = MetricLinearSolver::Auto;  // how a linear design is solved
   double cg_tolerance = 1e-7;     // CG stops at ‖∇E‖ ≤ cg_tolerance · ‖∇E(start)‖ (10× below gradient_tol)

@@ -76,6 +76,8 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
         if (!metric.status.ok() && metric.status.code != StatusCode::NotConverged) return finish(metric.status);
         result.metric = std::move(metric.metric);
         result.report["metric"] = metricReportToJson(metric);
+        result.faceSizeDeviationPct = std::move(metric.face_size_deviation_pct);
+        result.faceAngleDeviationDeg = std::move(metric.face_angle_deviation_deg);
         metricUsed = true;
       }
     }
@@ -132,6 +134,10 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
       nlohmann::json problems = nlohmann::json::array();
       for (const QuadProblem& p : result.quads.problems)
         problems.push_back({{"kind", p.kind}, {"message", p.message}, {"count", p.count}, {"faces", p.faces}});
+      nlohmann::json repairs = nlohmann::json::array();  // regions closed by a quad patch (not the grid there)
+      for (const QuadProblem& p : result.quads.repairs)
+        repairs.push_back({{"kind", p.kind}, {"message", p.message}, {"count", p.count}, {"faces", p.faces},
+                           {"quads_filled", p.quadsFilled}, {"quads_removed", p.quadsRemoved}});
       result.report["quads"] = {
           {"count", q.count},
           {"pure_quad", q.pureQuad},
@@ -146,6 +152,9 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           {"grid_spacing", result.quads.gridSpacing},
           {"flipped_faces", result.quads.map.flippedFaces.size()},
           {"problems", problems},
+          {"repaired_regions", q.repairedRegions},
+          {"repaired_quads", q.repairedQuads},
+          {"repairs", repairs},
       };
     }
     return finish(Status::success());

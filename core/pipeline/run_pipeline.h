@@ -5,6 +5,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -31,6 +32,9 @@ struct PipelineResult {
   nlohmann::json report;    // DESIGN.md report keys; always an object
   Geometry geometry;
   Metric metric;            // logG per face (zero when the metric stage did not run)
+  // The metric stage's per-face deviations (MetricResult::face_size_deviation_pct / face_angle_deviation_deg:
+  // NaN on faces without such a constraint); empty when the metric stage did not run.
+  std::vector<double> faceSizeDeviationPct, faceAngleDeviationDeg;
   Connection connection;    // the connection the field was solved in (Euclidean until the metric stage lands)
   FrameField field;
   bool hasField = false;

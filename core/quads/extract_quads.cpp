@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "core/common/timer.h"
+#include "core/quads/repair_quad_holes.h"
 
 namespace mf {
 
@@ -45,6 +46,9 @@ struct HalfEdge {
   int endFace = -1;      // face the trace ends in
   Vec2 arrival = Vec2::Zero();  // direction at the end, in endFace's chart
   int twin = -1, next = -1;
+  bool outside = false;  // runs along the input boundary with the outside of the surface on its left
+  int failFace = -1;     // where the trace failed
+  std::vector<int> faces;  // input faces the trace crosses
 };
 
 struct GridPoint {
@@ -53,6 +57,8 @@ struct GridPoint {
   Vec3 position;
   int sourceFace;
   bool boundary = false;
+  int boundaryHalfedge = -1;  // face-side input boundary halfedge the point lies on
+  double boundaryParam = 0;   // along it, in [0, 1)
   Vec2 key;              // integer uv: in the face's chart (Face), in f0's chart (Edge); unused for Vertex
   std::vector<int> out;  // outgoing half-edges, counter-clockwise
 };
@@ -74,7 +80,7 @@ class Extractor {
     }
   }
 
-  QuadExtractionResult run() {
+  QuadExtractionResult run(QuadDraft* draft) {
     QuadExtractionResult result;
     const int nF = static_cast<int>(mesh_.n_faces());
     std::vector<char> flipped(nF, 0);
@@ -87,6 +93,7 @@ class Extractor {
     for (int f = 0; f < nF; ++f)
       if (flipped[f]) flippedList.push_back(f);
     if (!flippedList.empty()) addProblem(result, "fold_over", "faces whose parameterization is folded or degenerate", flippedList);
+    addSeeds(draft, "fold_over", flippedList);
     flipped_ = flipped;
 
     for (int f = 0; f < nF; ++f)
@@ -98,13 +105,18 @@ class Extractor {
     std::vector<std::vector<int>> failed(kTraceFailures);
     for (auto& h : halfedges_) {
       TraceEnd end = trace(h);
-      if (end != TraceEnd::Ok) failed[static_cast<int>(end)].push_back(h.face);
+      if (end != TraceEnd::Ok) {
+        failed[static_cast<int>(end)].push_back(h.face);
+        // The face where the trace failed (its start face only holds the missing edge's quads,
+        // which are never formed).
+        addSeeds(draft, kTraceKind[static_cast<int>(end)], {h.failFace >= 0 ? h.failFace : h.face});
+      }
     }
     for (int k = 1; k < kTraceFailures; ++k)
       if (!failed[k].empty()) addProblem(result, kTraceKind[k], kTraceWhy[k], failed[k]);
-    pairTwins(unmatched);
+    pairTwins(unmatched, draft);
     if (!unmatched.empty()) addProblem(result, "unpaired_edge", "grid edges without a partner in the opposite direction", unmatched);
-    linkFaces(result);
+    linkFaces(result, draft);
     return result;
   }
 
@@ -116,6 +128,14 @@ class Extractor {
     p.faces.assign(faces.begin(), faces.begin() + std::min<std::size_t>(20, faces.size()));
     p.message = std::to_string(faces.size()) + " " + what;
     r.problems.push_back(p);
+  }
+
+  void addSeeds(QuadDraft* draft, const std::string& kind, const std::vector<int>& faces) {
+    if (!draft || faces.empty()) return;
+    auto it = std::find(draft->seedKinds.begin(), draft->seedKinds.end(), kind);
+    int k = static_cast<int>(it - draft->seedKinds.begin());
+    if (it == draft->seedKinds.end()) draft->seedKinds.push_back(kind);
+    for (int f : faces) draft->seedFaces.push_back(f), draft->seedReason.push_back(k);
   }
 
   int f0(int e) const { return mesh_.face_handle(mesh_.halfedge_handle(Mesh::EdgeHandle(e), 0)).idx(); }
@@ -174,9 +194,13 @@ class Extractor {
     if (w == Where::Vertex) {
       g.position = pos(element);
       g.boundary = mesh_.is_boundary(Mesh::VertexHandle(element));
+      if (g.boundary)
+        for (auto oh : mesh_.voh_range(Mesh::VertexHandle(element)))
+          if (!mesh_.is_boundary(oh) && mesh_.is_boundary(mesh_.opposite_halfedge_handle(oh))) g.boundaryHalfedge = oh.idx();
     } else if (w == Where::Edge) {
       g.position = (1 - s) * pos(vtx_[f][local]) + s * pos(vtx_[f][(local + 1) % 3]);
       g.boundary = mesh_.is_boundary(Mesh::EdgeHandle(element));
+      if (g.boundary) g.boundaryHalfedge = he_[f][local].idx(), g.boundaryParam = std::clamp(s, 0.0, 1.0 - 1e-12);
     } else {
       const auto& u = map_.uv[f];
       double A = cross(u[1] - u[0], u[2] - u[0]);
@@ -341,6 +365,21 @@ class Extractor {
     Vec2 p = starts_[&h - halfedges_.data()];
     Vec2 d = h.dir;
     double remaining = 1.0;
+    TraceEnd end = traceFrom(h, f, p, d, remaining);
+    if (end != TraceEnd::Ok) h.failFace = f;
+    return end;
+  }
+
+  void noteFace(HalfEdge& h, int f, const Vec2& m) {
+    const auto& u = map_.uv[f];
+    for (int k = 0; k < 3; ++k) {
+      Vec2 e = u[(k + 1) % 3] - u[k];
+      if (std::abs(cross(e, m - u[k])) / e.norm() <= kOnTol) return;
+    }
+    if (h.faces.empty() || h.faces.back() != f) h.faces.push_back(f);
+  }
+
+  TraceEnd traceFrom(HalfEdge& h, int& f, Vec2 p, Vec2 d, double remaining) {
     for (int step = 0; step < 100000; ++step) {
       const auto& u = map_.uv[f];
       double best = 1e300;
@@ -354,6 +393,9 @@ class Extractor {
         double s = cross(a - p, e) / den, t = cross(a - p, d) / den;
         if (s > kStepTol && t >= -1e-9 && t <= 1 + 1e-9 && s < best) best = s, bestK = k;
       }
+      // The faces the line runs through the inside of (a piece along an edge, e.g. a feature
+      // edge, belongs to neither side).
+      noteFace(h, f, p + 0.5 * std::min(best, remaining) * d);
       if (bestK < 0 || best >= remaining - kStepTol) {
         Vec2 q = p + remaining * d;
         Vec2 qi(std::round(q.x()), std::round(q.y()));
@@ -383,7 +425,7 @@ class Extractor {
       if (mesh_.is_boundary(opp)) return TraceEnd::Boundary;
       int e = mesh_.edge_handle(hk).idx();
       int g = mesh_.face_handle(opp).idx();
-      if (flipped_[g]) return TraceEnd::Fold;
+      if (flipped_[g]) { f = g; return TraceEnd::Fold; }
       p = mapPoint(e, f, x);
       d = mapDir(e, f, d);
       f = g;
@@ -391,7 +433,7 @@ class Extractor {
     return TraceEnd::TooLong;
   }
 
-  void pairTwins(std::vector<int>& unmatched) {
+  void pairTwins(std::vector<int>& unmatched, QuadDraft* draft) {
     for (std::size_t i = 0; i < halfedges_.size(); ++i) {
       HalfEdge& h = halfedges_[i];
       if (h.to < 0 || h.twin >= 0) continue;
@@ -402,20 +444,24 @@ class Extractor {
         if (chosen < 0) chosen = j;
         if (c.face == h.endFace && (c.dir + h.arrival).norm() < 1e-9) { chosen = j; break; }
       }
-      if (chosen < 0) { unmatched.push_back(h.face); continue; }
+      if (chosen < 0) {
+        unmatched.push_back(h.face);
+        addSeeds(draft, "unpaired_edge", h.faces);
+        continue;
+      }
       h.twin = chosen;
       halfedges_[chosen].twin = static_cast<int>(i);
     }
   }
 
-  void linkFaces(QuadExtractionResult& result) {
+  void linkFaces(QuadExtractionResult& result, QuadDraft* draft) {
     for (std::size_t i = 0; i < halfedges_.size(); ++i) {
       HalfEdge& h = halfedges_[i];
       if (h.twin < 0) continue;
       const auto& out = points_[h.to].out;
       int m = static_cast<int>(out.size());
       int at = static_cast<int>(std::find(out.begin(), out.end(), h.twin) - out.begin());
-      if (at == 0 && points_[h.to].boundary) continue;  // the outside of the surface
+      if (at == 0 && points_[h.to].boundary) { h.outside = true; continue; }  // the outside of the surface
       h.next = out[(at - 1 + m) % m];
     }
     std::vector<char> used(halfedges_.size(), 0);
@@ -432,15 +478,30 @@ class Extractor {
         if (h == static_cast<int>(i)) { closed = true; break; }
       }
       if (!closed) {
-        if (h >= 0 && orbit.size() >= 16) bad.push_back(halfedges_[i].face);
+        if (h >= 0 && orbit.size() >= 16) bad.push_back(halfedges_[i].face), seedOrbit(draft, orbit);
         continue;  // an orbit along the boundary of the surface
       }
       if (orbit.size() == 4) {
         std::array<int, 4> q;
         for (int k = 0; k < 4; ++k) q[k] = halfedges_[orbit[k]].from;
         result.quads.quads.push_back(q);
+        if (draft) {
+          std::array<bool, 4> onBoundary;
+          std::vector<int> footprint;
+          for (int k = 0; k < 4; ++k) {
+            const HalfEdge& e = halfedges_[orbit[k]];
+            onBoundary[k] = e.twin >= 0 && halfedges_[e.twin].outside;
+            footprint.insert(footprint.end(), e.faces.begin(), e.faces.end());
+          }
+          std::sort(footprint.begin(), footprint.end());
+          footprint.erase(std::unique(footprint.begin(), footprint.end()), footprint.end());
+          draft->quads.push_back(q);
+          draft->boundaryEdge.push_back(onBoundary);
+          draft->footprint.push_back(std::move(footprint));
+        }
       } else {
         bad.push_back(halfedges_[i].face);
+        seedOrbit(draft, orbit);
       }
     }
     if (!bad.empty()) addProblem(result, "non_quad_face", "grid faces that are not quads", bad);
@@ -448,7 +509,19 @@ class Extractor {
     for (const auto& g : points_) {
       result.quads.positions.push_back(g.position);
       result.quads.sourceFace.push_back(g.sourceFace);
+      if (draft) {
+        draft->positions.push_back(g.position);
+        draft->sourceFace.push_back(g.sourceFace);
+        draft->boundaryHalfedge.push_back(g.boundaryHalfedge);
+        draft->boundaryParam.push_back(g.boundaryParam);
+      }
     }
+  }
+
+  void seedOrbit(QuadDraft* draft, const std::vector<int>& orbit) {
+    std::vector<int> faces;
+    for (int h : orbit) faces.insert(faces.end(), halfedges_[h].faces.begin(), halfedges_[h].faces.end());
+    addSeeds(draft, "non_quad_face", faces);
   }
 
   const Mesh& mesh_;
@@ -464,7 +537,8 @@ class Extractor {
 
 }  // namespace
 
-QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, const SeamlessMap& map) {
+QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, const SeamlessMap& map,
+                                  const ExtractQuadsOptions& options) {
   Timer timer;
   if (map.uv.size() != mesh.n_faces()) {
     QuadExtractionResult r;
@@ -472,8 +546,33 @@ QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, co
                                std::to_string(mesh.n_faces()));
     return r;
   }
-  Extractor extractor(mesh, map);
-  QuadExtractionResult r = extractor.run();
+  QuadDraft draft;
+  QuadExtractionResult r;
+  try {
+    Extractor extractor(mesh, map);
+    r = extractor.run(options.repair ? &draft : nullptr);
+  } catch (const std::exception& e) {
+    r = QuadExtractionResult();
+    r.status = Status::internal(std::string("extractQuads: ") + e.what());
+    return r;
+  }
+  if (options.repair) {
+    r.mapProblems = std::move(r.problems);
+    r.problems.clear();
+    // A clean grid needs no repair; otherwise cut out and close the bad regions.
+    RepairQuadHolesOptions ro;
+    ro.seed_rings = options.seed_rings;
+    RepairQuadHolesResult rep = repairQuadHoles(mesh, geometry, draft, ro);
+    if (!rep.status.ok()) {
+      r.status = rep.status;
+      return r;
+    }
+    r.quads.positions = std::move(rep.positions);
+    r.quads.sourceFace = std::move(rep.sourceFace);
+    r.quads.quads = std::move(rep.quads);
+    r.repairs = std::move(rep.repairs);
+    r.problems = std::move(rep.unrepaired);
+  }
   r.seconds = timer.seconds();
   return r;
 }

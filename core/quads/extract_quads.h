@@ -11,7 +11,10 @@
 //  3. Quads: half-edges pair with their twins; next(h) is the outgoing edge just clockwise of twin(h)
 //     at h's end; the orbits of next are the faces. Orbits of length 4 are quads.
 // Whatever cannot be built (a trace that leaves the surface, a face that is not a quad, a fold-over)
-// is reported with the input faces where it happens, and the rest of the mesh is still returned.
+// is found with the input faces where it happens. With `repair` (the default) those regions are cut
+// out and closed by valid quad patches (repairQuadHoles, repair_quad_holes.h), each reported in
+// `repairs`; `problems` then lists only what is still wrong with the output (empty when it is a
+// valid pure-quad mesh). Without `repair` the grid quads are returned as found, with the problems.
 #pragma once
 #include <array>
 #include <string>
@@ -34,20 +37,31 @@ struct QuadMesh {
 struct QuadProblem {
   std::string kind;       // "fold_over", "trace_left_surface" (through the boundary), "trace_non_integer_end",
                           // "trace_no_grid_point", "trace_into_fold", "trace_vertex_turn", "trace_too_long",
-                          // "unpaired_edge", "non_quad_face"
+                          // "unpaired_edge", "non_quad_face"; after repair: "repaired_region" (in `repairs`),
+                          // "repair_failed" (a hole left open), "topology_changed", "boundary_loop_lost"
   std::string message;
   std::vector<int> faces; // input faces where it happens (up to 20)
-  std::size_t count = 0;
+  std::size_t count = 0;  // how many (input faces for regions; grid lines / faces otherwise)
+  std::size_t quadsFilled = 0;   // repaired_region: quads of the patch that closes it
+  std::size_t quadsRemoved = 0;  // repaired_region: grid quads cut out
+};
+
+struct ExtractQuadsOptions {
+  bool repair = true;   // cut out bad regions and close them by valid quad patches (see above)
+  int seed_rings = 1;   // vertex rings bad input faces are grown by before their quads are cut out
 };
 
 struct QuadExtractionResult {
   Status status;
   QuadMesh quads;
-  std::vector<QuadProblem> problems;  // empty for a clean extraction
+  std::vector<QuadProblem> problems;     // what is wrong with the output; empty for a valid mesh
+  std::vector<QuadProblem> repairs;      // regions closed by a patch (not the field-aligned grid there)
+  std::vector<QuadProblem> mapProblems;  // what was wrong with the map before the repair (the grid's own problems)
   std::size_t gridPoints = 0;
   double seconds = 0;
 };
 
-QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, const SeamlessMap& map);
+QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, const SeamlessMap& map,
+                                  const ExtractQuadsOptions& options = {});
 
 }  // namespace mf

@@ -1,29 +1,33 @@
 #include "core/quads/parameterize.h"
 
 #include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
 
 #include "core/common/timer.h"
+#include "core/linalg/supernodal_cholesky.h"
 
 namespace mf {
 
 namespace {
 
-using SpMat = Eigen::SparseMatrix<double>;
+using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 using Triplet = Eigen::Triplet<double>;
+using Term = std::pair<int, double>;
+using Row = std::vector<Term>;
 
-constexpr double kStiffenFactor = 4;    // stiffness multiplier per stiffening round on folded faces and their neighbours
-constexpr double kMaxStiffness = 256;   // cap: beyond it the energy's conditioning suffers more than the folds gain
-constexpr double kMaxPenaltyBoost = 16; // the penalty weight follows the stiffness up to this factor (see solve)
-
-// A hard linear constraint Σ coef·x[index] = rhs.
-struct Constraint {
-  std::vector<std::pair<int, double>> terms;
-  double rhs = 0;
-};
+constexpr double kStiffenFactor = 4;   // stiffness multiplier per stiffening round on folded faces and their neighbours
+constexpr double kMaxStiffness = 256;  // cap: beyond it the energy's conditioning suffers more than the folds gain
+constexpr double kMinAreaRatio = 1e-3; // uv area below this fraction of the target area counts as a fold (collapse)
+// Constraint coefficients are sums of products of 0/±1 rotation entries and quotients by unit
+// pivots, so they are small integers or simple fractions; anything below kZero is cancellation.
+constexpr double kZero = 1e-12;
+// A value within kIntegral of an integer is that integer (it is a sum of a few integers times
+// small integer coefficients, so exact up to a few ulps of |uv| ≲ 1e6).
+constexpr double kIntegral = 1e-6;
+// Trial integers on each side of a rounded unknown when the nearest ones fold faces.
+constexpr int kMaxRoundingReach = 2;
 
 int cornerOf(const Mesh& mesh, Mesh::HalfedgeHandle h) {
   auto f = mesh.face_handle(h);
@@ -73,6 +77,122 @@ Wedges buildWedges(const Mesh& mesh, const EdgeData<bool>& cut) {
   return w;
 }
 
+// Sparse Gaussian elimination of homogeneous linear equalities Σ_j c_j x_j = 0 between variables
+// that are integer or continuous (MIQ's elimination of the seam and iso-line constraints). Each
+// eliminated variable keeps its expression over the variables still free: when a free variable is
+// eliminated it is substituted into every expression that uses it, so at the end x = P y with y
+// the free variables. Pivots, in order of preference: a continuous variable with coefficient ±1,
+// any continuous variable, an integer variable with coefficient ±1, any integer variable (fewest
+// uses first, to keep the substitutions cheap). An integer variable is then eliminated only in
+// terms of integer variables whenever its constraint allows it, and "implied" records when its
+// expression is an integer combination of free integers (then it is an integer once they are).
+class Eliminator {
+ public:
+  explicit Eliminator(const std::vector<char>& integer)
+      : integer_(integer), expr_(integer.size()), users_(integer.size()), elim_(integer.size(), 0),
+        implied_(integer.size(), 1), acc_(integer.size(), 0.0), mark_(integer.size(), 0) {}
+
+  // Imposes Σ c x = 0. Returns false when it is implied by the earlier ones (reduces to 0 = 0).
+  bool add(const Row& row) {
+    for (auto [v, c] : row) substituteInto(v, c);
+    Row r = collect();
+    if (r.empty()) return false;
+    int best = -1, bestCat = 4;
+    std::size_t bestUses = 0;
+    double bestAbs = 0;
+    for (auto [j, c] : r) {
+      bool unit = std::abs(std::abs(c) - 1) < kZero;
+      int cat = (integer_[j] ? 2 : 0) + (unit ? 0 : 1);
+      double a = std::abs(c);
+      std::size_t uses = users_[j].size();
+      if (cat < bestCat || (cat == bestCat && (cat % 2 ? a > bestAbs : uses < bestUses)))
+        best = j, bestCat = cat, bestUses = uses, bestAbs = a;
+    }
+    double cp = 0;
+    for (auto [j, c] : r)
+      if (j == best) cp = c;
+    Row e;
+    for (auto [j, c] : r)
+      if (j != best) e.push_back({j, -c / cp});
+    // Substitute the pivot into every expression that uses it.
+    for (int q : users_[best]) {
+      double a = 0;
+      for (auto [j, c] : expr_[q])
+        if (j == best) a = c;
+      if (a == 0) continue;  // a stale use
+      for (auto [j, c] : expr_[q]) {
+        mark_[j] = 2;  // old term (2: do not register q again)
+        if (j != best) add(j, c);
+      }
+      for (auto [j, c] : e) add(j, a * c);
+      Row updated = collectRegistering(q);
+      expr_[q] = std::move(updated);
+      implied_[q] = !integer_[q] || integerCombination(expr_[q]);
+    }
+    users_[best].clear();
+    users_[best].shrink_to_fit();
+    elim_[best] = 1;
+    for (auto [j, c] : e) users_[j].push_back(best);
+    implied_[best] = !integer_[best] || integerCombination(e);
+    expr_[best] = std::move(e);
+    return true;
+  }
+
+  bool eliminated(int v) const { return elim_[v] != 0; }
+  const Row& expression(int v) const { return expr_[v]; }
+  bool implied(int v) const { return implied_[v] != 0; }
+
+ private:
+  void add(int j, double c) {
+    if (!mark_[j]) {
+      mark_[j] = 1;
+      touched_.push_back(j);
+    } else if (mark_[j] == 2) {
+      mark_[j] = 3;
+      touched_.push_back(j);
+    }
+    acc_[j] += c;
+  }
+  void substituteInto(int v, double c) {
+    if (elim_[v])
+      for (auto [j, a] : expr_[v]) add(j, c * a);
+    else
+      add(v, c);
+  }
+  Row collect() {
+    Row r;
+    for (int j : touched_) {
+      if (std::abs(acc_[j]) > kZero) r.push_back({j, acc_[j]});
+      acc_[j] = 0;
+      mark_[j] = 0;
+    }
+    touched_.clear();
+    std::sort(r.begin(), r.end());
+    return r;
+  }
+  // As collect(), and registers q as a user of the variables that are new in its expression
+  // (mark 1: touched only by the substituted expression); clears the old-term marks (2, 3).
+  Row collectRegistering(int q) {
+    for (int j : touched_)
+      if (mark_[j] == 1 && std::abs(acc_[j]) > kZero) users_[j].push_back(q);
+    for (auto& [j, c] : expr_[q]) mark_[j] = mark_[j] == 2 ? 0 : mark_[j];
+    return collect();
+  }
+  bool integerCombination(const Row& e) const {
+    for (auto [j, c] : e)
+      if (!integer_[j] || std::abs(c - std::round(c)) > 1e-9) return false;
+    return true;
+  }
+
+  std::vector<char> integer_;
+  std::vector<Row> expr_;
+  std::vector<std::vector<int>> users_;
+  std::vector<char> elim_, implied_;
+  std::vector<double> acc_;
+  std::vector<char> mark_;
+  std::vector<int> touched_;
+};
+
 }  // namespace
 
 ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,
@@ -80,6 +200,10 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   Timer timer;
   ParameterizeResult result;
   const int nF = static_cast<int>(mesh.n_faces()), nE = static_cast<int>(mesh.n_edges());
+  if (nF == 0) {
+    result.status = Status::invalid("parameterization: the mesh has no faces");
+    return result;
+  }
 
   // Grid spacing h: uv = F⁻¹ x / h, so #quads ≈ Σ_t |t| / (h² |det F_t|).
   double paramArea = 0;
@@ -89,7 +213,8 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     h = *options.quad_size;
   } else {
     long target = options.target_quads ? *options.target_quads
-                                       : std::max<long>(1, nF / std::max<long>(1, options.default_faces_per_quad));
+                                       : std::max<long>(options.default_min_quads,
+                                                   nF / std::max<long>(1, options.default_faces_per_quad));
     h = std::sqrt(paramArea / static_cast<double>(target));
   }
   if (!(h > 0) || !std::isfinite(h)) {
@@ -104,55 +229,30 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       result.status = Status::internal("a face corner belongs to no wedge (non-manifold vertex?)");
       return result;
     }
-  const int nX = 2 * wedges.count;
+  // Variables x: the uv of every wedge (2w + k), then the translation of every cut edge
+  // (nXw + 2c + k, c = the cut edge's rank).
+  const int nXw = 2 * wedges.count;
+  std::vector<int> cutRank(nE, -1);
+  int nCut = 0;
+  for (int e = 0; e < nE; ++e)
+    if (cut.cut[e]) cutRank[e] = nCut++;
+  const int nX = nXw + 2 * nCut;
   auto uvar = [&](int face, int corner, int k) { return 2 * wedges.ofCorner[3 * face + corner] + k; };
-
-  // Energy (Eq. 9): Σ_t s_t |t| ‖J_t − F_t⁻¹/h‖²_F, J_t = Σ_c u_c ∇φ_cᵀ (linear in the corner uvs).
-  // s_t = 1, raised on folded faces by the stiffening below (Bommes et al. 2009, Sec. 5).
-  std::vector<std::array<Vec2, 3>> grads(nF);
-  for (int t = 0; t < nF; ++t) {
-    const auto& p = geometry.cornerUV[t];
-    double A2 = (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
-    for (int c = 0; c < 3; ++c) {
-      Vec2 d = p[(c + 2) % 3] - p[(c + 1) % 3];
-      grads[t][c] = Vec2(-d.y(), d.x()) / A2;
+  auto tvar = [&](int e, int k) { return nXw + 2 * cutRank[e] + k; };
+  std::vector<char> integer(nX, 0);
+  std::vector<char> singularVar(nX, 0);
+  for (int i = nXw; i < nX; ++i) integer[i] = 1;  // seam translations
+  for (auto vh : mesh.vertices()) {
+    if (cut.singularity[vh.idx()] == 0) continue;
+    for (auto oh : mesh.voh_range(vh)) {  // every wedge of a singular vertex sits on an integer point
+      if (mesh.is_boundary(oh)) continue;
+      int f = mesh.face_handle(oh).idx(), c = cornerOf(mesh, oh);
+      for (int k = 0; k < 2; ++k) integer[uvar(f, c, k)] = singularVar[uvar(f, c, k)] = 1;
     }
   }
-  std::vector<double> stiffness(nF, 1.0);
-  std::vector<Triplet> hTrip;
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nX);
-  auto assembleEnergy = [&]() {
-    hTrip.clear();
-    rhs.setZero();
-    for (int t = 0; t < nF; ++t) {
-      const auto& grad = grads[t];
-      Mat2 target = cut.frame[t].inverse() / h;
-      double w = geometry.area[t] * stiffness[t];
-      for (int a = 0; a < 2; ++a)
-        for (int b = 0; b < 2; ++b)
-          for (int c = 0; c < 3; ++c) {  // residual = Σ_c grad[c][b] · u_c[a] − target(a, b)
-            int i = uvar(t, c, a);
-            rhs[i] += w * grad[c][b] * target(a, b);
-            for (int d = 0; d < 3; ++d) hTrip.emplace_back(i, uvar(t, d, a), w * grad[c][b] * grad[d][b]);
-          }
-    }
-  };
-  assembleEnergy();
-  // The uv area a face should have, |t| / (h² |det F_t|); a face whose uv area falls below
-  // kMinAreaRatio of it is degenerate (collapsed onto a line or a point) and counts as a fold.
-  std::vector<double> targetArea(nF);
-  for (int t = 0; t < nF; ++t) targetArea[t] = geometry.area[t] / (h * h * std::abs(cut.frame[t].determinant()));
-  constexpr double kMinAreaRatio = 1e-3;
 
-  // Hard constraints (seams, iso-lines, gauge, rounded values) and the linear forms that must
-  // become integers. A seam is written translation-free, (u1_B − u1_A) = R (u0_B − u0_A); its
-  // translation t_e = u1_A − R u0_A is one of the integer forms.
-  std::vector<Constraint> hard, integerForms, firstForms;
-  auto seamForm = [&](int wa1, int wa0, const Mat2& R, int k, double sign, Constraint& c) {
-    c.terms.push_back({2 * wa1 + k, sign});
-    for (int j = 0; j < 2; ++j)
-      if (R(k, j) != 0) c.terms.push_back({2 * wa0 + j, -sign * R(k, j)});
-  };
+  // Seams: u_f1 = R u_f0 + t_e at both endpoints of every cut edge.
+  std::vector<Row> constraints;
   for (int e = 0; e < nE; ++e) {
     if (!cut.cut[e]) continue;
     Mesh::EdgeHandle eh(e);
@@ -164,24 +264,13 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     int wB0 = wedges.ofCorner[3 * f0 + cornerOf(mesh, mesh.next_halfedge_handle(h0))];
     int wA1 = wedges.ofCorner[3 * f1 + cornerOf(mesh, mesh.next_halfedge_handle(h1))];
     int wB1 = wedges.ofCorner[3 * f1 + cornerOf(mesh, h1)];
-    for (int k = 0; k < 2; ++k) {
-      Constraint c;
-      seamForm(wB1, wB0, R, k, 1.0, c);
-      seamForm(wA1, wA0, R, k, -1.0, c);
-      hard.push_back(c);
-      Constraint t;
-      seamForm(wA1, wA0, R, k, 1.0, t);
-      integerForms.push_back(t);
-    }
-  }
-  for (auto vh : mesh.vertices()) {
-    if (cut.singularity[vh.idx()] == 0) continue;
-    for (auto oh : mesh.voh_range(vh)) {
-      if (mesh.is_boundary(oh)) continue;
-      int f = mesh.face_handle(oh).idx(), c = cornerOf(mesh, oh);
-      for (int k = 0; k < 2; ++k) firstForms.push_back(Constraint{{{uvar(f, c, k), 1.0}}, 0});
-      break;
-    }
+    for (auto [w1, w0] : {std::make_pair(wA1, wA0), std::make_pair(wB1, wB0)})
+      for (int k = 0; k < 2; ++k) {
+        Row r{{2 * w1 + k, 1.0}, {tvar(e, k), -1.0}};
+        for (int j = 0; j < 2; ++j)
+          if (R(k, j) != 0) r.push_back({2 * w0 + j, -R(k, j)});
+        constraints.push_back(std::move(r));
+      }
   }
   if (options.align_features) {
     // Each feature / boundary edge keeps constant the uv coordinate k the frame is most transverse
@@ -233,13 +322,61 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       }
       for (auto [f, k] : ie.faceK)
         if (f >= 0) held[f][k] = 1;
-      hard.push_back(Constraint{{{uvar(ie.f, ie.ca, ie.k), 1.0}, {uvar(ie.f, ie.cb, ie.k), -1.0}}, 0});
-      integerForms.push_back(Constraint{{{uvar(ie.f, ie.ca, ie.k), 1.0}}, 0});
+      int a = uvar(ie.f, ie.ca, ie.k), b = uvar(ie.f, ie.cb, ie.k);
+      integer[a] = integer[b] = 1;
+      constraints.push_back(Row{{a, 1.0}, {b, -1.0}});
     }
   }
+
+  // Eliminate the seams and iso-lines: x = P y.
+  Eliminator elim(integer);
+  for (const Row& r : constraints) elim.add(r);
+  constraints.clear();
+  constraints.shrink_to_fit();
+  std::vector<int> yOf(nX, -1), xOf;
+  for (int i = 0; i < nX; ++i)
+    if (!elim.eliminated(i)) yOf[i] = static_cast<int>(xOf.size()), xOf.push_back(i);
+  const int nY = static_cast<int>(xOf.size());
+  result.freeVariables = nY;
+  SpMat P(nXw, nY);
+  {
+    std::vector<Triplet> pt;
+    for (int i = 0; i < nXw; ++i) {
+      if (yOf[i] >= 0) {
+        pt.emplace_back(i, yOf[i], 1.0);
+      } else {
+        for (auto [j, c] : elim.expression(i)) pt.emplace_back(i, yOf[j], c);
+      }
+    }
+    P.setFromTriplets(pt.begin(), pt.end());
+  }
+  auto xValue = [&](int i, const Eigen::VectorXd& y) {
+    if (yOf[i] >= 0) return y[yOf[i]];
+    double v = 0;
+    for (auto [j, c] : elim.expression(i)) v += c * y[yOf[j]];
+    return v;
+  };
+  std::vector<int> intY;  // free integer unknowns, in y
+  std::vector<char> singularY(nY, 0);
+  for (int j = 0; j < nY; ++j)
+    if (integer[xOf[j]]) intY.push_back(j), singularY[j] = singularVar[xOf[j]];
+  result.freeIntegers = static_cast<int>(intY.size());
+
+  // Energy (Eq. 9): Σ_t s_t |t| ‖J_t − F_t⁻¹/h‖²_F, J_t = Σ_c u_c ∇φ_cᵀ (linear in the corner uvs).
+  // s_t = 1, raised on folded faces by the stiffening below (Bommes et al. 2009, Sec. 5).
+  std::vector<std::array<Vec2, 3>> grads(nF);
+  for (int t = 0; t < nF; ++t) {
+    const auto& p = geometry.cornerUV[t];
+    double A2 = (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
+    for (int c = 0; c < 3; ++c) {
+      Vec2 d = p[(c + 2) % 3] - p[(c + 1) % 3];
+      grads[t][c] = Vec2(-d.y(), d.x()) / A2;
+    }
+  }
+  std::vector<double> stiffness(nF, 1.0);
   // Gauge: the map is defined up to a translation per connected component. A weak spring on one
   // wedge of each (not a hard pin, which would fight the integer conditions once they fix the
-  // translation) keeps the system definite; its pull is 1e-8 of the energy's stiffness.
+  // translation) keeps the system definite; its pull is 1e-8 of the energy's mean stiffness.
   std::vector<int> gaugeVars;
   {
     std::vector<int> component(nF, -1);
@@ -256,128 +393,142 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       for (int k = 0; k < 2; ++k) gaugeVars.push_back(uvar(seed, 0, k));
     }
   }
-
-  // Constrained least squares by the augmented Lagrangian: one SPD factorization of
-  // M = H + w CᵀC per solve, multiplier updates (warm-started from the previous solve) until the
-  // constraints hold to rounding. M's sparsity pattern is that of H plus every constraint that may
-  // ever be imposed (the integer forms enter with weight 0 until rounded), so the symbolic analysis
-  // (fill-reducing ordering) is done once and every later solve is a numeric factorization only.
+  SpMat K;
+  Eigen::VectorXd b;
   double meanDiag = 0;
-  {
-    Eigen::VectorXd diag = Eigen::VectorXd::Zero(nX);
-    for (const Triplet& tr : hTrip)
-      if (tr.row() == tr.col()) diag[tr.row()] += tr.value();
-    meanDiag = nX > 0 ? diag.sum() / nX : 1;
-  }
-  if (!(meanDiag > 0) || !std::isfinite(meanDiag)) {
+  auto assemble = [&]() -> bool {
+    std::vector<Triplet> ht;
+    ht.reserve(static_cast<std::size_t>(36) * nF + gaugeVars.size());
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nXw);
+    for (int t = 0; t < nF; ++t) {
+      const auto& grad = grads[t];
+      Mat2 target = cut.frame[t].inverse() / h;
+      double w = geometry.area[t] * stiffness[t];
+      for (int a = 0; a < 2; ++a)
+        for (int bb = 0; bb < 2; ++bb)
+          for (int c = 0; c < 3; ++c) {  // residual = Σ_c grad[c][b] · u_c[a] − target(a, b)
+            int i = uvar(t, c, a);
+            rhs[i] += w * grad[c][bb] * target(a, bb);
+            for (int d = 0; d < 3; ++d) ht.emplace_back(i, uvar(t, d, a), w * grad[c][bb] * grad[d][bb]);
+          }
+    }
+    if (meanDiag == 0) {
+      double s = 0;
+      for (const Triplet& tr : ht)
+        if (tr.row() == tr.col()) s += tr.value();
+      meanDiag = s / std::max(1, nXw);
+      if (!(meanDiag > 0) || !std::isfinite(meanDiag)) return false;
+    }
+    for (int i : gaugeVars) ht.emplace_back(i, i, 1e-8 * meanDiag);
+    SpMat H(nXw, nXw);
+    H.setFromTriplets(ht.begin(), ht.end());
+    SpMat PtH = P.transpose() * H;
+    K = PtH * P;
+    K.makeCompressed();
+    b = P.transpose() * rhs;
+    return true;
+  };
+  if (!assemble()) {
     result.status = Status::invalid("parameterization energy is degenerate (zero-area faces?)");
     return result;
   }
-  // Penalty weight of the augmented Lagrangian: 1e4 above the energy's mean diagonal, so the
-  // multiplier iteration contracts by ~1e-4 per step.
-  double w = 1e4 * meanDiag;
-  std::vector<Constraint> candidates = firstForms;
-  const std::size_t nFirst = firstForms.size();
-  candidates.insert(candidates.end(), integerForms.begin(), integerForms.end());
 
-  std::vector<Triplet> patternTrip;  // weight-0 entries: every candidate's CᵀC pattern
-  for (const Constraint& c : candidates)
-    for (auto [i, a] : c.terms)
-      for (auto [j, b] : c.terms) patternTrip.emplace_back(i, j, 0.0);
-  Eigen::SimplicialLDLT<SpMat> ldlt;
-  bool analyzed = false;
-  Eigen::VectorXd lambda;  // multipliers of `hard`, in order (new rows start at 0)
-
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(nX);
-  auto evaluate = [&](const Constraint& c) {
-    double v = 0;
-    for (auto [i, coef] : c.terms) v += coef * x[i];
-    return v;
-  };
-  int solves = 0;
-  // Returns the largest constraint violation (infinity when the system could not be solved).
-  // A violation that does not vanish means the constraints are inconsistent.
-  auto solve = [&]() -> double {
+  // The reduced system with the rounded unknowns fixed: their rows and columns are replaced by the
+  // diagonal (values zeroed, pattern kept, so the symbolic analysis is done once).
+  std::vector<char> fixed(nY, 0);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(nY);
+  SupernodalCholesky<double> chol;
+  std::vector<int> analyzedOuter, analyzedInner;
+  // Pending roundings since the last factorization: q_j, the constrained response w_j to fixing
+  // q_j (w_j = M_{j−1} e_{q_j} with M_j the inverse restricted by the j first fixings), w_j[q_j].
+  std::vector<int> pendingVar;
+  std::vector<Eigen::VectorXd> pendingW;
+  std::vector<double> pendingD;
+  int solves = 0, backSolves = 0;
+  Status solveStatus;
+  auto solveFull = [&]() -> bool {
+    SpMat A = K;
+    Eigen::VectorXd yFixed = Eigen::VectorXd::Zero(nY);
+    for (int j = 0; j < nY; ++j)
+      if (fixed[j]) yFixed[j] = y[j];
+    Eigen::VectorXd rhsA = b - K * yFixed;
+    for (int c = 0; c < nY; ++c)
+      for (SpMat::InnerIterator it(A, c); it; ++it) {
+        int r = static_cast<int>(it.row());
+        if (r == c) {
+          if (fixed[c]) rhsA[c] = it.value() * y[c];
+        } else if (fixed[r] || fixed[c]) {
+          it.valueRef() = 0;
+        }
+      }
+    std::vector<int> outer(A.outerIndexPtr(), A.outerIndexPtr() + nY + 1),
+        inner(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+    if (!chol.factorized() || outer != analyzedOuter || inner != analyzedInner) {
+      solveStatus = chol.analyzePattern(A);
+      if (!solveStatus.ok()) return false;
+      analyzedOuter = std::move(outer);
+      analyzedInner = std::move(inner);
+    }
+    solveStatus = chol.factorize(A);
     ++solves;
-    const int nC = static_cast<int>(hard.size());
-    std::vector<Triplet> ct, mt = hTrip;
-    mt.insert(mt.end(), patternTrip.begin(), patternTrip.end());
-    for (int i : gaugeVars) mt.emplace_back(i, i, 1e-8 * meanDiag);
-    Eigen::VectorXd d(nC);
-    for (int r = 0; r < nC; ++r) {
-      for (auto [i, coef] : hard[r].terms) {
-        ct.emplace_back(r, i, coef);
-        for (auto [j, b] : hard[r].terms) mt.emplace_back(i, j, w * coef * b);
-      }
-      d[r] = hard[r].rhs;
+    if (!solveStatus.ok()) return false;
+    Eigen::VectorXd sol = chol.solve(rhsA);
+    if (!sol.allFinite()) {
+      solveStatus = Status::internal("parameterization solve gave non-finite values");
+      return false;
     }
-    SpMat C(nC, nX), M(nX, nX);
-    C.setFromTriplets(ct.begin(), ct.end());
-    M.setFromTriplets(mt.begin(), mt.end());
-    if (!analyzed) ldlt.analyzePattern(M), analyzed = true;
-    ldlt.factorize(M);
-    if (ldlt.info() != Eigen::Success) return 1e300;
-    Eigen::VectorXd old = lambda;
-    lambda = Eigen::VectorXd::Zero(nC);
-    lambda.head(std::min<Eigen::Index>(nC, old.size())) = old.head(std::min<Eigen::Index>(nC, old.size()));
-    double violation = 1e300;
-    for (int it = 0; it < 40; ++it) {
-      Eigen::VectorXd xi = ldlt.solve(rhs + C.transpose() * (w * d - lambda));
-      if (!xi.allFinite()) return 1e300;
-      x = xi;
-      Eigen::VectorXd r = C * x - d;
-      lambda += w * r;
-      double v = r.size() ? r.lpNorm<Eigen::Infinity>() : 0.0;
-      if (v > 0.5 * violation && v > 1e-9) {  // stalled: inconsistent constraints
-        violation = v;
-        break;
-      }
-      violation = v;
-      if (v < 1e-11) break;
-    }
-    return violation;
+    for (int j = 0; j < nY; ++j)
+      if (!fixed[j]) y[j] = sol[j];
+    pendingVar.clear();
+    pendingW.clear();
+    pendingD.clear();
+    return true;
   };
-  constexpr double kFeasible = 1e-7;  // violation (uv units) below which the constraints hold
+  auto failed = [&](const std::string& when) {
+    result.status = Status::internal("parameterization " + when + ": " + solveStatus.message);
+    return result;
+  };
 
-  // Folded or degenerate faces of the current map: uv area <= kMinAreaRatio · target (the corner
+  // Folded or degenerate faces of the map x = P y: uv area <= kMinAreaRatio · target (the corner
   // positions cornerUV are CCW in B̄_t, so sign det J = sign of the uv triangle's area).
-  auto foldedFaces = [&](const Eigen::VectorXd& y) {
+  std::vector<double> targetArea(nF);
+  for (int t = 0; t < nF; ++t) targetArea[t] = geometry.area[t] / (h * h * std::abs(cut.frame[t].determinant()));
+  auto isFolded = [&](const Eigen::VectorXd& xw, int t) {
+    Vec2 u0(xw[uvar(t, 0, 0)], xw[uvar(t, 0, 1)]), u1(xw[uvar(t, 1, 0)], xw[uvar(t, 1, 1)]),
+        u2(xw[uvar(t, 2, 0)], xw[uvar(t, 2, 1)]);
+    Vec2 a = u1 - u0, c = u2 - u0;
+    return !(0.5 * (a.x() * c.y() - a.y() * c.x()) > kMinAreaRatio * targetArea[t]);
+  };
+  auto foldedFaces = [&](const Eigen::VectorXd& xw) {
     std::vector<int> out;
-    for (int t = 0; t < nF; ++t) {
-      Vec2 u0(y[uvar(t, 0, 0)], y[uvar(t, 0, 1)]), u1(y[uvar(t, 1, 0)], y[uvar(t, 1, 1)]),
-          u2(y[uvar(t, 2, 0)], y[uvar(t, 2, 1)]);
-      Vec2 a = u1 - u0, b = u2 - u0;
-      if (!(0.5 * (a.x() * b.y() - a.y() * b.x()) > kMinAreaRatio * targetArea[t])) out.push_back(t);
-    }
+    for (int t = 0; t < nF; ++t)
+      if (isFolded(xw, t)) out.push_back(t);
     return out;
   };
   // Stiffening (Bommes et al. 2009, Sec. 5): raise the weight of folded faces and their neighbours
   // and re-solve, until no face is folded or `rounds` re-solves are spent. The constraints (and the
   // integers already rounded) stay; only the distortion moves to where it does no harm.
-  auto stiffen = [&](int rounds) {
-    std::vector<int> folded = foldedFaces(x);
+  auto stiffen = [&](int rounds) -> int {
+    std::vector<int> folded = foldedFaces(P * y);
     for (int round = 0; round < rounds && !folded.empty(); ++round) {
       std::vector<char> bump(nF, 0);
       for (int t : folded) {
         bump[t] = 1;
         for (auto ff : mesh.ff_range(Mesh::FaceHandle(t))) bump[ff.idx()] = 1;
       }
-      double maxStiffness = 1;
-      for (int t = 0; t < nF; ++t) {
+      std::vector<double> previous = stiffness;
+      for (int t = 0; t < nF; ++t)
         if (bump[t]) stiffness[t] = std::min(stiffness[t] * kStiffenFactor, kMaxStiffness);
-        maxStiffness = std::max(maxStiffness, stiffness[t]);
-      }
-      // The multiplier iteration contracts by ~stiffness·meanDiag / w per step: raise w with the
-      // stiffness, but only so far (kMaxPenaltyBoost) that M's condition number (~w / meanDiag)
-      // keeps the solution's rounding error (~cond · 1e-16 · |uv|) far below kFeasible.
-      w = 1e4 * meanDiag * std::min(maxStiffness, kMaxPenaltyBoost);
-      assembleEnergy();
-      Eigen::VectorXd before = x;
-      if (solve() > kFeasible) {
-        x = before;
+      assemble();
+      if (!solveFull()) return -1;
+      std::vector<int> now = foldedFaces(P * y);
+      if (now.size() > folded.size()) {  // stiffening made it worse: back to the previous weights
+        stiffness = std::move(previous);
+        assemble();
+        if (!solveFull()) return -1;
         break;
       }
-      folded = foldedFaces(x);
+      folded = std::move(now);
     }
     return static_cast<int>(folded.size());
   };
@@ -386,133 +537,130 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     result.status = Status::cancelled();
     return result;
   }
-  if (solve() > kFeasible) {
-    result.status = Status::internal("parameterization constraints are inconsistent before rounding");
-    return result;
-  }
-  result.foldsBeforeRounding = static_cast<int>(foldedFaces(x).size());
+  if (!solveFull()) return failed("continuous solve");
+  result.foldsBeforeRounding = static_cast<int>(foldedFaces(P * y).size());
   int folds = stiffen(options.stiffening_rounds);
+  if (folds < 0) return failed("stiffening");
 
-  // Greedy rounding (MIQ) that refuses fold-overs (in the spirit of Bommes et al. 2013, Sec. 4: an
-  // integer-grid map is only valid without folds, and naive rounding is what creates them):
-  // singular vertices first, then the forms closest to an integer, in batches. A batch is accepted
-  // when the constraints stay consistent and no new face folds; otherwise it is halved. A single
-  // form that would fold faces is tried at its other neighbouring integer; when both fold, the one
-  // folding fewer faces is kept (the map must be integral) and counted in foldingRoundings.
-  // A form whose integer the constraints cannot meet at all is left continuous and reported.
-  std::vector<char> done(candidates.size(), 0);
-  int rounded = 0, unroundable = 0, foldingRoundings = 0;
-  const std::size_t maxBatch = std::max<std::size_t>(1, candidates.size() / std::max(1, options.rounding_batches));
-  std::size_t batch = maxBatch;
-  Eigen::VectorXd accepted = x, acceptedLambda = lambda;
-  auto revert = [&](std::size_t before) {
-    hard.resize(before);
-    x = accepted;
-    lambda = acceptedLambda;
-  };
-  auto accept = [&]() {
-    accepted = x;
-    acceptedLambda = lambda;
-  };
-  while (true) {
-    std::vector<int> open;
-    std::vector<double> frac(candidates.size(), 0);
-    for (std::size_t i = 0; i < candidates.size(); ++i) {
-      if (done[i]) continue;
-      double v = evaluate(candidates[i]);
-      frac[i] = std::abs(v - std::round(v));
-      if (frac[i] < 1e-9) { done[i] = 1; continue; }  // already integral (implied by earlier roundings)
-      open.push_back(static_cast<int>(i));
+  // Greedy rounding (MIQ), fold-aware (in the spirit of Bommes et al. 2013, Sec. 4): singular
+  // vertices first, then the unknown closest to an integer. Fixing y_i = n moves the constrained
+  // minimizer by (n − y_i) w / w_i with w the constrained response to e_i, so both neighbouring
+  // integers are evaluated exactly from one back-solve; the nearer is kept unless it folds more
+  // faces than the other, and a kept rounding that adds folds is counted in foldingRoundings.
+  Eigen::VectorXd xw = P * y;
+  std::vector<char> open(nY, 0);
+  for (int j : intY) open[j] = 1;
+  int rounded = 0, foldingRoundings = 0, trials = 0;
+  const int refactorEvery = std::max(1, options.refactor_every);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(nY);
+  for (std::size_t step = 0; step < intY.size(); ++step) {
+    int i = -1;
+    double bestFrac = 2;
+    bool bestSingular = false;
+    for (int j : intY) {
+      if (!open[j]) continue;
+      double f = std::abs(y[j] - std::round(y[j]));
+      if (i < 0 || (singularY[j] && !bestSingular) || (singularY[j] == bestSingular && f < bestFrac))
+        i = j, bestFrac = f, bestSingular = singularY[j];
     }
-    if (open.empty()) break;
-    std::stable_sort(open.begin(), open.end(), [&](int a, int b) {
-      bool fa = static_cast<std::size_t>(a) < nFirst, fb = static_cast<std::size_t>(b) < nFirst;
-      return fa != fb ? fa : frac[a] < frac[b];
-    });
-    std::size_t take = std::min(batch, open.size());
-    std::size_t before = hard.size();
-    for (std::size_t k = 0; k < take; ++k) {
-      Constraint c = candidates[open[k]];
-      c.rhs = std::round(evaluate(c));
-      hard.push_back(c);
+    if (i < 0) break;
+    open[i] = 0;
+    e[i] = 1;
+    Eigen::VectorXd w = chol.solve(e);
+    e[i] = 0;
+    ++backSolves;
+    for (std::size_t q = 0; q < pendingVar.size(); ++q) w -= pendingW[q] * (pendingW[q][i] / pendingD[q]);
+    for (int q : pendingVar) w[q] = 0;  // exactly (it is 0 up to rounding): fixed values must not drift
+    double wi = w[i];
+    if (!(std::abs(wi) > 1e-300) || !std::isfinite(wi)) {
+      // Already determined by the fixed unknowns (cannot happen for a free unknown of an SPD
+      // system; guarded so a breakdown is reported, not divided by).
+      continue;
     }
-    bool feasible = solve() <= kFeasible;
-    // Past the solve budget, folds no longer veto a rounding (plain greedy MIQ from there on).
-    const bool foldAware = solves <= options.max_fold_aware_solves;
-    int newFolds = feasible ? static_cast<int>(foldedFaces(x).size()) : 0;
-    if (feasible && (newFolds <= folds || !foldAware)) {
-      for (std::size_t k = 0; k < take; ++k) done[open[k]] = 1;
-      rounded += static_cast<int>(take);
-      if (newFolds > folds) foldingRoundings += static_cast<int>(take);
-      folds = newFolds;
-      accept();
-      batch = std::min(batch * 2, maxBatch);
-    } else if (take > 1) {
-      revert(before);
-      batch = std::max<std::size_t>(1, take / 2);
-    } else if (!feasible) {
-      revert(before);
-      done[open[0]] = 1;
-      ++unroundable;
-    } else {
-      // One form, consistent but folding: try the integer on its other side.
-      Eigen::VectorXd firstX = x, firstLambda = lambda;
-      const double n = hard.back().rhs;
-      revert(before);
-      const double v0 = evaluate(candidates[open[0]]);  // its continuous value (x = accepted again)
-      Constraint c = candidates[open[0]];
-      c.rhs = n + (v0 >= n ? 1.0 : -1.0);
-      hard.push_back(c);
-      bool feasible2 = solve() <= kFeasible;
-      int folds2 = feasible2 ? static_cast<int>(foldedFaces(x).size()) : nF + 1;
-      if (folds2 > newFolds) {  // keep the first choice
-        hard.back().rhs = n;
-        x = firstX;
-        lambda = firstLambda;
-        folds2 = newFolds;
+    const double v = y[i], n0 = std::round(v), n1 = v >= n0 ? n0 + 1 : n0 - 1;
+    double n = n0;
+    if (trials < options.max_fold_aware_solves) {
+      ++trials;
+      Eigen::VectorXd dx = P * (w / wi);
+      auto foldsAt = [&](double target) {
+        int count = 0;
+        Eigen::VectorXd trial = xw + (target - v) * dx;
+        for (int t = 0; t < nF; ++t) count += isFolded(trial, t);
+        return count;
+      };
+      // Nearest first; if it adds folds, the other neighbour, then the next integers out to
+      // kMaxRoundingReach (a stiff unknown — small w_i — that collapses faces at both neighbours
+      // is often one whose constraints tie it to others with coefficient 2, e.g. a box side that
+      // must be even; the fold-free integer is then two steps away).
+      int f0 = foldsAt(n0);
+      const double dir = n1 > n0 ? 1 : -1;
+      for (int reach = 1; f0 > folds && reach <= 2 * kMaxRoundingReach; ++reach) {
+        double cand = n0 + dir * ((reach + 1) / 2) * (reach % 2 ? 1 : -1);
+        int fc = foldsAt(cand);
+        if (fc < f0) n = cand, f0 = fc;
       }
-      if (folds2 > folds) ++foldingRoundings;
-      folds = folds2;
-      done[open[0]] = 1;
-      ++rounded;
-      accept();
+      if (f0 > folds) ++foldingRoundings;
+      folds = f0;
     }
-    if (reportProgress(progress, "parameterization", 1.0 - double(open.size()) / candidates.size(), "rounding")) {
+    y += (n - v) / wi * w;
+    y[i] = n;
+    fixed[i] = 1;
+    ++rounded;
+    pendingVar.push_back(i);
+    pendingD.push_back(wi);
+    pendingW.push_back(std::move(w));
+    if (static_cast<int>(pendingVar.size()) >= refactorEvery) {
+      // The factorization is renewed anyway: stiffen the faces folded so far first (Bommes et al.
+      // 2009, Sec. 5, applied during rounding rather than only after it), so later roundings see
+      // a map that resists folding where it already folds.
+      if (options.stiffen_while_rounding && folds > 0) {
+        std::vector<int> folded = foldedFaces(P * y);
+        for (int t : folded) {
+          stiffness[t] = std::min(stiffness[t] * kStiffenFactor, kMaxStiffness);
+          for (auto ff : mesh.ff_range(Mesh::FaceHandle(t)))
+            stiffness[ff.idx()] = std::min(stiffness[ff.idx()] * kStiffenFactor, kMaxStiffness);
+        }
+        assemble();
+      }
+      if (!solveFull()) return failed("rounding");
+      folds = static_cast<int>(foldedFaces(P * y).size());
+    }
+    xw = P * y;
+    if (reportProgress(progress, "parameterization", double(step + 1) / intY.size(), "rounding")) {
       result.status = Status::cancelled();
       return result;
     }
   }
-  if (solve() > kFeasible) {
-    result.status = Status::internal("parameterization constraints became inconsistent after rounding");
-    return result;
-  }
-  if (folds > 0) folds = stiffen(options.stiffening_rounds);
+  if (!solveFull()) return failed("after rounding");
+  if (folds > 0 || !foldedFaces(P * y).empty())
+    if (stiffen(options.stiffening_rounds) < 0) return failed("stiffening after rounding");
   result.foldingRoundings = foldingRoundings;
   result.solves = solves;
-  for (const Constraint& c : candidates) {
-    double v = evaluate(c);
-    result.maxIntegerResidual = std::max(result.maxIntegerResidual, std::abs(v - std::round(v)));
+  result.backSolves = backSolves;
+  result.integerVariables = rounded;
+  int unroundable = 0;
+  for (int i = 0; i < nX; ++i) {
+    if (!integer[i]) continue;
+    double v = xValue(i, y), r = std::abs(v - std::round(v));
+    result.maxIntegerResidual = std::max(result.maxIntegerResidual, r);
+    if (r > kIntegral) ++unroundable;
   }
   result.unroundable = unroundable;
-  result.integerVariables = rounded;
 
   SeamlessMap& map = result.map;
+  xw = P * y;
   map.uv.resize(nF);
   map.rotation.assign(nE, 0);
   map.translation.assign(nE, Vec2::Zero());
   map.cut = cut.cut;
   for (int t = 0; t < nF; ++t)
-    for (int c = 0; c < 3; ++c) map.uv[t][c] = Vec2(x[uvar(t, c, 0)], x[uvar(t, c, 1)]);
-  for (int e = 0; e < nE; ++e)
-    if (cut.cut[e]) {
-      auto h0 = mesh.halfedge_handle(Mesh::EdgeHandle(e), 0), h1 = mesh.halfedge_handle(Mesh::EdgeHandle(e), 1);
-      int f0 = mesh.face_handle(h0).idx(), f1 = mesh.face_handle(h1).idx();
-      Vec2 u0 = map.uv[f0][cornerOf(mesh, h0)], u1 = map.uv[f1][cornerOf(mesh, mesh.next_halfedge_handle(h1))];
-      Vec2 t = u1 - rotateQuarter(u0, cut.rotation[e]);
-      map.rotation[e] = cut.rotation[e];
-      map.translation[e] = Vec2(std::round(t.x()), std::round(t.y()));
+    for (int c = 0; c < 3; ++c) map.uv[t][c] = Vec2(xw[uvar(t, c, 0)], xw[uvar(t, c, 1)]);
+  for (int ee = 0; ee < nE; ++ee)
+    if (cut.cut[ee]) {
+      map.rotation[ee] = cut.rotation[ee];
+      map.translation[ee] = Vec2(std::round(xValue(tvar(ee, 0), y)), std::round(xValue(tvar(ee, 1), y)));
     }
-  map.flippedFaces = foldedFaces(x);
+  map.flippedFaces = foldedFaces(xw);
   double energy = 0;
   for (int t = 0; t < nF; ++t) {
     const auto& p = geometry.cornerUV[t];

@@ -1,20 +1,25 @@
-// parameterize: the seamless integer-grid parameterization of paper Eq. 9,
+// parameterize: the seamless integer-grid parameterization of paper Eq. 9 (Sec. 5.1),
 //     argmin_f ∫_M ‖df · F − I‖² dA,
-// with MIQ transition functions across the cut graph (Bommes et al. 2009) and greedy rounding of the
-// integer unknowns: singular vertices' uv, seam translations, and the constant coordinate of every
-// feature / boundary edge (so they become integer iso-lines).
+// with MIQ transition functions across the cut graph (Bommes, Zimmer, Kobbelt 2009, "Mixed-Integer
+// Quadrangulation") and greedy rounding of the integer unknowns: singular vertices' uv, seam
+// translations, and the constant coordinate of every feature / boundary edge (integer iso-lines).
 //
-// Unknowns are the uv of every wedge (a vertex's corners between two cut edges). Seams (written
-// translation-free), iso-lines, one pinned wedge per component (the gauge) and every rounded value
-// are hard linear constraints, enforced by the augmented Lagrangian: one SPD factorization of
-// H + w·CᵀC per solve (symbolic analysis once: the pattern includes every integer form) and
-// warm-started multiplier updates until the violation is at rounding level. Rounding is greedy
-// (MIQ) and fold-aware (after Bommes, Campen, Ebke, Alliez, Kobbelt 2013, "Integer-Grid Maps for
-// Reliable Quad Meshing": a map with folded faces is no integer-grid map): batches are accepted
-// only when the constraints stay consistent and no new face folds, halve otherwise, and a single
-// folding form is tried at its other neighbouring integer. Folded (or collapsed, uv area below
-// 1e-3 of the target) faces are stiffened and re-solved (Bommes et al. 2009, Sec. 5) before and
-// after rounding; whatever folds remain is reported in SeamlessMap::flippedFaces.
+// Unknowns: the uv of every wedge (a vertex's corners between two cut edges) and the translation t_e
+// of every cut edge. The seams u_f1 = Rot(r_e·90°) u_f0 + t_e and the iso-lines are eliminated
+// exactly (sparse Gaussian elimination with unit pivots, as MIQ does), which leaves one free
+// variable per seam-equivalence class; the integer unknowns are kept free wherever a unit pivot on a
+// continuous variable exists, so their integrality is implied by the free integers' (an integer
+// combination of integers), and rounding one fixes one free variable. Eq. 9 then is a reduced SPD
+// system K y = b, factorized once (SupernodalCholesky) up front and after every few dozen roundings.
+// In between, each trial rounding of a variable i costs one back-solve z = K⁻¹e_i: the response of
+// the constrained minimizer to fixing y_i (a rank-one downdate of the constrained inverse, i.e. a
+// Schur complement on the rounded variables) gives the exact new minimizer for both neighbouring
+// integers, and the fold check is made on both before one is kept (after Bommes, Campen, Ebke,
+// Alliez, Kobbelt 2013, "Integer-Grid Maps for Reliable Quad Meshing": a map with folded faces is no
+// integer-grid map). Singular vertices are rounded first, then the rest closest-to-integer first
+// (MIQ). Folded (or collapsed, uv area below 1e-3 of the target) faces are stiffened and the
+// rounded system re-solved (Bommes et al. 2009, Sec. 5); whatever folds remain is reported in
+// SeamlessMap::flippedFaces.
 #pragma once
 #include <optional>
 #include <vector>
@@ -31,11 +36,13 @@ namespace mf {
 struct ParameterizeOptions {
   std::optional<long> target_quads;   // global density: about this many quads
   std::optional<double> quad_size;    // or: grid spacing h multiplying the frame (world units for a unit frame)
-  long default_faces_per_quad = 5;    // neither given: #quads ≈ #faces / this (the paper's Table 1 ratio)
-  int rounding_batches = 8;           // largest rounding batch = #integer conditions / this (batches halve on conflict)
+  long default_faces_per_quad = 5;    // neither given: #quads ≈ #faces / this (the paper's Table 1 ratio) ...
+  long default_min_quads = 100;       // ... but at least this many (a 48-triangle cube still gets a grid)
   bool align_features = true;         // feature and boundary edges become integer iso-lines
   int stiffening_rounds = 6;          // re-solves with folded faces stiffened (before and after rounding)
-  int max_fold_aware_solves = 200;    // solve budget of the fold-aware rounding; past it, rounding is plain greedy
+  int max_fold_aware_solves = 1 << 30;  // fold-checked trial roundings; past it, rounding is plain greedy
+  int refactor_every = 32;            // roundings between two factorizations of the reduced system (≥ 1)
+  bool stiffen_while_rounding = true; // at each of those factorizations, stiffen the faces folded so far
 };
 
 struct ParameterizeResult {
@@ -47,7 +54,10 @@ struct ParameterizeResult {
   int unroundable = 0;          // integer conditions that could not be met (left continuous)
   int foldingRoundings = 0;     // roundings kept although both neighbouring integers fold faces
   int droppedIsoLines = 0;      // feature / boundary edges not made iso-lines (they would collapse a face)
-  int solves = 0;
+  int solves = 0;               // numeric factorizations of the reduced system (the expensive solves)
+  int backSolves = 0;           // triangular solve pairs with a factorization (one per trial rounding)
+  int freeVariables = 0;        // unknowns left after eliminating the seams and iso-lines
+  int freeIntegers = 0;         // of them, integer unknowns (each rounding fixes one)
   int foldsBeforeRounding = 0;  // faces with det J <= 0 in the continuous (unrounded) solution
   double maxIntegerResidual = 0;  // largest distance of an integer condition from its integer after rounding
   double seconds = 0;

@@ -20,6 +20,8 @@ struct QuadQuality {
   double minScaledJacobian = 0;        // min over corners of sin(angle), signed by the surface normal
   double hausdorffRel = 0;             // symmetric Hausdorff distance (sampled) / bbox diagonal
   double sizeDeviationPct = 0;         // mean |edge length / (h·frame length along it) − 1| · 100
+  std::size_t repairedRegions = 0;     // regions closed by a patch instead of the grid (set by quadrangulate)
+  std::size_t repairedQuads = 0;       // quads in those patches
 };
 
 QuadQuality measureQuadQuality(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut, const QuadMesh& quads,

@@ -6,7 +6,8 @@
 namespace mf {
 
 QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
-                                  const ParameterizeOptions& options, const ProgressCallback& progress) {
+                                  const ParameterizeOptions& options, const ProgressCallback& progress,
+                                  const ExtractQuadsOptions& extraction) {
   QuadrangulateResult r;
   CutGraphResult cut = computeCutGraph(mesh, geometry, field);
   if (!cut.status.ok()) {
@@ -33,15 +34,19 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     r.status = Status::cancelled();
     return r;
   }
-  QuadExtractionResult ex = extractQuads(mesh, geometry, r.map);
+  QuadExtractionResult ex = extractQuads(mesh, geometry, r.map, extraction);
   if (!ex.status.ok()) {
     r.status = ex.status;
     return r;
   }
   r.quads = std::move(ex.quads);
   r.problems = std::move(ex.problems);
+  r.repairs = std::move(ex.repairs);
+  r.mapProblems = std::move(ex.mapProblems);
   r.extractionSeconds = ex.seconds;
   r.quality = measureQuadQuality(mesh, geometry, cut.cut, r.quads, r.gridSpacing, r.problems.empty());
+  r.quality.repairedRegions = r.repairs.size();
+  for (const auto& p : r.repairs) r.quality.repairedQuads += p.quadsFilled;
   reportProgress(progress, "quads", 1.0, std::to_string(r.quality.count) + " quads");
   return r;
 }

@@ -21,7 +21,9 @@ struct QuadrangulateResult {
   QuadMesh quads;
   SeamlessMap map;
   QuadQuality quality;
-  std::vector<QuadProblem> problems;  // where and why the extraction is not clean (empty when it is)
+  std::vector<QuadProblem> problems;     // what is still wrong with the output, where and why (empty: valid mesh)
+  std::vector<QuadProblem> repairs;      // regions closed by a quad patch (valid, but not the field-aligned grid)
+  std::vector<QuadProblem> mapProblems;  // the integer-grid map's own problems the repair worked around
   double gridSpacing = 0;
   double parameterizationSeconds = 0, extractionSeconds = 0;
   int singularities = 0;             // singular vertices of the combed field (cut graph)
@@ -35,7 +37,8 @@ struct QuadrangulateResult {
 };
 
 QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
-                                  const ParameterizeOptions& options, const ProgressCallback& progress = {});
+                                  const ParameterizeOptions& options, const ProgressCallback& progress = {},
+                                  const ExtractQuadsOptions& extraction = {});
 
 // Wavefront OBJ texts: the quad mesh, and the input mesh with per-corner UVs (vt per corner).
 std::string quadMeshToObj(const QuadMesh& quads);

@@ -119,6 +119,18 @@ test('tools: direction+length, frame, scale brush, curve; edit, delete, undo; pa
   await page.waitForTimeout(200);
   await page.screenshot({ path: 'tests/e2e/screenshots/design-tools.png' });
 
+  // Per-face angle error of the metric against the frame's angle (60°): the frame's face, and only it,
+  // has an angle constraint; the value is finite, non-negative, in degrees.
+  await page.selectOption('#surface-mode', 'angle-error');
+  s = await state(page);
+  expect(s.heatStats.constrained_faces).toBe(1);
+  expect(s.heatStats.max).toBeGreaterThanOrEqual(0);
+  expect(s.heatStats.max).toBeGreaterThanOrEqual(s.result.report.metric.angle_deviation_deg * (1 - 1e-5));
+  await expect(page.locator('#heat-legend-title')).toHaveText(/Angle error/);
+  await page.waitForTimeout(200);
+  await page.screenshot({ path: 'tests/e2e/screenshots/views-angle-error.png' });
+  await page.selectOption('#surface-mode', 'plain');
+
   // Feature curves of the cube: 12 sharp edges (90° dihedral) → detected at 45°, none at 90° (the
   // threshold is strict: deviation from flat must exceed it).
   await page.click('#gallery button[data-mesh="cube"]');

@@ -52,10 +52,12 @@ export async function drag(page, x, y, dx, dy) {
 export async function solveAndWait(page) {
   const before = (await state(page)).solves;
   await page.click('#solve');
+  // Polls the cheap status, not the full state (a full copy per frame would itself load the main thread
+  // that the views test watches for long tasks).
   await page.waitForFunction((n) => {
-    const s = window.__metricframe.state;
+    const s = window.__metricframe.status;
     return s.busy === null && (s.solves > n || s.error !== null);
-  }, before, { timeout: 150_000 });
+  }, before, { timeout: 150_000, polling: 100 });
   const s = await state(page);
   expect(s.error, 'the solve succeeds').toBeNull();
   return s;

@@ -1,11 +1,14 @@
 // Playwright: the built web app (vite preview of web/dist) in Debian's Chromium, rendering WebGL2 on
 // SwiftShader (no GPU on the test machines). `npx playwright install` cannot download browsers here.
+// MF_E2E_PORT: serve on another port (a private run beside another one); MF_WEB_OUT / MF_WASM_DIST
+// (web/vite.config.js) build and serve a private dist with a private wasm build.
+// Tests on the shared meshes (igea, fandisk: extended.spec.js) run only when ../shared/meshes exists.
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
 import { defineConfig } from '@playwright/test';
 
 const repoDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
-const port = 4173;
+const port = Number(process.env.MF_E2E_PORT) || 4173;
 
 export default defineConfig({
   testDir: '.',

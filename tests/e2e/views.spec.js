@@ -1,6 +1,7 @@
 // End to end: a design file loaded through "Load design…" (examples/designs/bob-scales.json: two scale
 // regions on bob), solved with quads; then every view toggled with a screenshot of each (metric
-// ellipses, size heatmap with its legend, parameterization checkerboard, quad overlay, quads only),
+// ellipses, size heatmap with its legend, per-face size / angle error heatmaps, parameterization
+// checkerboard, quad overlay, quads only),
 // streamlines of both frame directions, the convergence plot and the timings; the three exports downloaded and their contents checked.
 // The main thread's long tasks during the solve are measured (a PerformanceObserver) and printed.
 import fs from 'node:fs';
@@ -26,15 +27,29 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   expect(s.design.parameters.target_quads).toBe(file.parameters.target_quads);
 
   // Long tasks (> 50 ms) on the main thread while the worker solves.
+  const programsBefore = await page.evaluate(() => window.__metricframe.programs());
+  // How fast this machine runs JS right now (the long tasks scale with it): 10⁷ additions take ~10 ms on
+  // an idle core of the machines this was written on.
+  const calibrationMs = await page.evaluate(() => { const t = performance.now(); let x = 0; for (let i = 0; i < 1e7; i++) x += i; return (performance.now() - t) + 0 * x; });
   await page.evaluate(() => {
     window.__longTasks = [];
-    new PerformanceObserver((list) => { for (const e of list.getEntries()) window.__longTasks.push(e.duration); })
+    new PerformanceObserver((list) => { for (const e of list.getEntries()) window.__longTasks.push({ at: Math.round(e.startTime), ms: Math.round(e.duration) }); })
       .observe({ type: 'longtask', buffered: false });
   });
   await page.check('#solve-quads');
+  const clickedAt = Math.round(await page.evaluate(() => performance.now()));
   s = await solveAndWait(page);
   const longTasks = await page.evaluate(() => window.__longTasks);
-  console.log(`[views] long tasks during solve + draw: ${longTasks.length}, max ${Math.max(0, ...longTasks).toFixed(0)} ms`);
+  const longSummary = `long tasks during solve + draw: ${longTasks.length}, max ${Math.max(0, ...longTasks.map((e) => e.ms))} ms` +
+    ` (all, start ms → duration: ${longTasks.map((e) => `${e.at}→${e.ms}`).join(', ') || 'none'}); main-thread steps after the answer (ms): ${JSON.stringify(s.result.draw_ms)};` +
+    ` solve clicked at ${clickedAt} ms;` +
+    ` frames after the answer: render() ${s.frameLog.slice(-5).map((f) => f.render_ms.toFixed(0)).join(', ')} ms; calibration: 10⁷ additions ${calibrationMs.toFixed(0)} ms`;
+  console.log(`[views] ${longSummary}`);
+  const programsAfter = await page.evaluate(() => window.__metricframe.programs());
+  const known = new Set(programsBefore.map((p) => p.key));
+  const newPrograms = programsAfter.filter((p) => !known.has(p.key)).map((p) => p.name);
+  console.log(`[views] shader programs compiled while solving: ${newPrograms.length} (${newPrograms.join(', ') || 'none: all were compiled while idle'})`);
+  test.info().annotations.push({ type: 'long tasks', description: longSummary });
 
   const r = s.result;
   expect(r.has_metric).toBe(true);
@@ -59,6 +74,29 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   await expect(page.locator('#heat-legend-title')).toHaveText(/Metric size/);
   await expect(page.locator('#heat-legend-items li')).toHaveCount(5);
   await shot(page, 'views-metric.png');
+
+  // Per-face size error |l_g − l| / l of the metric against the two scale regions: exactly their faces
+  // are coloured (the rest is the grey "no size constraint"), the legend is in %, and its top is at
+  // least the report's mean S_δ (a face's value is the largest of its constraints' deviations, and S_δ
+  // averages those same deviations, so max ≥ mean).
+  await page.uncheck('input[data-view="constraints"]');     // the regions' translucent patches would tint it
+  await page.selectOption('#surface-mode', 'size-error');
+  s = await state(page);
+  const scaleFaces = new Set(file.scales.flatMap((x) => x.faces));
+  expect(s.surfaceMode).toBe('heatmap');
+  expect(s.heatStats.constrained_faces).toBe(scaleFaces.size);
+  expect(s.heatStats.max).toBeGreaterThanOrEqual(r.report.metric.size_deviation_pct * (1 - 1e-5));
+  await expect(page.locator('#heat-legend-title')).toHaveText(/Size error/);
+  await expect(page.locator('#heat-legend-items li')).toHaveCount(6);
+  await expect(page.locator('#heat-legend-items li').first()).toHaveText(/%/);
+  await expect(page.locator('#heat-legend-items li').last()).toHaveText(/no size constraint/);
+  await shot(page, 'views-size-error.png');
+  await page.check('input[data-view="constraints"]');
+  // No angle constraint in this design: every face is grey.
+  await page.selectOption('#surface-mode', 'angle-error');
+  s = await state(page);
+  expect(s.heatStats.constrained_faces).toBe(0);
+  await expect(page.locator('#heat-legend-items li').first()).toHaveText(/°/);
 
   await page.selectOption('#surface-mode', 'anisotropy');
   await expect(page.locator('#heat-legend-title')).toHaveText(/anisotropy/);

@@ -9,7 +9,7 @@ import { DesignModel, kDefaultParams, kDefaultAutos, kParamRanges } from './desi
 import { computeMeshInfo, angleToNearestVector, projectOntoFace, cross, norm } from './mesh_info.js';
 import { kGallery, kDefaultMesh, galleryEntry } from './gallery.js';
 import { singularityColor, formatIndex, glyphStride } from './field_view.js';
-import { metricMeasures, heatmap } from './views.js';
+import { metricMeasures, heatmap, deviationHeatmap } from './views.js';
 import { drawConvergence, timingRows } from './plots.js';
 import { quadObj, uvObj, download, baseName } from './exports.js';
 import { saveSession, loadSession, clearSession } from './persistence.js';
@@ -55,6 +55,7 @@ export class App {
     this.features = null;     // {angle, polylines} of the last geometry() call
     this.showFeatures = false;
     this.restoreOffer = null; // the autosaved session offered back, until restored or discarded
+    this.selectedPoint = null; // {id, index}: a point of the selected curve (drag moves it, Delete removes it)
     this.autosaves = 0;
     this.autosaveError = null;
     this.loads = 0;
@@ -65,7 +66,14 @@ export class App {
       onDirection: (face, d) => this.addDirection(face, d),
       onStroke: (faces) => this.model.addScale(faces, this.numberOption('opt-scale', 2)),
       onCurve: (points) => this.model.addCurve(points, this.optionalNumber('opt-rate')),
-      onClick: (face) => { const c = this.model.itemAtFace(face); this.model.select(c ? c.id : null); },
+      onClick: (face) => { const c = this.model.itemAtFace(face); this.selectedPoint = null; this.model.select(c ? c.id : null); },
+      onMovePoint: (id, index, point) => { this.selectedPoint = { id, index }; this.model.moveCurvePoint(id, index, point); },
+      onPointClick: (id, index) => {
+        const same = this.selectedPoint && this.selectedPoint.id === id && this.selectedPoint.index === index;
+        this.selectedPoint = same ? null : { id, index };
+        this.drawConstraints();
+        this.render();
+      },
     });
     this.model.onChange(() => this.designChanged());
     this.bindUi();
@@ -123,13 +131,19 @@ export class App {
     this.setBusy('loading', `Loading ${name}…`);
     const previous = this.mesh;
     try {
+      // loadTimes (test state): when the load began (performance.now()), ms in the worker (parse and
+      // repair, plus the transfer), for the per-face info, and for building the drawn mesh.
+      const t0 = performance.now();
       // The client transfers (detaches) what it is given: it gets a copy, `bytes` stays for restoring.
       const { positions, indices, report } = await this.client.loadMesh(bytes.slice(), name);
+      const t1 = performance.now();
       const info = computeMeshInfo(positions, indices);
+      const t2 = performance.now();
       this.mesh = { name, source, bytes, positions, indices, report: report || {}, info };
       this.result = null;
       this.features = null;
       this.viewer.setMesh(positions, indices, info);
+      this.loadTimes = { started_at: t0, worker_ms: t1 - t0, info_ms: t2 - t1, draw_ms: performance.now() - t2 };
       this.tools.radius = this.numberOption('opt-radius', 6) / 100 * info.bbox.diag;
       this.model.reset(info.faceCount);
       this.setBusy(null);
@@ -171,8 +185,17 @@ export class App {
     }
   }
 
+  // The constraints drawn, with the handles of the selected curve's points (the tools grab those).
+  drawConstraints() {
+    const sp = this.selectedPoint;
+    const curve = sp && this.model.items.find((c) => c.id === sp.id && c.kind === 'curve');
+    if (sp && (sp.id !== this.model.selectedId || !curve || sp.index >= curve.points.length)) this.selectedPoint = null;
+    const handles = this.viewer.setConstraints(this.model.items, this.model.selectedId, this.selectedPoint ? this.selectedPoint.index : -1);
+    this.tools.setHandles(handles);
+  }
+
   designChanged() {
-    this.viewer.setConstraints(this.model.items, this.model.selectedId);
+    this.drawConstraints();
     this.markStale();
     this.autosave();
     if (this.autoSolve && this.mesh && this.mesh.info.faceCount <= kAutoSolveMaxFaces && (!this.result || this.result.stale)) {
@@ -289,23 +312,45 @@ export class App {
           this.renderProgress();
         },
       });
+      // The answer's work on the main thread, in separate tasks (each well under 50 ms on a 30k-face
+      // mesh): read the result; build the field glyphs; the metric and quad layers; the surface
+      // colours. drawTimes (ms per step) are in the test state.
+      const times = {};
+      let t = performance.now();
+      const answerAt = t;
+      const lap = (name) => { const now = performance.now(); times[name] = Math.round((now - t) * 10) / 10; t = now; };
       const report = answer.report || {};
       const field = fieldOf(answer, this.mesh.positions);
       const measures = answer.metricAxes ? metricMeasures(answer.metricAxes) : null;
-      this.result = {
+      const result = {
         report, field, designKey, design, stale: false,
         summary: this.summarize(report, field, items),
         energyHistory: answer.energyHistory ? Array.from(answer.energyHistory) : [],
         timings: answer.timings || report.timings_s || {},
         metricAxes: answer.metricAxes || null,
         measures,
-        quads: answer.quadIndices ? { positions: answer.quadPositions, indices: answer.quadIndices } : null,
+        deviations: {
+          'size-error': answer.faceSizeDeviationPct?.length ? answer.faceSizeDeviationPct : null,
+          'angle-error': answer.faceAngleDeviationDeg?.length ? answer.faceAngleDeviationDeg : null,
+        },
+        quads: answer.quadIndices && quads ? { positions: answer.quadPositions, indices: answer.quadIndices } : null,
         uv: answer.uv || null,
       };
+      lap('read');
+      await nextTask();
+      t = performance.now();
       this.viewer.setField(field);
+      lap('field');
+      await nextTask();
+      t = performance.now();
       this.viewer.setSolveLayers({ metricAxes: answer.metricAxes, quadPositions: answer.quadPositions, quadIndices: answer.quadIndices, uv: answer.uv });
-      if (this.result.quads && !quads) this.result.quads = null;
+      lap('layers');
+      await nextTask();
+      t = performance.now();
+      this.result = result;
       this.applySurfaceMode();
+      lap('surface');
+      this.drawTimes = { ...times, answer_at: Math.round(answerAt), done_at: Math.round(performance.now()) };
       this.solves++;
       this.setBusy(null);
       const s = this.result.summary;
@@ -400,10 +445,18 @@ export class App {
   applySurfaceMode() {
     const mode = this.surfaceMode;
     this.heatLegend = null;
+    this.heatStats = null;
     if ((mode === 'size' || mode === 'anisotropy') && this.result?.measures) {
       const h = heatmap(mode, this.result.measures);
       this.viewer.setSurfaceMode('heatmap', h.colors);
       this.heatLegend = h.legend;
+    } else if ((mode === 'size-error' || mode === 'angle-error') && this.result) {
+      // Faces without a constraint of that kind (or no metric stage at all) are grey: NaN deviations.
+      const values = this.result.deviations?.[mode] || new Float32Array(this.mesh.info.faceCount).fill(NaN);
+      const h = deviationHeatmap(mode, values);
+      this.viewer.setSurfaceMode('heatmap', h.colors);
+      this.heatLegend = h.legend;
+      this.heatStats = { mode, constrained_faces: h.constrained, max: h.max };
     } else if (mode === 'checker' && this.result?.uv) {
       this.viewer.setSurfaceMode('checker');
     } else {
@@ -576,7 +629,7 @@ export class App {
     } else if (ev.key === 'Escape') {
       if (!this.$('help').hidden) this.toggleHelp(false);
       else if (this.busy === 'solving') this.cancel();
-      else { this.tools.abort(); this.model.select(null); }
+      else { this.tools.abort(); this.selectedPoint = null; this.model.select(null); }
     } else if (ev.key === '?') {
       this.toggleHelp(this.$('help').hidden);
     } else if (!mod && !ev.altKey && kToolKeys[key]) {
@@ -586,7 +639,20 @@ export class App {
 
   toggleHelp(show) { this.$('help').hidden = !show; if (show) this.$('help-close').focus(); }
 
-  deleteSelected() { if (this.model.selectedId !== null) this.model.remove(this.model.selectedId); }
+  // Delete: the selected curve point if one is selected (a curve keeps ≥ 2 points), else the selected item.
+  deleteSelected() {
+    const sp = this.selectedPoint;
+    if (sp && sp.id === this.model.selectedId) {
+      const index = sp.index;
+      this.selectedPoint = null;
+      if (!this.model.removeCurvePoint(sp.id, index)) {
+        this.selectedPoint = sp;
+        this.showError('A curve needs at least 2 points: delete the whole curve instead (select it in the list, then Delete).');
+      }
+      return;
+    }
+    if (this.model.selectedId !== null) this.model.remove(this.model.selectedId);
+  }
 
   setTool(tool) {
     this.tool = kTools.includes(tool) ? tool : 'orbit';
@@ -624,9 +690,16 @@ export class App {
     $('restore-yes').disabled = busy;
     for (const b of $('gallery').children) b.disabled = busy;
     this.renderProgress();
-    fillStats($('result-stats'), this.result ? resultStats(this.result) : []);
-    fillStats($('timings'), this.result ? timingRows(this.result.timings) : []);
-    drawConvergence($('convergence'), this.result ? this.result.energyHistory : []);
+    // The result's readouts change only with the result (or its staleness): redrawn then, not on
+    // every render (the plot's canvas reset and text cost ~10 ms each time).
+    const readoutKey = this.result ? this.result : null;
+    if (this.readoutsFor !== readoutKey || this.readoutsStale !== !!this.result?.stale) {
+      this.readoutsFor = readoutKey;
+      this.readoutsStale = !!this.result?.stale;
+      fillStats($('result-stats'), this.result ? resultStats(this.result) : []);
+      fillStats($('timings'), this.result ? timingRows(this.result.timings) : []);
+      drawConvergence($('convergence'), this.result ? this.result.energyHistory : []);
+    }
     this.renderLegend();
     this.renderHeatLegend();
     const status = $('status');
@@ -645,7 +718,7 @@ export class App {
       li.dataset.id = String(c.id);
       li.dataset.kind = c.kind;
       li.classList.toggle('selected', c.id === m.selectedId);
-      li.addEventListener('click', () => m.select(c.id === m.selectedId ? null : c.id));
+      li.addEventListener('click', () => { this.selectedPoint = null; m.select(c.id === m.selectedId ? null : c.id); });
       return li;
     }));
     $('constraint-count').textContent = String(m.items.length);
@@ -676,6 +749,19 @@ export class App {
       l.append(input);
       return l;
     }));
+    if (sel && sel.kind === 'curve') {
+      // Curve editing: drag a point's handle on the surface; click one to select it, then delete it.
+      const sp = this.selectedPoint && this.selectedPoint.id === sel.id ? this.selectedPoint.index : null;
+      const hint = this.doc.createElement('p');
+      hint.className = 'hint-small';
+      hint.textContent = sp === null ? `${sel.points.length} points: drag a handle to move it, click one to select it.`
+        : `Point ${sp + 1} of ${sel.points.length} selected.`;
+      const del = this.doc.createElement('button');
+      del.type = 'button'; del.id = 'delete-point'; del.textContent = 'Delete point';
+      del.disabled = sp === null;
+      del.addEventListener('click', () => this.deleteSelected());
+      box.append(hint, del);
+    }
   }
 
   renderParams() {
@@ -760,6 +846,9 @@ export class App {
       restoreOffered: !!this.restoreOffer,
       views: { ...this.viewer.visibility },
       surfaceMode: this.viewer.surfaceMode,
+      colourMode: this.surfaceMode,
+      heatLegend: this.heatLegend ? JSON.parse(JSON.stringify(this.heatLegend)) : null,
+      heatStats: this.heatStats ? { ...this.heatStats } : null,
       features: this.features ? { ...this.features } : null,
       mesh: this.mesh ? {
         name: this.mesh.name, faces: this.mesh.info.faceCount, vertices: this.mesh.info.vertexCount,
@@ -769,6 +858,7 @@ export class App {
       constraints: this.model.snapshotItems(),
       design: this.design(),
       selected: this.model.selectedId,
+      selectedPoint: this.selectedPoint ? { ...this.selectedPoint } : null,
       canUndo: this.model.canUndo,
       canRedo: this.model.canRedo,
       progress: this.progress ? { ...this.progress } : null,
@@ -776,8 +866,10 @@ export class App {
         report: JSON.parse(JSON.stringify(r.report || {})),
         energy_history: r.energyHistory.slice(), timings: { ...r.timings },
         has_metric: !!r.metricAxes, quad_count: r.quads ? r.quads.indices.length / 4 : null,
-        has_uv: !!r.uv } : null,
+        has_uv: !!r.uv, draw_ms: this.drawTimes ? { ...this.drawTimes } : null } : null,
       frames: this.viewer.frames,
+      frameLog: this.viewer.frameLog.slice(-60),
+      loadTimes: this.loadTimes ? { ...this.loadTimes } : null,
     };
   }
 }
@@ -871,5 +963,7 @@ function fillStats(dl, rows) {
 }
 
 function fmt(x) { return typeof x === 'number' && !Number.isInteger(x) ? String(Number(x.toPrecision(4))) : String(x); }
+// Yields to the event loop (a new task): the browser may paint and handle input in between.
+function nextTask() { return new Promise((resolve) => { const c = new MessageChannel(); c.port1.onmessage = () => resolve(); c.port2.postMessage(null); }); }
 function sentence(text) { return /[.!?]$/.test(text) ? text : `${text}.`; }
 function messageOf(e) { return (e && e.message) || String(e); }

@@ -128,6 +128,25 @@ export class DesignModel {
     return c;
   }
 
+  // Curve editing (one undoable edit each): point i of curve `id` moved to {face, bary} (a surface
+  // point: the caller snapped it to the mesh), or removed. A curve keeps at least 2 points: removing
+  // one of the last two is refused (false); delete the curve instead.
+  moveCurvePoint(id, i, point) {
+    const c = this.items.find((x) => x.id === id && x.kind === 'curve');
+    if (!c || !(i >= 0 && i < c.points.length) || !point || !Number.isInteger(point.face)) return false;
+    const points = c.points.map((p, j) => (j === i ? { face: point.face, bary: point.bary.slice() } : p));
+    this.#commitItems(this.items.map((x) => (x === c ? { ...x, points } : x)));
+    return true;
+  }
+
+  removeCurvePoint(id, i) {
+    const c = this.items.find((x) => x.id === id && x.kind === 'curve');
+    if (!c || !(i >= 0 && i < c.points.length) || c.points.length <= 2) return false;
+    const points = c.points.filter((_, j) => j !== i);
+    this.#commitItems(this.items.map((x) => (x === c ? { ...x, points } : x)));
+    return true;
+  }
+
   // Edits the numbers of one item (length, l1, l2, s, rate); null removes an optional one.
   updateItem(id, patch) {
     const items = this.items.map((x) => {

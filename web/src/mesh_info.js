@@ -17,21 +17,25 @@ export function computeMeshInfo(positions, indices) {
       if (x > max[k]) max[k] = x;
     }
   }
+  // Scalars only, no per-face arrays: igea's 268k faces take a few ms.
   let edgeSum = 0;
-  const p = [[0, 0, 0], [0, 0, 0], [0, 0, 0]];
   for (let f = 0; f < faceCount; f++) {
-    for (let c = 0; c < 3; c++) {
-      const v = indices[3 * f + c];
-      p[c][0] = positions[3 * v]; p[c][1] = positions[3 * v + 1]; p[c][2] = positions[3 * v + 2];
-    }
-    const e1 = sub(p[1], p[0]), e2 = sub(p[2], p[0]), e3 = sub(p[2], p[1]);
-    const n = cross(e1, e2);
-    const nl = Math.hypot(n[0], n[1], n[2]) || 1;
-    for (let k = 0; k < 3; k++) {
-      centroids[3 * f + k] = (p[0][k] + p[1][k] + p[2][k]) / 3;
-      normals[3 * f + k] = n[k] / nl;
-    }
-    const l = (norm(e1) + norm(e2) + norm(e3)) / 3;
+    const a = 3 * indices[3 * f], b = 3 * indices[3 * f + 1], c = 3 * indices[3 * f + 2];
+    const ax = positions[a], ay = positions[a + 1], az = positions[a + 2];
+    const bx = positions[b], by = positions[b + 1], bz = positions[b + 2];
+    const cx = positions[c], cy = positions[c + 1], cz = positions[c + 2];
+    const e1x = bx - ax, e1y = by - ay, e1z = bz - az;
+    const e2x = cx - ax, e2y = cy - ay, e2z = cz - az;
+    const nx = e1y * e2z - e1z * e2y, ny = e1z * e2x - e1x * e2z, nz = e1x * e2y - e1y * e2x;
+    const nl = Math.sqrt(nx * nx + ny * ny + nz * nz) || 1;
+    centroids[3 * f] = (ax + bx + cx) / 3;
+    centroids[3 * f + 1] = (ay + by + cy) / 3;
+    centroids[3 * f + 2] = (az + bz + cz) / 3;
+    normals[3 * f] = nx / nl;
+    normals[3 * f + 1] = ny / nl;
+    normals[3 * f + 2] = nz / nl;
+    const l = (Math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z) + Math.sqrt(e2x * e2x + e2y * e2y + e2z * e2z)
+      + Math.sqrt((cx - bx) ** 2 + (cy - by) ** 2 + (cz - bz) ** 2)) / 3;
     edgeLength[f] = l;
     edgeSum += l;
   }

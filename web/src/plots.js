@@ -2,10 +2,12 @@
 // axes labelled; and the timings per stage as table rows. No solver logic.
 
 export function drawConvergence(canvas, history) {
-  const ctx = canvas.getContext('2d');
+  // A small plot: a software-backed context (willReadFrequently) draws it in well under a millisecond,
+  // where a GPU-backed one goes through the GPU process (~100 ms on SwiftShader).
+  const ctx = canvas.getContext('2d', { willReadFrequently: true });
   const dpr = Math.min(window.devicePixelRatio || 1, 2);
   const W = canvas.clientWidth || 260, H = canvas.clientHeight || 120;
-  canvas.width = W * dpr; canvas.height = H * dpr;
+  if (canvas.width !== W * dpr || canvas.height !== H * dpr) { canvas.width = W * dpr; canvas.height = H * dpr; }
   ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
   ctx.clearRect(0, 0, W, H);
   ctx.font = '10px system-ui, sans-serif';

@@ -9,14 +9,19 @@
 //   'curve': the pointer's surface points while dragging, at least `spacing` apart, become the curve's
 //       points {face, bary, position}; bary in the index buffer's corner order. → onCurve(points[])
 //   'orbit': only clicks are reported (selection); drags orbit.
+// In every mode, the point handles of the selected curve (setHandles) come first: a press within
+// kHandlePx of a visible handle drags that point along the surface (snapped: each position is a pick
+// on the mesh) → onMovePoint(curveId, index, {face, bary}); a press without a drag → onPointClick(curveId, index).
 import { projectOntoFace, norm } from './mesh_info.js';
 
 const kMinDragPx = 5;   // shorter drags are clicks: a hand-held mouse jitters by a few pixels
+const kHandlePx = 9;    // a press this close to a curve point's handle grabs it (the handle is drawn ~6 px wide)
 
 export class SurfaceTools {
   constructor(viewer, handlers) {
     this.viewer = viewer;
-    this.handlers = handlers;   // {onDirection, onStroke, onCurve, onClick}
+    this.handlers = handlers;   // {onDirection, onStroke, onCurve, onClick, onMovePoint, onPointClick}
+    this.handles = null;        // {id, points: [[x,y,z]...]}: the selected curve's points, or null
     this.mode = 'orbit';
     this.radius = 0;            // brush radius, world units
     this.drag = null;
@@ -29,13 +34,44 @@ export class SurfaceTools {
 
   setMode(mode) { this.abort(); this.mode = mode; }
 
+  setHandles(handles) { this.handles = handles && handles.points.length ? handles : null; }
+
+  // The handle under a client position: its index, or -1. Handles hidden behind the surface do not count.
+  handleAt(clientX, clientY) {
+    if (!this.handles) return -1;
+    const info = this.viewer.info;
+    let best = -1, bestD = kHandlePx;
+    this.handles.points.forEach((p, i) => {
+      const q = this.viewer.worldToScreen(p);
+      const d = Math.hypot(q.x - clientX, q.y - clientY);
+      if (!(d <= bestD)) return;
+      const hit = this.viewer.pick(q.x, q.y);   // occluded when the surface there is far in front of it
+      if (hit && Math.hypot(hit.point[0] - p[0], hit.point[1] - p[1], hit.point[2] - p[2]) > 3 * info.meanEdge) return;
+      best = i; bestD = d;
+    });
+    return best;
+  }
+
   down(e) {
     if (e.button !== 0 || this.drag) return;
+    const handle = this.handleAt(e.clientX, e.clientY);
+    if (handle >= 0) {
+      this.drag = { pointerId: e.pointerId, handle, curveId: this.handles.id, x: e.clientX, y: e.clientY, far: false, point: null };
+      e.stopPropagation();
+      e.preventDefault();
+      this.viewer.container.setPointerCapture(e.pointerId);
+      return;
+    }
+    if (this.mode === 'orbit') {
+      // Watch for a click (picked on release: a pick costs a pass over every face, too much to pay at
+      // the start of every orbit drag on a big mesh), but let OrbitControls have the drag.
+      this.drag = { pointerId: e.pointerId, face: null, x: e.clientX, y: e.clientY, far: false };
+      return;
+    }
     const hit = this.viewer.pick(e.clientX, e.clientY);
     if (!hit) return;                       // off the mesh: let OrbitControls rotate
     const drag = { pointerId: e.pointerId, face: hit.face, start: hit.point, x: e.clientX, y: e.clientY, far: false };
     this.drag = drag;
-    if (this.mode === 'orbit') return;      // watch for a click, but let OrbitControls have the drag
     e.stopPropagation();
     e.preventDefault();
     this.viewer.container.setPointerCapture(e.pointerId);
@@ -47,6 +83,7 @@ export class SurfaceTools {
     const drag = this.drag;
     if (!drag || e.pointerId !== drag.pointerId) return;
     drag.far = drag.far || Math.hypot(e.clientX - drag.x, e.clientY - drag.y) >= kMinDragPx;
+    if (drag.handle !== undefined) { e.stopPropagation(); if (drag.far) this.movePoint(e, drag); return; }
     if (this.mode === 'orbit') return;
     e.stopPropagation();
     if (this.mode === 'direction' || this.mode === 'frame') {
@@ -66,7 +103,19 @@ export class SurfaceTools {
     if (!drag || e.pointerId !== drag.pointerId) return;
     this.drag = null;
     const far = drag.far || Math.hypot(e.clientX - drag.x, e.clientY - drag.y) >= kMinDragPx;
-    if (this.mode === 'orbit') { if (commit && !far) this.handlers.onClick(drag.face); return; }
+    if (drag.handle !== undefined) {
+      e.stopPropagation();
+      this.viewer.setPreview(null);
+      if (this.viewer.container.hasPointerCapture(e.pointerId)) this.viewer.container.releasePointerCapture(e.pointerId);
+      if (!commit) return;
+      if (far) { this.movePoint(e, drag); if (drag.point) this.handlers.onMovePoint?.(drag.curveId, drag.handle, drag.point); }
+      else this.handlers.onPointClick?.(drag.curveId, drag.handle);
+      return;
+    }
+    if (this.mode === 'orbit') {
+      if (commit && !far) { const hit = this.viewer.pick(e.clientX, e.clientY); if (hit) this.handlers.onClick(hit.face); }
+      return;
+    }
     e.stopPropagation();
     this.viewer.setPreview(null);
     if (this.viewer.container.hasPointerCapture(e.pointerId)) this.viewer.container.releasePointerCapture(e.pointerId);
@@ -86,6 +135,15 @@ export class SurfaceTools {
   abort() {
     if (this.drag) this.viewer.setPreview(null);
     this.drag = null;
+  }
+
+  // A dragged curve point follows the surface under the pointer (off the mesh it stays where it was).
+  movePoint(e, drag) {
+    const hit = this.viewer.pick(e.clientX, e.clientY);
+    if (!hit) return;
+    drag.point = { face: hit.face, bary: barycentric(this.viewer.positions, this.viewer.indices, hit.face, hit.point) };
+    const pts = this.handles.points.map((p, i) => (i === drag.handle ? hit.point : p));
+    this.viewer.setPreview({ kind: 'polyline', points: pts });
   }
 
   // Brush: every face whose centroid is within the radius of p.

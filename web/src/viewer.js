@@ -26,6 +26,8 @@ export const kDefaultVisibility = Object.freeze({
   quads: false, quadOnly: false, features: false,
 });
 const kFov = 35;
+const kProxyMinFaces = 100000;   // meshes this large orbit as a coarse stand-in…
+const kProxyFaces = 30000;       // …of about this many faces
 
 export class Viewer {
   constructor(container) {
@@ -49,7 +51,11 @@ export class Viewer {
     this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.enableDamping = false;      // on-demand rendering: no animation loop to damp in
     this.controls.addEventListener('change', () => this.requestRender());
-
+    // Big meshes orbit as a coarse stand-in (vertex clustering, ~kProxyFaces faces; the field, metric
+    // and quad layers hidden) and are drawn in full again when the drag ends: a software rasterizer
+    // such as SwiftShader, or a weak GPU, cannot redraw 268k faces at an interactive rate.
+    this.controls.addEventListener('start', () => this.setMoving(true));
+    this.controls.addEventListener('end', () => this.setMoving(false));
     this.meshGroup = new THREE.Group();
     this.constraintGroup = new THREE.Group();
     this.fieldGroup = new THREE.Group();
@@ -75,10 +81,23 @@ export class Viewer {
     this.raycaster = new THREE.Raycaster();
     this.renderPending = false;
     this.frames = 0;
+    this.frameLog = [];
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
     this.resize();
+  }
+
+  // Orbiting a big mesh: the stand-in instead of the surface and the per-face layers.
+  setMoving(moving) {
+    if (!this.info || this.info.faceCount < kProxyMinFaces || !this.surface) return;
+    if (moving && !this.proxy) {
+      this.proxy = new THREE.Mesh(clusterDecimate(this.positions, this.indices, this.info.bbox, kProxyFaces), this.plainMaterial);
+      this.proxy.visible = false;
+      this.meshGroup.add(this.proxy);
+    }
+    this.moving = moving;
+    this.applyVisibility();
   }
 
   resize() {
@@ -90,13 +109,76 @@ export class Viewer {
     this.requestRender();
   }
 
+  // Shader programs of every kind of layer, compiled once while the page is idle after the first mesh
+  // is drawn, so that the frames after a solve (glyphs, singularities, ellipses, quads, heatmaps) reuse
+  // them: creating a program stalls the main thread for 100+ ms on SwiftShader, which has no
+  // KHR_parallel_shader_compile. The warm-up objects (one face each) stay alive.
+  prewarm() {
+    if (this.warmObjects) return;
+    // The real builders on a one-face stand-in, so materials and attributes (hence program keys) match.
+    const one = { faceCount: 1, vertexCount: 3, centroids: new Float32Array(3), normals: new Float32Array([0, 0, 1]),
+      edgeLength: new Float32Array([1]), meanEdge: 1, bbox: { min: [0, 0, 0], max: [1, 1, 1], diag: 1 } };
+    const face = (withColor, withUv) => {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(new Float32Array([0, 0, 0, 1, 0, 0, 0, 1, 0]), 3));
+      g.setAttribute('normal', new THREE.BufferAttribute(new Float32Array([0, 0, 1, 0, 0, 1, 0, 0, 1]), 3));
+      if (withColor) g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(9), 3));
+      if (withUv) g.setAttribute('uv', new THREE.BufferAttribute(new Float32Array(6), 2));
+      return g;
+    };
+    const surface = { roughness: 0.9, metalness: 0, flatShading: true, side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 };
+    this.checker ??= checkerTexture();
+    const quads = buildQuads(new Float32Array([0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0]), new Uint32Array([0, 1, 2, 3]), 0);
+    const builders = [
+      () => new THREE.Mesh(face(true, false), new THREE.MeshStandardMaterial({ ...surface, vertexColors: true })),   // heatmaps
+      () => new THREE.Mesh(face(true, true), new THREE.MeshStandardMaterial({ ...surface, map: this.checker })),     // checkerboard
+      () => buildFieldGlyphs(one, new Float32Array(12), 4),
+      () => buildSingularities(one, [{ vertex: 0, index: 1, position: [0, 0, 0] }], 4),
+      () => buildMetricEllipses(one, new Float32Array([1, 0, 0, 0, 0.5, 0])),
+      () => quads.lines,
+      () => quads.solid,
+      () => buildFacePatch(new Float32Array(9), new Uint32Array([0, 1, 2]), one.normals, [0], 0, 0xffffff, 0.4),
+      () => buildTube([[0, 0, 0], [1, 0, 0]], 0.1, 0xffffff),
+    ];
+    this.warmObjects = [];
+    // One program per task: creating a program blocks the main thread (~100 ms on SwiftShader).
+    builders.forEach((build) => setTimeout(() => {
+      if (!this.warmObjects) return;   // disposed meanwhile
+      const o = build();
+      const materials = this.renderer.compile(o, this.camera, this.scene);
+      // Its first use reads the link status, which waits for the GPU process to finish compiling:
+      // do that now, in this task, not in the first frame after a solve.
+      for (const m of materials) this.renderer.properties.get(m).currentProgram?.getUniforms();
+      this.warmObjects.push(o);        // kept: three frees a program when its last material is disposed
+    }, 0));
+  }
+
+  // New layers compile their shaders off the main thread first (KHR_parallel_shader_compile through
+  // compileAsync; a synchronous compile inside render() blocks the page for 100+ ms on SwiftShader).
+  // Until they are ready, frames keep showing the previous layers.
+  compileThenRender() {
+    const token = {};
+    this.compileToken = token;
+    this.renderer.compileAsync(this.scene, this.camera).then(() => {
+      if (this.compileToken !== token) return;
+      this.compileToken = null;
+      this.requestRender();
+    });
+  }
+
   requestRender() {
-    if (this.renderPending) return;
+    if (this.renderPending || this.compileToken) return;
     this.renderPending = true;
-    requestAnimationFrame(() => {
+    requestAnimationFrame((now) => {
       this.renderPending = false;
+      const t0 = performance.now();
       this.renderer.render(this.scene, this.camera);
       this.frames++;
+      // The last frames (for the performance tests): when each was drawn and what render() cost.
+      this.frameLog.push({ at: now, render_ms: performance.now() - t0 });
+      if (this.frameLog.length > 240) this.frameLog.splice(0, this.frameLog.length - 240);
+      // After the first frame of a mesh: the other layers' shaders, while the page is idle.
+      if (this.info && !this.warmScheduled) { this.warmScheduled = true; setTimeout(() => this.prewarm(), 0); }
     });
   }
 
@@ -106,26 +188,23 @@ export class Viewer {
     this.info = info;
     this.positions = positions;
     this.indices = indices;
+    // The plain surface is the indexed mesh (#V vertices: a sixth of the vertex work and upload of a
+    // per-corner copy); flatShading takes each face's normal from screen-space derivatives. Triangle i
+    // is face i (the raycaster's faceIndex). Per-face colours and per-corner uv need a per-corner copy,
+    // built when first needed (flatGeometry).
     const indexed = new THREE.BufferGeometry();
     indexed.setAttribute('position', new THREE.BufferAttribute(positions, 3));
     indexed.setIndex(new THREE.BufferAttribute(indices, 1));
-    // Non-indexed copy: triangle i of the geometry is face i of the mesh (the raycaster's faceIndex),
-    // and computeVertexNormals gives flat normals.
-    const flat = indexed.toNonIndexed();
-    flat.computeVertexNormals();
+    this.indexedGeometry = indexed;
+    this.flatGeom = null;
     const material = new THREE.MeshStandardMaterial({
       color: kSurfaceColor, roughness: 0.85, metalness: 0, flatShading: true, side: THREE.DoubleSide,
       polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,   // lines drawn on it stay visible
     });
-    this.surface = new THREE.Mesh(flat, material);
+    this.surface = new THREE.Mesh(indexed, material);
     this.plainMaterial = material;
-    const wire = new THREE.WireframeGeometry(indexed);
-    this.wireframe = new THREE.LineSegments(wire, new THREE.LineBasicMaterial({
-      color: kWireColor, transparent: true, opacity: 0.18, depthWrite: false,
-    }));
-    this.wireframe.visible = this.wireframeVisible;
-    indexed.dispose();
-    this.meshGroup.add(this.surface, this.wireframe);
+    this.meshGroup.add(this.surface);
+    if (this.wireframeVisible) this.buildWireframe();
     this.applyVisibility();
     this.frame();
     this.requestRender();
@@ -156,12 +235,41 @@ export class Viewer {
 
   setWireframe(visible) {
     this.wireframeVisible = visible;
+    if (visible && !this.wireframe && this.surface) this.buildWireframe();
     if (this.wireframe) this.wireframe.visible = visible;
-    this.requestRender();
+    this.compileThenRender();
   }
 
-  // items: DesignModel items (direction, frame, scale, curve); the selected one in another colour.
-  setConstraints(items, selectedId) {
+  // The wireframe is built when first shown: each edge once, as an index pair. Typed arrays only — a 268k-face mesh takes ~50 ms here,
+  // THREE.WireframeGeometry seconds.
+  buildWireframe() {
+    const idx = this.indices, F = idx.length / 3;
+    const seen = new Set();
+    const seg = new Uint32Array(6 * F);
+    let n = 0;
+    for (let f = 0; f < F; f++) {
+      for (let e = 0; e < 3; e++) {
+        const a = idx[3 * f + e], b = idx[3 * f + (e + 1) % 3];
+        const key = a < b ? a * 4294967296 + b : b * 4294967296 + a;
+        if (seen.has(key)) continue;
+        seen.add(key);
+        seg[n++] = a; seg[n++] = b;
+      }
+    }
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(this.positions, 3));
+    g.setIndex(new THREE.BufferAttribute(seg.slice(0, n), 1));
+    this.wireframe = new THREE.LineSegments(g, new THREE.LineBasicMaterial({
+      color: kWireColor, transparent: true, opacity: 0.18, depthWrite: false,
+    }));
+    this.meshGroup.add(this.wireframe);
+  }
+
+  // items: DesignModel items (direction, frame, scale, curve); the selected one in another colour. A
+  // selected curve also shows its points as handles (selectedPoint: the index of the selected one).
+  // Returns the handles {id, points} of the selected curve (world positions), or null.
+  setConstraints(items, selectedId, selectedPoint = -1) {
+    let handles = null;
     disposeChildren(this.constraintGroup);
     if (!this.info) return;
     const info = this.info;
@@ -179,11 +287,24 @@ export class Viewer {
         this.constraintGroup.add(buildFacePatch(this.positions, this.indices, info.normals, c.faces, 0.04 * info.meanEdge, col, selected ? 0.55 : 0.35));
       } else if (c.kind === 'curve') {
         const pts = c.points.map((p) => this.surfacePoint(p.face, p.bary, 0.15 * info.meanEdge));
-        const tube = buildTube(pts, Math.min(0.12 * info.meanEdge, 0.004 * info.bbox.diag), selected ? kArrowSelectedColor : kCurveColor);
+        const radius = Math.min(0.12 * info.meanEdge, 0.004 * info.bbox.diag);
+        const tube = buildTube(pts, radius, selected ? kArrowSelectedColor : kCurveColor);
         if (tube) this.constraintGroup.add(tube);
+        if (selected) {
+          handles = { id: c.id, points: pts };
+          this.constraintGroup.add(buildHandles(pts, 2.6 * radius, selectedPoint));
+        }
       }
     }
     this.requestRender();
+    return handles;
+  }
+
+  // Client position (CSS pixels) of a world point.
+  worldToScreen(p) {
+    const c = new THREE.Vector3(p[0], p[1], p[2]).project(this.camera);
+    const r = this.canvas.getBoundingClientRect();
+    return { x: r.left + (c.x + 1) / 2 * r.width, y: r.top + (1 - c.y) / 2 * r.height };
   }
 
   // A point of face f at barycentric weights, lifted along the face normal.
@@ -213,9 +334,9 @@ export class Viewer {
     if (!this.info) return;
     if (metricAxes && metricAxes.length === 6 * this.info.faceCount) this.ellipseGroup.add(buildMetricEllipses(this.info, metricAxes));
     if (quadPositions && quadIndices && quadIndices.length) {
-      const { lines, solid } = buildQuads(quadPositions, quadIndices, 0.25 * this.info.meanEdge);
+      const { lines, solid, plainLines } = buildQuads(quadPositions, quadIndices, 0.25 * this.info.meanEdge);
       this.quadLineGroup.add(lines);
-      this.quadSolidGroup.add(solid, buildQuads(quadPositions, quadIndices, 0).lines);
+      this.quadSolidGroup.add(solid, plainLines);
     }
     if (this.surfaceMode === 'checker' && !this.uv) this.setSurfaceMode('plain');
     this.applyVisibility();
@@ -229,16 +350,44 @@ export class Viewer {
   }
 
   // 'plain', 'heatmap' (colors: Float32Array #F·3, one colour per face) or 'checker' (the solve's uv).
+  // The per-corner copy of the surface: triangle i is face i, each corner with its face's normal.
+  // Typed arrays only: a 268k-face mesh takes a few ms (three's toNonIndexed + computeVertexNormals
+  // ~10× that).
+  flatGeometry() {
+    if (this.flatGeom) return this.flatGeom;
+    const positions = this.positions, indices = this.indices, n = this.info.normals;
+    const F = indices.length / 3;
+    const flatPos = new Float32Array(9 * F), flatNormal = new Float32Array(9 * F);
+    for (let f = 0; f < F; f++) {
+      for (let k = 0; k < 3; k++) {
+        const v = 3 * indices[3 * f + k], o = 9 * f + 3 * k;
+        flatPos[o] = positions[v]; flatPos[o + 1] = positions[v + 1]; flatPos[o + 2] = positions[v + 2];
+        flatNormal[o] = n[3 * f]; flatNormal[o + 1] = n[3 * f + 1]; flatNormal[o + 2] = n[3 * f + 2];
+      }
+    }
+    const flat = new THREE.BufferGeometry();
+    flat.setAttribute('position', new THREE.BufferAttribute(flatPos, 3));
+    flat.setAttribute('normal', new THREE.BufferAttribute(flatNormal, 3));
+    this.flatGeom = flat;
+    return flat;
+  }
+
   setSurfaceMode(mode, colors = null) {
     if (!this.surface) return false;
-    const geom = this.surface.geometry;
     const F = this.info.faceCount;
     if (this.surface.material !== this.plainMaterial) this.surface.material.dispose();
     this.surface.material = this.plainMaterial;
+    this.surface.geometry = this.indexedGeometry;
     this.surfaceMode = 'plain';
+    const geom = (mode === 'heatmap' && colors && colors.length === 3 * F) || (mode === 'checker' && this.uv && this.uv.length === 6 * F)
+      ? this.flatGeometry() : this.indexedGeometry;
+    this.surface.geometry = geom;
     if (mode === 'heatmap' && colors && colors.length === 3 * F) {
       const c = new Float32Array(9 * F);
-      for (let f = 0; f < F; f++) for (let k = 0; k < 3; k++) c.set(colors.subarray(3 * f, 3 * f + 3), 9 * f + 3 * k);
+      for (let f = 0; f < F; f++) {
+        const r = colors[3 * f], g = colors[3 * f + 1], bl = colors[3 * f + 2];
+        for (let k = 0; k < 3; k++) { c[9 * f + 3 * k] = r; c[9 * f + 3 * k + 1] = g; c[9 * f + 3 * k + 2] = bl; }
+      }
       geom.setAttribute('color', new THREE.BufferAttribute(c, 3));
       this.surface.material = new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.9, metalness: 0, flatShading: true,
         side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 });
@@ -253,7 +402,7 @@ export class Viewer {
         side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 });
       this.surfaceMode = 'checker';
     }
-    this.requestRender();
+    this.compileThenRender();
     return this.surfaceMode === mode;
   }
 
@@ -275,7 +424,14 @@ export class Viewer {
     this.quadLineGroup.visible = v.quads && !quadOnly;
     this.quadSolidGroup.visible = quadOnly;
     this.featureGroup.visible = v.features;
-    this.requestRender();
+    if (this.proxy) {
+      const moving = !!this.moving;
+      this.proxy.visible = moving && this.meshGroup.visible;
+      if (this.surface) this.surface.visible = !moving;
+      if (this.wireframe) this.wireframe.visible = this.wireframeVisible && !moving;
+      if (moving) for (const g of [this.fieldGroup, this.streamlineGroup, this.ellipseGroup, this.quadLineGroup]) g.visible = false;
+    }
+    this.compileThenRender();
   }
 
   // A solid arrow (shaft + head) lying on face f along `direction`, a few faces long: lines are 1 px
@@ -321,6 +477,10 @@ export class Viewer {
   // Everything drawn goes, with its GPU resources.
   clear() {
     if (this.surface && this.surface.material !== this.plainMaterial) this.plainMaterial.dispose();
+    for (const g of [this.indexedGeometry, this.flatGeom]) if (g && (!this.surface || g !== this.surface.geometry)) g.dispose();
+    this.indexedGeometry = null; this.flatGeom = null;
+    if (this.proxy) { this.proxy.geometry.dispose(); this.meshGroup.remove(this.proxy); this.proxy = null; }
+    this.moving = false;
     for (const g of this.groups) disposeChildren(g);
     this.surface = null; this.wireframe = null; this.info = null; this.uv = null; this.surfaceMode = 'plain'; this.field = null;
     this.requestRender();
@@ -360,11 +520,67 @@ export class Viewer {
   dispose() {
     this.clear();
     if (this.checker) this.checker.dispose();
+    for (const o of this.warmObjects || []) o.traverse((x) => { x.geometry?.dispose(); if (x.material) x.material.dispose(); });
+    this.warmObjects = null;
     this.resizeObserver.disconnect();
     this.controls.dispose();
     this.renderer.dispose();
     this.canvas.remove();
   }
+}
+
+// A coarse stand-in of a mesh for orbiting: vertices clustered on a uniform grid over the bounding box
+// (cell = the average of its vertices), triangles whose corners fall in three different cells kept.
+// O(#V + #F) in typed arrays; about `targetFaces` faces on a surface (a surface crosses ~n² of n³ cells,
+// giving ~2n² triangles).
+export function clusterDecimate(positions, indices, bbox, targetFaces) {
+  const n = Math.max(8, Math.round(Math.sqrt(targetFaces / 2)));
+  const ext = [0, 1, 2].map((k) => Math.max(bbox.max[k] - bbox.min[k], 1e-12));
+  const size = Math.max(...ext) / n;
+  const dims = ext.map((e) => Math.max(1, Math.ceil(e / size)));
+  const V = positions.length / 3, F = indices.length / 3;
+  const cellOf = new Int32Array(V);
+  const ids = new Map();
+  const sum = [];
+  for (let v = 0; v < V; v++) {
+    let key = 0;
+    for (let k = 0; k < 3; k++) key = key * (dims[k] + 1) + Math.min(dims[k], Math.floor((positions[3 * v + k] - bbox.min[k]) / size));
+    let id = ids.get(key);
+    if (id === undefined) { id = ids.size; ids.set(key, id); sum.push(0, 0, 0, 0); }
+    cellOf[v] = id;
+    sum[4 * id] += positions[3 * v]; sum[4 * id + 1] += positions[3 * v + 1]; sum[4 * id + 2] += positions[3 * v + 2]; sum[4 * id + 3]++;
+  }
+  const C = ids.size;
+  const pos = new Float32Array(3 * C);
+  for (let c = 0; c < C; c++) for (let k = 0; k < 3; k++) pos[3 * c + k] = sum[4 * c + k] / sum[4 * c + 3];
+  const tri = new Uint32Array(3 * F);
+  let m = 0;
+  for (let f = 0; f < F; f++) {
+    const a = cellOf[indices[3 * f]], b = cellOf[indices[3 * f + 1]], c = cellOf[indices[3 * f + 2]];
+    if (a === b || b === c || a === c) continue;
+    tri[m++] = a; tri[m++] = b; tri[m++] = c;
+  }
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  g.setIndex(new THREE.BufferAttribute(tri.slice(0, m), 1));
+  return g;
+}
+
+// A selected curve's points: small spheres, the selected point larger and red.
+function buildHandles(points, radius, selectedPoint) {
+  const geometry = new THREE.SphereGeometry(radius, 12, 8);
+  const material = new THREE.MeshStandardMaterial({ roughness: 0.5, metalness: 0 });
+  const mesh = new THREE.InstancedMesh(geometry, material, points.length);
+  const m = new THREE.Matrix4();
+  const normal = new THREE.Color(0xffffff), chosen = new THREE.Color(0xd6336c);
+  points.forEach((p, i) => {
+    m.makeTranslation(p[0], p[1], p[2]);
+    if (i === selectedPoint) m.scale(new THREE.Vector3(1.6, 1.6, 1.6));
+    mesh.setMatrixAt(i, m);
+    mesh.setColorAt(i, i === selectedPoint ? chosen : normal);
+  });
+  mesh.name = 'curve-handles';
+  return mesh;
 }
 
 function disposeChildren(group) {

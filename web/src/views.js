@@ -8,6 +8,8 @@ import { glyphStride } from './field_view.js';
 const kEllipseSegments = 20;
 const kEllipseScale = 0.42;      // median major semi-axis on screen / local mean edge length
 const kEllipseMaxRel = 3;        // no ellipse larger than this many median ellipses (clutter)
+const kCos = Array.from({ length: kEllipseSegments + 1 }, (_, i) => Math.cos((2 * Math.PI * i) / kEllipseSegments));
+const kSin = Array.from({ length: kEllipseSegments + 1 }, (_, i) => Math.sin((2 * Math.PI * i) / kEllipseSegments));
 
 // Unit ellipses {v : vᵀ g v = 1} of the metric: axes Float32Array #F·6 (major, minor semi-axes as world
 // vectors, bindings.cpp). Their common scale is chosen so the median one fits its face; relative
@@ -30,15 +32,12 @@ export function buildMetricEllipses(info, axes) {
     let s = scale * h;
     const len = Math.hypot(axes[6 * f], axes[6 * f + 1], axes[6 * f + 2]) / (h || 1);
     if (len > kEllipseMaxRel * median) s *= kEllipseMaxRel * median / len;
-    const point = (t) => {
-      const ct = Math.cos(t), st = Math.sin(t);
-      return [0, 1, 2].map((k) => c[k] + s * (ct * axes[6 * f + k] + st * axes[6 * f + 3 + k]));
-    };
-    let prev = point(0);
-    for (let i = 1; i <= kEllipseSegments; i++) {
-      const next = point((2 * Math.PI * i) / kEllipseSegments);
-      pos.set(prev, o); pos.set(next, o + 3); o += 6;
-      prev = next;
+    // Segment i joins the points at angles 2πi/n and 2π(i+1)/n (cos/sin from the table below).
+    for (let i = 0; i < kEllipseSegments; i++) {
+      for (let e = 0; e < 2; e++) {
+        const ct = kCos[i + e], st = kSin[i + e];
+        for (let k = 0; k < 3; k++) pos[o++] = c[k] + s * (ct * axes[6 * f + k] + st * axes[6 * f + 3 + k]);
+      }
     }
   }
   const g = new THREE.BufferGeometry();
@@ -76,58 +75,127 @@ export function sequentialColor(t) {         // t in [0, 1]
 export function cssColor(c) { return `#${c.getHexString()}`; }
 
 // A heatmap as per-face colours with its legend range: {colors Float32Array #F·3, legend {title, stops}}.
+// Colours come from 256-entry ramps and typed arrays (no per-face objects): a 268k-face mesh colours in
+// a few milliseconds.
 export function heatmap(kind, measures) {
   const F = measures.size.length;
   const colors = new Float32Array(3 * F);
   if (kind === 'size') {
-    const logs = Array.from(measures.size, (s) => Math.log2(s));
-    const sorted = logs.slice().sort((a, b) => a - b);
+    const logs = new Float32Array(F);
+    for (let f = 0; f < F; f++) logs[f] = Math.log2(measures.size[f]);
+    const sorted = logs.slice().sort();
     const mid = sorted[sorted.length >> 1] || 0;                 // relative to the median size
-    const range = Math.max(1e-6, ...[sorted[0] - mid, sorted[sorted.length - 1] - mid].map(Math.abs));
-    logs.forEach((l, f) => { const c = divergingColor((l - mid) / range); colors.set([c.r, c.g, c.b], 3 * f); });
+    const range = Math.max(1e-6, Math.abs(sorted[0] - mid), Math.abs(sorted[sorted.length - 1] - mid));
+    const ramp = makeRamp((i) => divergingColor(2 * i / 255 - 1));
+    for (let f = 0; f < F; f++) putRamp(colors, f, ramp, ((logs[f] - mid) / range + 1) / 2);
     return { colors, legend: { title: 'Metric size (× median)', stops: [-1, -0.5, 0, 0.5, 1].map((t) => ({ color: cssColor(divergingColor(t)), label: fmt(2 ** (t * range)) })) } };
   }
   const an = measures.anisotropy;
   let max = 1;
-  for (const a of an) if (a > max) max = a;
-  an.forEach((a, f) => { const c = sequentialColor((a - 1) / Math.max(1e-6, max - 1)); colors.set([c.r, c.g, c.b], 3 * f); });
+  for (let f = 0; f < F; f++) if (an[f] > max) max = an[f];
+  const ramp = makeRamp((i) => sequentialColor(i / 255));
+  const span = Math.max(1e-6, max - 1);
+  for (let f = 0; f < F; f++) putRamp(colors, f, ramp, (an[f] - 1) / span);
   return { colors, legend: { title: 'Metric anisotropy (major / minor)', stops: [0, 0.25, 0.5, 0.75, 1].map((t) => ({ color: cssColor(sequentialColor(t)), label: fmt(1 + t * (max - 1)) })) } };
+}
+function makeRamp(colorAt) {
+  const ramp = new Float32Array(256 * 3);
+  for (let i = 0; i < 256; i++) { const c = colorAt(i); ramp[3 * i] = c.r; ramp[3 * i + 1] = c.g; ramp[3 * i + 2] = c.b; }
+  return ramp;
+}
+function putRamp(colors, f, ramp, t) {      // t in [0, 1] (clamped; NaN → 0)
+  const i = 3 * Math.round(255 * Math.min(1, Math.max(0, t || 0)));
+  colors[3 * f] = ramp[i]; colors[3 * f + 1] = ramp[i + 1]; colors[3 * f + 2] = ramp[i + 2];
 }
 function fmt(x) { return Number(x.toPrecision(3)).toString(); }
 
-// Quad mesh: {lines (overlay on the input surface), solid (shaded quads, for the quad-only view)}.
+// Per-face error heatmaps: the metric's deviation from the constraints on each face (bindings.cpp
+// faceSizeDeviationPct in %, faceAngleDeviationDeg in degrees; NaN on faces without such a constraint,
+// drawn neutral grey). Sequential colours from 0 to the largest deviation (at least `floor`, so a
+// near-perfect fit does not stretch rounding noise over the whole scale).
+export const kNoConstraintColor = [0.62, 0.62, 0.64];
+export function deviationHeatmap(kind, values) {
+  const size = kind === 'size-error';
+  const unit = size ? '%' : '°';
+  const floor = size ? 1 : 0.5;
+  const F = values.length;
+  let max = 0, constrained = 0;
+  for (let f = 0; f < F; f++) { const v = values[f]; if (v === v) { constrained++; if (v > max) max = v; } }
+  const top = Math.max(floor, max);
+  const colors = new Float32Array(3 * F);
+  const ramp = makeRamp((i) => sequentialColor(i / 255));
+  for (let f = 0; f < F; f++) {
+    const v = values[f];
+    if (v === v) putRamp(colors, f, ramp, v / top);
+    else { colors[3 * f] = kNoConstraintColor[0]; colors[3 * f + 1] = kNoConstraintColor[1]; colors[3 * f + 2] = kNoConstraintColor[2]; }
+  }
+  const stops = [0, 0.25, 0.5, 0.75, 1].map((t) => ({ color: cssColor(sequentialColor(t)), label: `${fmt(t * top)}${size ? ' %' : '°'}` }));
+  stops.push({ color: cssColor(new THREE.Color().setRGB(...kNoConstraintColor)), label: `no ${size ? 'size' : 'angle'} constraint` });
+  return {
+    colors, constrained, max,
+    legend: { title: size ? 'Size error |l_g − l| / l (%), largest per face' : 'Angle error (°), largest per face', unit, stops },
+  };
+}
+
+// Quad mesh: {lines (overlay on the input surface), solid (shaded quads) and plainLines (their edges),
+// for the quad-only view}.
 // Quad edges are chords of the curved input surface, so the overlay is lifted by `lift` along the quad
 // mesh's vertex normals to stay in front of it.
 export function buildQuads(positions, quads, lift = 0) {
-  const Q = quads.length / 4;
+  // Typed arrays only (three's toNonIndexed + computeVertexNormals cost ~10× more): per-quad normals
+  // n_q = (p2 − p0) × (p3 − p1) (twice the vector area), summed into area-weighted vertex normals for
+  // the lift; the solid is a per-corner copy (two triangles a quad) with its quad's unit normal.
+  const Q = quads.length / 4, V = positions.length / 3;
   const seg = new Uint32Array(Q * 8);
-  const tri = new Uint32Array(Q * 6);
+  const vn = new Float32Array(3 * V);
+  const qn = new Float32Array(3 * Q);
+  const solidPos = new Float32Array(Q * 18), solidNormal = new Float32Array(Q * 18);
+  const corners = new Uint32Array(6);
   for (let q = 0; q < Q; q++) {
-    const v = [quads[4 * q], quads[4 * q + 1], quads[4 * q + 2], quads[4 * q + 3]];
-    for (let k = 0; k < 4; k++) { seg[8 * q + 2 * k] = v[k]; seg[8 * q + 2 * k + 1] = v[(k + 1) % 4]; }
-    tri.set([v[0], v[1], v[2], v[0], v[2], v[3]], 6 * q);
+    const a = quads[4 * q], b = quads[4 * q + 1], c = quads[4 * q + 2], d = quads[4 * q + 3];
+    seg[8 * q] = a; seg[8 * q + 1] = b; seg[8 * q + 2] = b; seg[8 * q + 3] = c;
+    seg[8 * q + 4] = c; seg[8 * q + 5] = d; seg[8 * q + 6] = d; seg[8 * q + 7] = a;
+    const ux = positions[3 * c] - positions[3 * a], uy = positions[3 * c + 1] - positions[3 * a + 1], uz = positions[3 * c + 2] - positions[3 * a + 2];
+    const wx = positions[3 * d] - positions[3 * b], wy = positions[3 * d + 1] - positions[3 * b + 1], wz = positions[3 * d + 2] - positions[3 * b + 2];
+    const nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+    vn[3 * a] += nx; vn[3 * a + 1] += ny; vn[3 * a + 2] += nz;
+    vn[3 * b] += nx; vn[3 * b + 1] += ny; vn[3 * b + 2] += nz;
+    vn[3 * c] += nx; vn[3 * c + 1] += ny; vn[3 * c + 2] += nz;
+    vn[3 * d] += nx; vn[3 * d + 1] += ny; vn[3 * d + 2] += nz;
+    const l = Math.sqrt(nx * nx + ny * ny + nz * nz) || 1;
+    qn[3 * q] = nx / l; qn[3 * q + 1] = ny / l; qn[3 * q + 2] = nz / l;
+    corners[0] = a; corners[1] = b; corners[2] = c; corners[3] = a; corners[4] = c; corners[5] = d;
+    for (let k = 0; k < 6; k++) {
+      const v = 3 * corners[k], o = 18 * q + 3 * k;
+      solidPos[o] = positions[v]; solidPos[o + 1] = positions[v + 1]; solidPos[o + 2] = positions[v + 2];
+      solidNormal[o] = qn[3 * q]; solidNormal[o + 1] = qn[3 * q + 1]; solidNormal[o + 2] = qn[3 * q + 2];
+    }
   }
-  const sg = new THREE.BufferGeometry();
-  sg.setAttribute('position', new THREE.BufferAttribute(positions.slice(), 3));
-  sg.setIndex(new THREE.BufferAttribute(tri, 1));
-  sg.computeVertexNormals();
-  const normals = sg.getAttribute('normal').array;
   const lifted = new Float32Array(positions.length);
-  for (let i = 0; i < positions.length; i++) lifted[i] = positions[i] + lift * normals[i];
+  for (let v = 0; v < V; v++) {
+    const l = Math.sqrt(vn[3 * v] ** 2 + vn[3 * v + 1] ** 2 + vn[3 * v + 2] ** 2) || 1;
+    for (let k = 0; k < 3; k++) lifted[3 * v + k] = positions[3 * v + k] + lift * vn[3 * v + k] / l;
+  }
   const lg = new THREE.BufferGeometry();
   lg.setAttribute('position', new THREE.BufferAttribute(lifted, 3));
   lg.setIndex(new THREE.BufferAttribute(seg, 1));
   const lines = new THREE.LineSegments(lg, new THREE.LineBasicMaterial({ color: 0x0b3d91 }));
   lines.name = 'quad-lines';
-  const flat = sg.toNonIndexed();
-  flat.computeVertexNormals();
-  sg.dispose();
+  const flat = new THREE.BufferGeometry();
+  flat.setAttribute('position', new THREE.BufferAttribute(solidPos, 3));
+  flat.setAttribute('normal', new THREE.BufferAttribute(solidNormal, 3));
   const solid = new THREE.Mesh(flat, new THREE.MeshStandardMaterial({
     color: 0xb9cde8, roughness: 0.8, metalness: 0, flatShading: true, side: THREE.DoubleSide,
     polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
   }));
   solid.name = 'quad-solid';
-  return { lines, solid };
+  // The same edges on the quads themselves (the quad-only view), sharing the index buffer's data.
+  const pg = new THREE.BufferGeometry();
+  pg.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+  pg.setIndex(new THREE.BufferAttribute(seg, 1));
+  const plainLines = new THREE.LineSegments(pg, new THREE.LineBasicMaterial({ color: 0x0b3d91 }));
+  plainLines.name = 'quad-lines-plain';
+  return { lines, solid, plainLines };
 }
 
 // A 2×2 checker texture: one unit of uv is one square (uv / 2 per texture repeat).

@@ -396,3 +396,55 @@ TEST(SolveField, CancelStopsTheSolve) {
 
 }  // namespace
 }  // namespace mf
+
+namespace mf {
+namespace {
+
+TEST(SolveField, AssembledSystemIsTheDocumentedEnergy) {
+  // z^H (A + diag d) z = Σ_{interior e} w_e |z_f1 − e^{i N angle_e} z_f0|² + Σ_t d_t |z_t|² for any z,
+  // and the matrix is Hermitian. Both sides sum O(F) terms of size O(max w·|z|²): rounding ≤ F·ε
+  // relative, so 1e-10 relative (F ≤ 1e4 here) leaves a margin of ~10².
+  for (const std::string& path : test::testMeshes(MeshSet::Small)) {
+    Loaded l = load(path);
+    const int F = static_cast<int>(l.mesh.n_faces());
+    const Connection c = perturbedConnection(l.mesh, l.geometry, 21);
+    std::mt19937 rng(22);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::vector<double> d(F);
+    Eigen::VectorXcd z(F);
+    for (int t = 0; t < F; ++t) {
+      d[t] = 0.5 + 0.5 * u(rng);
+      z[t] = std::complex<double>(u(rng), u(rng));
+    }
+    for (const int N : {1, 4}) {
+      const FieldSystemResult s = assembleFieldSystem(l.mesh, l.geometry, c, N, d);
+      ASSERT_TRUE(s.status.ok()) << path << ": " << s.status.message;
+      const Eigen::SparseMatrix<std::complex<double>> H = s.matrix.adjoint();
+      EXPECT_EQ((s.matrix - H).norm(), 0.0) << path;  // entries are set as exact conjugates
+      double energy = 0, scale = 0;
+      for (int e = 0; e < static_cast<int>(l.mesh.n_edges()); ++e) {
+        const auto eh = l.mesh.edge_handle(e);
+        if (l.mesh.is_boundary(eh)) {
+          EXPECT_EQ(s.weight[e], 0.0);
+          continue;
+        }
+        const int f0 = l.mesh.face_handle(l.mesh.halfedge_handle(eh, 0)).idx();
+        const int f1 = l.mesh.face_handle(l.mesh.halfedge_handle(eh, 1)).idx();
+        EXPECT_GT(s.weight[e], 0.0);
+        energy += s.weight[e] * std::norm(z[f1] - std::polar(1.0, N * c.angle[e]) * z[f0]);
+        scale += s.weight[e] * (std::norm(z[f0]) + std::norm(z[f1]));
+      }
+      for (int t = 0; t < F; ++t) {
+        energy += d[t] * std::norm(z[t]);
+        scale += d[t] * std::norm(z[t]);
+      }
+      const std::complex<double> q = z.dot(s.matrix * z);  // z^H P z
+      EXPECT_NEAR(q.real(), energy, 1e-10 * scale) << path << " N=" << N;
+      EXPECT_NEAR(q.imag(), 0.0, 1e-10 * scale) << path << " N=" << N;
+    }
+    EXPECT_FALSE(assembleFieldSystem(l.mesh, l.geometry, c, 4, std::vector<double>(F + 1, 1.0)).status.ok());
+  }
+}
+
+}  // namespace
+}  // namespace mf

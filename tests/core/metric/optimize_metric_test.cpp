@@ -523,8 +523,10 @@ TEST(OptimizeMetric, TestMeshesAutoDesigns) {
       Design d;
       d.autos.features = d.autos.boundary = d.autos.feature_sizing = true;
       const Solved s = solve(lm.mesh, geo, d);
-      ASSERT_TRUE(s.metric.status.ok() || s.metric.status.code == StatusCode::NotConverged)
-          << path << ": " << s.metric.status.message;
+      // Converged: Newton with the second-order terms of the nonlinear residuals (and the 60° bound on
+      // the curve terms' neighbours) reaches the tolerances; Gauss–Newton alone often stalled here.
+      ASSERT_TRUE(s.metric.status.ok()) << path << ": " << s.metric.status.message;
+      EXPECT_TRUE(s.metric.converged) << path;
       expectNonIncreasing(s.metric.energy_history);
       for (const Mat2& L : s.metric.metric.logG) ASSERT_TRUE(L.allFinite()) << path;
       if (!s.constraints.constraints.lengths.empty()) EXPECT_LT(s.metric.energy_final, s.metric.energy_initial) << path;
@@ -533,6 +535,30 @@ TEST(OptimizeMetric, TestMeshesAutoDesigns) {
     }
   }
   EXPECT_GE(covered, 3);  // the three example meshes at least
+}
+
+TEST(MetricConstraints, CurveFiniteDifferenceNeighboursLieWithin60DegreesOfTheNormal) {
+  // E_Ac's rate term (f(t_n) − f(t))/h_n: its weight is 1/h_n² and its tangential leak |s/h_n| for
+  // the offset o = h_n n + s d; the neighbour must satisfy h_n ≥ ½|o| (angle ≤ 60°), otherwise the
+  // term is dropped (fandisk had h_n = 1.5e-6 against |o| ≈ 3e-2 before this bound).
+  int checked = 0;
+  for (const std::string& path : test::testMeshes(test::MeshSet::Small)) {
+    LoadMeshResult lm = loadMeshFromFile(path);
+    ASSERT_TRUE(lm.status.ok()) << path << ": " << lm.status.message;
+    const Geometry geo = geometryOf(lm.mesh);
+    Design d;
+    d.autos.features = d.autos.boundary = true;
+    const MetricConstraintsResult c = buildMetricConstraints(lm.mesh, geo, d);
+    ASSERT_TRUE(c.status.ok()) << path << ": " << c.status.message;
+    for (const CurveConstraint& cc : c.constraints.curves) {
+      if (cc.faceN < 0) continue;
+      const Vec2 o = unfoldedCentroidOffset(lm.mesh, geo, cc.face, cc.edgeN);
+      EXPECT_NEAR(cc.hN, o.dot(cc.n), 1e-12 * o.norm()) << path << " face " << cc.face;
+      EXPECT_GE(cc.hN, 0.5 * o.norm() * (1 - 1e-12)) << path << " face " << cc.face;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0);
 }
 
 }  // namespace

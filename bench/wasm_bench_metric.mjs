@@ -1,0 +1,80 @@
+#!/usr/bin/env node
+// wasm counterpart of bench/bench_metric.cpp: the metric stage (paper Sec. 3, Table 1) in the wasm
+// module under node, one JSON line per mesh with the same keys as `bench_metric --json` where they
+// exist (faces, iterations, converged, time_s = the metric stage's seconds, size_deviation_pct,
+// angle_deviation_deg, energy_final), median of N runs of the whole solve call, metric stage timed by
+// the module's own report (report.timings_s.metric).
+// Usage: node --no-experimental-fetch bench/wasm_bench_metric.mjs [--runs N]
+//          [--auto curvature,features,boundary,sizing] MESH...
+//   MF_WASM_DIST: folder of metricframe_wasm.{js,wasm} (default build/wasm-dist).
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+import { createMetricframeWith } from '../wasm/metricframe-core.js';
+
+const repoDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+const dist = process.env.MF_WASM_DIST ? path.resolve(process.env.MF_WASM_DIST) : path.join(repoDir, 'build', 'wasm-dist');
+
+function parseArgs(argv) {
+  const o = { runs: 1, auto: 'curvature', meshes: [] };
+  for (let i = 0; i < argv.length; ++i) {
+    const a = argv[i];
+    if (a === '--runs') o.runs = Number(argv[++i]);
+    else if (a === '--auto') o.auto = String(argv[++i] ?? '');
+    else if (a.startsWith('-')) throw new Error(`unknown option ${a}`);
+    else o.meshes.push(a);
+  }
+  if (!Number.isInteger(o.runs) || o.runs < 1) throw new Error('--runs must be a positive integer');
+  if (o.meshes.length === 0) throw new Error('no mesh given');
+  return o;
+}
+
+const median = (v) => {
+  const s = [...v].sort((a, b) => a - b);
+  const m = s.length >> 1;
+  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
+};
+
+async function main() {
+  const o = parseArgs(process.argv.slice(2));
+  const js = path.join(dist, 'metricframe_wasm.js');
+  const wasm = path.join(dist, 'metricframe_wasm.wasm');
+  if (!fs.existsSync(js) || !fs.existsSync(wasm)) throw new Error(`${dist} has no metricframe_wasm.js/.wasm: build the wasm module or set MF_WASM_DIST`);
+  const factory = (await import(pathToFileURL(js).href)).default;
+  const mf = await createMetricframeWith(factory, { wasmBinary: fs.readFileSync(wasm), moduleUrl: pathToFileURL(js).href });
+  const want = (k) => o.auto.split(',').includes(k);
+  const auto = {};
+  if (want('curvature')) auto.curvature = true;
+  if (want('features')) auto.features = true;
+  if (want('boundary')) auto.boundary = true;
+  if (want('sizing')) auto.feature_sizing = true;
+  const design = { format: 'metricframe-design', version: 1, auto };
+  for (const file of o.meshes) {
+    const name = path.basename(file);
+    try {
+      const mesh = mf.loadMesh(new Uint8Array(fs.readFileSync(file)), name);
+      const times = [];
+      let report;
+      for (let i = 0; i < o.runs; ++i) {
+        report = mf.solve(design, { metric: true }).report;
+        times.push(report.timings_s.metric);
+      }
+      const m = report.metric ?? {};
+      console.log(JSON.stringify({
+        bench: 'metric_wasm', mesh: name, faces: mesh.report?.mesh?.faces ?? mesh.faces, design: o.auto, runs: o.runs,
+        time_s: +median(times).toFixed(6), iterations: m.iterations, converged: m.converged,
+        energy_final: m.energy_final, size_deviation_pct: m.size_deviation_pct, angle_deviation_deg: m.angle_deviation_deg,
+        memory: mf.memory(),
+      }));
+    } catch (e) {
+      console.log(JSON.stringify({ bench: 'metric_wasm', mesh: name, error: e.message }));
+    }
+  }
+  mf.dispose();
+}
+
+main().catch((e) => {
+  console.error(`wasm_bench_metric: ${e.message}`);
+  process.exit(2);
+});

@@ -1,0 +1,85 @@
+// repairQuadHoles: turns the quads extracted from a locally bad integer-grid map into a valid
+// pure-quad mesh (paper Sec. 5.1 asks for libQEx's robust extraction; Ebke et al. 2013 and Bommes
+// et al. 2013 explain why a map with fold-overs has no clean grid there). Written here:
+//
+//  1. Seeds: input faces where the map is bad (folded faces, traces that fail, grid faces that are
+//     not quads, unpaired grid edges). They are grown by `seed_rings` vertex rings; every quad
+//     whose edges cross a grown seed face is removed, and so is every quad that is inverted on the
+//     surface (scaled Jacobian ≤ kMinKeptJacobian), that shares a directed edge with another, or
+//     that sits at a vertex with more than one fan. Islands (components of kept quads that are not
+//     the largest of their input component) are removed too, so every hole is a disk.
+//  2. Hole loops: the boundary of the kept quads, minus the edges on the input boundary. Where a
+//     hole reaches the input boundary, the missing piece of the boundary is walked on the input
+//     mesh and new vertices are placed on it (at its corners and by arc length), so the boundary is
+//     kept on quad edges. A quad disk has an even boundary (4Q = 2E_inner + E_boundary), so an odd
+//     closed loop is merged with another (odd, or boundary-touching) loop by removing the shortest
+//     strip of quads between them, which keeps the parity sum even.
+//  3. Fill: the loop, projected to its best-fit plane (or, when that is not a simple polygon,
+//     mapped to a circle by arc length), is split recursively by chords with interior vertices
+//     (parity chosen so both sides stay even) until only quads are left; chords start preferably
+//     at flat or reflex corners (which need an inner edge). Several topologies are generated
+//     (greedy, then randomised among the best chords) and ranked by their planar embedding. Interior vertices are smoothed (uniform Laplacian), projected to the closest point of
+//     the input surface near the hole and untangled by a local search that maximises the smallest
+//     scaled Jacobian of their quads. The best candidate with every scaled Jacobian above
+//     kMinFillJacobian is kept; if none is valid, the hole is grown by one ring of quads and tried
+//     again (up to `max_rounds`).
+// Every repaired region is reported (its input faces, why, how many quads were removed and
+// filled): the output there is a valid quad patch, not the field-aligned grid. What cannot be given
+// back is reported in `unrepaired`: "repair_failed" (holes left open after max_rounds, or input
+// components without any valid grid quad, e.g. a map folded almost everywhere), "not_closed".
+// Known limit: a sharp feature curve crossing a hole is not rebuilt inside the patch (seeds grow
+// only across non-feature edges and traces along feature edges count for neither side, so holes
+// usually stop at features; when they do not, the patch smooths over the feature).
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/common/types.h"
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+
+namespace mf {
+
+struct QuadMesh;
+struct QuadProblem;
+
+// The quads straight from the integer-grid map, with what the repair needs to know about them.
+struct QuadDraft {
+  std::vector<Vec3> positions;                   // #QV
+  std::vector<int> sourceFace;                   // #QV: an input face the vertex lies on
+  std::vector<int> boundaryHalfedge;             // #QV: face-side input boundary halfedge the vertex lies on (-1: not on the boundary)
+  std::vector<double> boundaryParam;             // #QV: position along boundaryHalfedge in [0, 1) (0: at its from-vertex)
+  std::vector<std::array<int, 4>> quads;         // #Q, counter-clockwise seen from outside
+  std::vector<std::array<bool, 4>> boundaryEdge; // #Q: edge quads[q][k] → quads[q][k+1] lies on the input boundary
+  std::vector<std::vector<int>> footprint;       // #Q: input faces the quad's edges cross
+  std::vector<int> seedFaces;                    // input faces where the map is bad
+  std::vector<int> seedReason;                   // #seedFaces: index into seedKinds
+  std::vector<std::string> seedKinds;            // problem kinds ("fold_over", "trace_into_fold", …)
+};
+
+struct RepairQuadHolesOptions {
+  int seed_rings = 1;     // rings (two steps across non-feature edges each) the bad faces are grown by before quads are removed
+  int max_rounds = 12;    // rounds of (remove, find loops, fill); each failed fill grows its hole by one ring
+  int fill_candidates = 32;  // patch topologies tried per hole (greedy, then randomised chord choices)
+};
+
+struct RepairQuadHolesResult {
+  Status status;
+  std::vector<Vec3> positions;               // compacted: only vertices of the output quads
+  std::vector<int> sourceFace;
+  std::vector<std::array<int, 4>> quads;
+  std::vector<QuadProblem> repairs;          // one per filled region (kind "repaired_region")
+  std::vector<QuadProblem> unrepaired;       // holes left open, with where and why
+};
+
+RepairQuadHolesResult repairQuadHoles(const Mesh& mesh, const Geometry& geometry, const QuadDraft& draft,
+                                      const RepairQuadHolesOptions& options = {});
+
+// Scaled Jacobian of quad corner k (sin of the corner angle, signed by n): the measure of
+// measureQuadQuality, where n is the quad's diagonal normal turned to agree with `surfaceNormal`.
+double quadCornerScaledJacobian(const std::vector<Vec3>& positions, const std::array<int, 4>& quad, int k,
+                                const Vec3& surfaceNormal);
+
+}  // namespace mf

@@ -1,0 +1,189 @@
+// nestedDissectionOrdering and the SupernodalCholesky options (ordering, threads).
+// Tolerances: as in supernodal_cholesky_test.cpp — Cholesky is backward stable, ‖A x − b‖ ≤
+// c·n·ε·‖A‖‖x‖ (Higham, Thm 10.4); for these grids (κ ≤ 8/shift ≤ 1e3, n ≤ 2.3e4) c·n·ε·κ ≤ 1e-8·c,
+// and 1e-10 on the relative residual leaves a margin of ~10² over n·ε (the bound is far from tight
+// for a Laplacian: measured residuals are ~1e-15).
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <complex>
+#include <random>
+
+#include "core/linalg/nested_dissection.h"
+#include "core/linalg/supernodal_cholesky.h"
+
+namespace mf {
+namespace {
+
+using Complex = std::complex<double>;
+template <typename T>
+using Sparse = Eigen::SparseMatrix<T, Eigen::ColMajor, int>;
+
+// a×b grid graph (4-neighbours), vertex x + a·y at the point (x, y, 0).
+struct Grid {
+  AdjacencyGraph graph;
+  std::vector<Vec3> points;
+};
+Grid grid(int a, int b) {
+  Grid g;
+  for (int y = 0; y < b; ++y)
+    for (int x = 0; x < a; ++x) {
+      if (x > 0) g.graph.adjacency.push_back(x - 1 + a * y);
+      if (x + 1 < a) g.graph.adjacency.push_back(x + 1 + a * y);
+      if (y > 0) g.graph.adjacency.push_back(x + a * (y - 1));
+      if (y + 1 < b) g.graph.adjacency.push_back(x + a * (y + 1));
+      g.graph.start.push_back(static_cast<int>(g.graph.adjacency.size()));
+      g.points.emplace_back(x, y, 0);
+    }
+  return g;
+}
+
+// Hermitian positive definite connection Laplacian on the grid graph: random unit phases, shift.
+Sparse<Complex> laplacian(const AdjacencyGraph& g, double shift, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> angle(0, 6.283185307179586);
+  std::vector<Eigen::Triplet<Complex>> trip;
+  for (int v = 0; v < g.vertices(); ++v) {
+    trip.emplace_back(v, v, Complex(shift, 0));
+    for (int p = g.start[v]; p < g.start[v + 1]; ++p) {
+      const int u = g.adjacency[p];
+      if (u <= v) continue;
+      const Complex r = std::polar(1.0, angle(rng));
+      trip.emplace_back(v, v, 1.0);
+      trip.emplace_back(u, u, 1.0);
+      trip.emplace_back(u, v, -r);
+      trip.emplace_back(v, u, -std::conj(r));
+    }
+  }
+  Sparse<Complex> A(g.vertices(), g.vertices());
+  A.setFromTriplets(trip.begin(), trip.end());
+  A.makeCompressed();
+  return A;
+}
+
+Eigen::VectorXcd randomVector(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g;
+  Eigen::VectorXcd b(n);
+  for (int i = 0; i < n; ++i) b[i] = Complex(g(rng), g(rng));
+  return b;
+}
+
+bool isPermutation(std::vector<int> order, int n) {
+  if (static_cast<int>(order.size()) != n) return false;
+  std::sort(order.begin(), order.end());
+  for (int i = 0; i < n; ++i)
+    if (order[i] != i) return false;
+  return true;
+}
+
+TEST(NestedDissection, OrderIsAPermutationWithSmallSeparators) {
+  const Grid g = grid(80, 40);
+  const int n = g.graph.vertices();
+  for (const bool geometric : {false, true}) {
+    const OrderingResult r = nestedDissectionOrdering(g.graph, {}, geometric ? &g.points : nullptr);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    EXPECT_TRUE(isPermutation(r.order, n)) << "geometric " << geometric;
+    // 3200 vertices, leaves of ≤ 200: at least 3200/200 − 1 splits.
+    EXPECT_GE(r.separators, n / 200 - 1);
+    // A level of a breadth-first search of an a×b grid has ≤ a + b vertices, and a plane cut's
+    // one-sided boundary of a grid part has at most (its width + its height) vertices.
+    EXPECT_LE(r.largestSeparator, 80 + 40);
+    if (geometric) {
+      // The first cut is across the long axis at the median x = 40: its separator (eliminated
+      // last) is the column x = 39 or x = 40.
+      EXPECT_TRUE(r.order.back() % 80 == 39 || r.order.back() % 80 == 40) << r.order.back();
+    }
+  }
+}
+
+TEST(NestedDissection, DisconnectedAndDegenerateGraphs) {
+  // Two grids side by side without edges between them, plus isolated vertices and a clique.
+  Grid a = grid(30, 30);
+  AdjacencyGraph g = a.graph;
+  const int base = g.vertices();
+  for (int v = 0; v < a.graph.vertices(); ++v) {
+    for (int p = a.graph.start[v]; p < a.graph.start[v + 1]; ++p) g.adjacency.push_back(a.graph.adjacency[p] + base);
+    g.start.push_back(static_cast<int>(g.adjacency.size()));
+  }
+  for (int k = 0; k < 5; ++k) g.start.push_back(static_cast<int>(g.adjacency.size()));  // isolated
+  const int cliqueStart = g.vertices();
+  for (int i = 0; i < 300; ++i) {
+    for (int j = 0; j < 300; ++j)
+      if (j != i) g.adjacency.push_back(cliqueStart + j);
+    g.start.push_back(static_cast<int>(g.adjacency.size()));
+  }
+  const OrderingResult r = nestedDissectionOrdering(g);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_TRUE(isPermutation(r.order, g.vertices()));
+  // Malformed input is refused, not read out of bounds.
+  AdjacencyGraph bad = grid(4, 4).graph;
+  bad.adjacency[3] = 99;
+  EXPECT_FALSE(nestedDissectionOrdering(bad).status.ok());
+  std::vector<Vec3> wrongCount(3, Vec3::Zero());
+  EXPECT_FALSE(nestedDissectionOrdering(grid(4, 4).graph, {}, &wrongCount).status.ok());
+}
+
+TEST(NestedDissection, FactorisationSolvesAndReportsItsFill) {
+  const Grid g = grid(70, 50);
+  const Sparse<Complex> A = laplacian(g.graph, 1e-2, 1);
+  const Eigen::VectorXcd b = randomVector(A.rows(), 2);
+  CholeskyOptions nd;
+  nd.ordering = CholeskyOrdering::NestedDissection;
+  for (const bool geometric : {false, true}) {
+    SupernodalCholesky<Complex> chol(nd);
+    ASSERT_TRUE((geometric ? chol.analyzePattern(A, g.points) : chol.analyzePattern(A)).ok());
+    EXPECT_TRUE(chol.nestedDissection());
+    ASSERT_TRUE(chol.factorize(A).ok());
+    const Eigen::VectorXcd x = chol.solve(b);
+    EXPECT_LT((A * x - b).norm() / b.norm(), 1e-10) << "geometric " << geometric;
+    // The fill: at least A's lower triangle, at most the panels (which add explicit zeros).
+    EXPECT_GE(chol.factorEntries(), (A.nonZeros() + A.rows()) / 2);
+    EXPECT_LE(chol.factorEntries(), chol.storedEntries());
+    EXPECT_GT(chol.factorFlops(), static_cast<double>(chol.factorEntries()));
+  }
+  // With minimum degree the reported fill is nnz(L) exactly: Eigen's simplicial LLT orders by the
+  // same AMD on the same pattern (our elimination-tree postorder does not change the fill).
+  SupernodalCholesky<Complex> amd;
+  ASSERT_TRUE(amd.compute(A).ok());
+  EXPECT_FALSE(amd.nestedDissection());
+  Eigen::SimplicialLLT<Sparse<Complex>> ref(A);
+  ASSERT_EQ(ref.info(), Eigen::Success);
+  EXPECT_EQ(amd.factorEntries(), ref.matrixL().nestedExpression().nonZeros());
+}
+
+TEST(SupernodalCholeskyThreads, ResultDoesNotDependOnTheThreadCount) {
+  // 150×150 grid: about 5e7 multiply-adds, above the threshold for a second thread.
+  const Grid g = grid(150, 150);
+  const Sparse<Complex> A = laplacian(g.graph, 1e-1, 3);
+  const Eigen::VectorXcd b = randomVector(A.rows(), 4);
+  Eigen::VectorXcd x1;
+  for (const int threads : {1, 2}) {
+    CholeskyOptions o;
+    o.threads = threads;
+    SupernodalCholesky<Complex> chol(o);
+    ASSERT_TRUE(chol.compute(A).ok());
+#ifdef __EMSCRIPTEN__
+    EXPECT_EQ(chol.threadsUsed(), 1);
+#else
+    EXPECT_EQ(chol.threadsUsed(), threads);
+#endif
+    const Eigen::VectorXcd x = chol.solve(b);
+    EXPECT_LT((A * x - b).norm() / b.norm(), 1e-10);
+    if (threads == 1) x1 = x;
+    else EXPECT_EQ((x - x1).cwiseAbs().maxCoeff(), 0.0);  // bitwise: the same sums in the same order
+  }
+  // A failing pivot inside a thread's subtree is reported like the serial one.
+  Sparse<Complex> bad = A;
+  bad.coeffRef(5, 5) = -1.0;
+  CholeskyOptions o;
+  o.threads = 2;
+  SupernodalCholesky<Complex> chol(o);
+  const Status s = chol.compute(bad);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message.find("not positive definite"), std::string::npos) << s.message;
+}
+
+}  // namespace
+}  // namespace mf

@@ -1,0 +1,260 @@
+// Seamless integer-grid parameterization (paper Sec. 5.1, Eq. 9; core/quads/parameterize.h): the
+// integer conditions after rounding, the transitions' consistency around every vertex, the exactness
+// of the low-rank (Schur-complement) rounding updates against refactorizing after every rounding,
+// and fold-free maps where an exact grid exists.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/field/connection.h"
+#include "core/field/solve_field.h"
+#include "core/geometry/geometry.h"
+#include "core/mesh/load_mesh.h"
+#include "core/quads/cut_graph.h"
+#include "core/quads/parameterize.h"
+#include "test_meshes.h"
+
+namespace mf {
+namespace {
+
+int cornerOf(const Mesh& mesh, Mesh::HalfedgeHandle h) {
+  auto h0 = mesh.halfedge_handle(mesh.face_handle(h));
+  if (h == h0) return 0;
+  if (h == mesh.next_halfedge_handle(h0)) return 1;
+  return 2;
+}
+
+struct Case {
+  std::string name;
+  Mesh mesh;
+  Geometry geometry;
+  CutGraph cut;
+};
+
+// A field aligned to the features and boundaries (as the quads tests build it), its cut graph.
+bool buildCase(const std::string& path, Case& out) {
+  auto loaded = loadMeshFromFile(path);
+  if (!loaded.status.ok()) return false;
+  auto geo = computeGeometry(loaded.mesh);
+  if (!geo.status.ok()) return false;
+  std::vector<DirectionConstraint> constraints;
+  for (auto e : loaded.mesh.edges()) {
+    if (!geo.geometry.boundary[e.idx()] && !geo.geometry.feature[e.idx()]) continue;
+    for (int side = 0; side < 2; ++side) {
+      auto h = loaded.mesh.halfedge_handle(e, side);
+      if (loaded.mesh.is_boundary(h)) continue;
+      int f = loaded.mesh.face_handle(h).idx();
+      auto a = loaded.mesh.point(loaded.mesh.from_vertex_handle(h)), b = loaded.mesh.point(loaded.mesh.to_vertex_handle(h));
+      Vec3 d(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+      constraints.push_back({f, Vec2(d.dot(geo.geometry.e1[f]), d.dot(geo.geometry.e2[f])).normalized(), 1.0});
+    }
+  }
+  FieldOptions fo;
+  fo.symmetry = 4;
+  auto field = solveField(loaded.mesh, geo.geometry, euclideanConnection(geo.geometry), constraints, fo);
+  if (!field.status.ok()) return false;
+  auto cut = computeCutGraph(loaded.mesh, geo.geometry, field.field);
+  if (!cut.status.ok()) return false;
+  out.name = path.substr(path.find_last_of('/') + 1);
+  out.mesh = std::move(loaded.mesh);
+  out.geometry = std::move(geo.geometry);
+  out.cut = std::move(cut.cut);
+  return true;
+}
+
+// The small meshes of the suite (examples always, shared ones when present), up to 4k faces.
+std::vector<Case>& cases() {
+  static std::vector<Case> all = [] {
+    std::vector<Case> v;
+    for (const std::string& path : test::testMeshes(test::MeshSet::Small)) {
+      Case c;
+      if (buildCase(path, c) && c.mesh.n_faces() <= 4000) v.push_back(std::move(c));
+    }
+    return v;
+  }();
+  return all;
+}
+
+// |uv| stays below ~1e3 here (a few hundred quads), so rounding errors of the exact identities
+// below are ~1e3 · 1e-16 · (condition of the reduced system ~1e8 from the gauge spring) ≈ 1e-5 in
+// the worst case; the direct solves do far better in practice. 1e-6 separates "exact" from "off by
+// a fraction of a quad" (an integer condition missed by rounding is off by ≥ 1e-3 typically).
+constexpr double kExact = 1e-6;
+
+TEST(Parameterize, IntegerConditionsHoldAfterRounding) {
+  ASSERT_FALSE(cases().empty());
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    ParameterizeOptions po;
+    po.target_quads = 400;
+    auto r = parameterize(c.mesh, c.geometry, c.cut, po);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    EXPECT_EQ(r.unroundable, 0);
+    EXPECT_LT(r.maxIntegerResidual, kExact);
+    EXPECT_EQ(r.integerVariables, r.freeIntegers);
+    std::printf("[parameterize] %s: %d free unknowns, %d integers, %d factorizations, folds %d -> %zu, %.3f s\n",
+                c.name.c_str(), r.freeVariables, r.freeIntegers, r.solves, r.foldsBeforeRounding,
+                r.map.flippedFaces.size(), r.seconds);
+    // Every singular vertex sits on an integer point, in every face around it.
+    for (auto vh : c.mesh.vertices()) {
+      if (c.cut.singularity[vh.idx()] == 0) continue;
+      for (auto oh : c.mesh.voh_range(vh)) {
+        if (c.mesh.is_boundary(oh)) continue;
+        Vec2 u = r.map.uv[c.mesh.face_handle(oh).idx()][cornerOf(c.mesh, oh)];
+        EXPECT_NEAR(u.x(), std::round(u.x()), kExact) << "singular vertex " << vh.idx();
+        EXPECT_NEAR(u.y(), std::round(u.y()), kExact) << "singular vertex " << vh.idx();
+      }
+    }
+    // Across every interior edge, both endpoints map by the edge's transition with an integer
+    // translation (map.translation is rounded: the uv must agree with it exactly).
+    for (auto eh : c.mesh.edges()) {
+      if (c.mesh.is_boundary(eh)) continue;
+      int e = eh.idx();
+      auto h0 = c.mesh.halfedge_handle(eh, 0), h1 = c.mesh.halfedge_handle(eh, 1);
+      int f0 = c.mesh.face_handle(h0).idx(), f1 = c.mesh.face_handle(h1).idx();
+      const std::array<std::pair<Vec2, Vec2>, 2> ends{
+          std::make_pair(r.map.uv[f0][cornerOf(c.mesh, h0)], r.map.uv[f1][cornerOf(c.mesh, c.mesh.next_halfedge_handle(h1))]),
+          std::make_pair(r.map.uv[f0][cornerOf(c.mesh, c.mesh.next_halfedge_handle(h0))], r.map.uv[f1][cornerOf(c.mesh, h1)])};
+      for (const auto& [u0, u1] : ends) {
+        Vec2 mapped = rotateQuarter(u0, r.map.rotation[e]) + r.map.translation[e];
+        EXPECT_LT((mapped - u1).norm(), kExact) << "edge " << e;
+      }
+      if (!r.map.cut[e]) EXPECT_EQ(r.map.translation[e], Vec2::Zero());
+    }
+  }
+}
+
+TEST(Parameterize, TransitionsComposeToTheSingularityAroundEveryVertex) {
+  // Around an interior vertex, composing the transitions of the edges crossed counter-clockwise
+  // gives Rot(s·90°) with s its singularity index (identity for a regular vertex), and the
+  // composition fixes the vertex's own uv: for a regular vertex the composed translation is 0.
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    ParameterizeOptions po;
+    po.target_quads = 400;
+    auto r = parameterize(c.mesh, c.geometry, c.cut, po);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    for (auto vh : c.mesh.vertices()) {
+      if (c.mesh.is_boundary(vh)) continue;
+      int rot = 0;
+      Vec2 trans = Vec2::Zero();  // composed map: u ↦ Rot(rot) u + trans, from the first face's chart
+      // Walk the fan counter-clockwise: from face(h) across edge(prev(h)) to the next face.
+      Mesh::HalfedgeHandle h0 = *c.mesh.voh_range(vh).begin(), h = h0;
+      const Vec2 start = r.map.uv[c.mesh.face_handle(h0).idx()][cornerOf(c.mesh, h0)];
+      do {
+        auto crossed = c.mesh.prev_halfedge_handle(h);
+        int e = c.mesh.edge_handle(crossed).idx();
+        int from = c.mesh.face_handle(h).idx();
+        int f0 = c.mesh.face_handle(c.mesh.halfedge_handle(Mesh::EdgeHandle(e), 0)).idx();
+        int re = r.map.rotation[e];
+        Vec2 te = r.map.translation[e];
+        if (from != f0) {  // crossing f1 → f0: the inverse u0 = Rot(−r)(u1 − t)
+          te = -rotateQuarter(te, -re);
+          re = -re;
+        }
+        trans = rotateQuarter(trans, re) + te;
+        rot += re;
+        h = c.mesh.opposite_halfedge_handle(crossed);
+      } while (h != h0);
+      int s = ((rot % 4) + 4) % 4;
+      int expected = ((c.cut.singularity[vh.idx()] % 4) + 4) % 4;
+      ASSERT_EQ(s, expected) << "vertex " << vh.idx();
+      Vec2 image = rotateQuarter(start, rot) + trans;
+      EXPECT_LT((image - start).norm(), kExact) << "vertex " << vh.idx();
+      if (expected == 0) EXPECT_EQ(trans, Vec2::Zero()) << "vertex " << vh.idx();
+    }
+  }
+}
+
+TEST(Parameterize, LowRankRoundingMatchesRefactorizingEveryStep) {
+  // Fixing a rounded unknown moves the constrained minimizer by a multiple of the constrained
+  // response w (a rank-one downdate of the constrained inverse); composing these updates over up to
+  // refactor_every roundings must give the same map as a fresh factorization after each rounding.
+  // Same decisions (same order, same integers) ⇒ same map up to the solves' rounding error, which is
+  // ~cond(K)·1e-16·|uv| (see kExact). Two meshes with singularities keep the runtime small.
+  int compared = 0;
+  for (const Case& c : cases()) {
+    if (c.name != "bob_small.obj" && c.name != "cat_head.obj") continue;
+    SCOPED_TRACE(c.name);
+    ParameterizeOptions fast, slow;
+    fast.target_quads = slow.target_quads = 300;
+    fast.refactor_every = 64;
+    slow.refactor_every = 1;
+    fast.stiffen_while_rounding = slow.stiffen_while_rounding = false;  // it is tied to the refactorizations
+    auto a = parameterize(c.mesh, c.geometry, c.cut, fast);
+    auto b = parameterize(c.mesh, c.geometry, c.cut, slow);
+    ASSERT_TRUE(a.status.ok() && b.status.ok());
+    EXPECT_LT(a.solves, b.solves);  // the point of the low-rank updates
+    double maxDiff = 0;
+    for (std::size_t t = 0; t < a.map.uv.size(); ++t)
+      for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - b.map.uv[t][k]).norm());
+    EXPECT_LT(maxDiff, kExact);
+    ++compared;
+  }
+  EXPECT_GE(compared, 1);  // bob_small ships with the examples
+}
+
+TEST(Parameterize, FactorizationsAreFewPerRounding) {
+  // One factorization up front, at most one per refactor_every roundings, one final and the
+  // stiffening rounds (≤ 2 per round, before and after rounding); every other rounding is one
+  // back-solve.
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    ParameterizeOptions po;
+    po.target_quads = 400;
+    auto r = parameterize(c.mesh, c.geometry, c.cut, po);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    int bound = 2 + r.integerVariables / po.refactor_every + 4 * po.stiffening_rounds;
+    EXPECT_LE(r.solves, bound);
+    EXPECT_EQ(r.backSolves, r.integerVariables);
+    EXPECT_LE(r.freeVariables, 2 * static_cast<int>(c.mesh.n_vertices()) + 2 * static_cast<int>(c.mesh.n_edges()));
+  }
+}
+
+TEST(Parameterize, NoFoldsWhereAnExactGridExists) {
+  // The cube with its axis frames and a flat plate with a constant frame: the continuous minimizer
+  // is already a grid map (J = F⁻¹/h everywhere), so rounding moves nothing and no face folds.
+  auto loaded = loadMeshFromFile(test::examplesDir() + "/cube.obj");
+  ASSERT_TRUE(loaded.status.ok());
+  auto geo = computeGeometry(loaded.mesh);
+  ASSERT_TRUE(geo.status.ok());
+  FrameField field;
+  field.symmetry = 4;
+  field.frame.resize(loaded.mesh.n_faces());
+  field.angle.assign(loaded.mesh.n_faces(), 0);
+  for (auto f : loaded.mesh.faces()) {
+    int t = f.idx();
+    const Vec3& n = geo.geometry.normal[t];
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(n[k]) > std::abs(n[axis])) axis = k;
+    Vec3 a = Vec3::Unit((axis + 1) % 3), bb = n.cross(a);
+    field.frame[t][0] = Vec2(a.dot(geo.geometry.e1[t]), a.dot(geo.geometry.e2[t]));
+    field.frame[t][1] = Vec2(bb.dot(geo.geometry.e1[t]), bb.dot(geo.geometry.e2[t]));
+  }
+  auto cut = computeCutGraph(loaded.mesh, geo.geometry, field);
+  ASSERT_TRUE(cut.status.ok());
+  for (int k = 1; k <= 3; ++k) {
+    ParameterizeOptions po;
+    po.quad_size = 2.0 / k;
+    auto r = parameterize(loaded.mesh, geo.geometry, cut.cut, po);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    EXPECT_TRUE(r.map.flippedFaces.empty()) << r.map.flippedFaces.size() << " folds, k = " << k;
+    EXPECT_EQ(r.foldsBeforeRounding, 0);
+    EXPECT_EQ(r.unroundable, 0);
+    EXPECT_LT(r.energy, 1e-12);  // J = F⁻¹/h exactly: Eq. 9 vanishes up to rounding
+  }
+  for (const Case& c : cases())
+    if (c.name == "flat_plate_holes.off") {
+      ParameterizeOptions po;
+      po.target_quads = 600;
+      auto r = parameterize(c.mesh, c.geometry, c.cut, po);
+      ASSERT_TRUE(r.status.ok()) << r.status.message;
+      EXPECT_TRUE(r.map.flippedFaces.empty()) << r.map.flippedFaces.size() << " folds on flat_plate_holes";
+    }
+}
+
+}  // namespace
+}  // namespace mf

@@ -1,0 +1,214 @@
+// Extended browser tests on the shared meshes (../shared/meshes beside the repository; defined only
+// when that folder exists, like the native tests' testMeshes(MeshSet)):
+//   * igea (268,686 faces): load through the file picker and first frame — the issue's target is 3 s —
+//     then a short orbit with the mouse, reporting frame intervals and render() times (reported as
+//     annotations and on the console, never asserted: timings on a shared 2-core machine are noise).
+//   * Fig. 8 of the paper by hand on fandisk: feature curves from the dihedral slider, a few directions,
+//     two scale regions painted with the brush, quads at a coarse density; the solve is followed and
+//     cancelled after a budget (MF_E2E_FULL=1: waited for, quads checked — ~4 min today).
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { test, expect } from '@playwright/test';
+import { collectErrors, state, openApp } from './helpers.js';
+
+const sharedMeshes = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../../shared/meshes');
+const have = (name) => fs.existsSync(path.join(sharedMeshes, name));
+const median = (xs) => { const s = xs.slice().sort((a, b) => a - b); return s.length ? s[s.length >> 1] : NaN; };
+const report = (what, text) => { console.log(`[extended] ${what}: ${text}`); test.info().annotations.push({ type: what, description: text }); };
+
+// Loads a shared mesh through the file input like a user; → ms from the pick to the first frame drawn.
+async function loadShared(page, name) {
+  const t0 = await page.evaluate(() => performance.now());
+  await page.setInputFiles('#file-input', path.join(sharedMeshes, name));
+  await page.waitForFunction((n) => {
+    const s = window.__metricframe.state;
+    return s.busy === null && (s.error !== null || (s.mesh?.name === n && s.loadTimes && s.frameLog.some((f) => f.at > s.loadTimes.started_at)));
+  }, name, { timeout: 120_000 });
+  const s = await state(page);
+  expect(s.error, `${name} loads`).toBeNull();
+  const first = s.frameLog.find((f) => f.at > s.loadTimes.started_at);
+  return { ms: first.at - t0, state: s, first };
+}
+
+// Orbit: press on the model and drag in small steps, ~60 moves a second; every move asks for one frame.
+async function orbit(page, midShot = null) {
+  const framesBefore = (await state(page)).frames;
+  const box = await page.locator('#viewport canvas').boundingBox();
+  const x = box.x + box.width / 2, y = box.y + box.height / 2;
+  await page.mouse.move(x, y);
+  await page.mouse.down();
+  for (let i = 1; i <= 24; i++) { await page.mouse.move(x + 8 * i, y + 2 * i); await page.waitForTimeout(16); }
+  if (midShot) await page.screenshot({ path: midShot });   // what the user sees while dragging
+  await page.mouse.up();
+  await page.waitForTimeout(300);
+  const after = await state(page);
+  const log = after.frameLog.slice(-(after.frames - framesBefore));
+  expect(log.length, 'the orbit drew frames').toBeGreaterThan(5);
+  const intervals = log.slice(1).map((f, i) => f.at - log[i].at);
+  const renders = log.map((f) => f.render_ms);
+  return { log, intervals, renders, frames: log.length, median: median(intervals), max: Math.max(...intervals) };
+}
+
+if (have('igea.obj')) {
+  test('igea (268k faces): load and first frame, then orbit frame times', async ({ page }) => {
+    const errors = collectErrors(page);
+    await openApp(page, '?mesh=cube');
+    const baseline = await orbit(page);   // the same orbit on the 12-triangle cube: this machine's floor
+    report('cube orbit (baseline)', `${baseline.frames} frames; interval median ${baseline.median.toFixed(1)} ms, max ${baseline.max.toFixed(1)} ms`);
+    await page.evaluate(() => {
+      window.__longTasks = [];
+      new PerformanceObserver((list) => { for (const e of list.getEntries()) window.__longTasks.push(e.duration); }).observe({ type: 'longtask' });
+    });
+    const { ms, state: s, first } = await loadShared(page, 'igea.obj');
+    expect(s.mesh.faces).toBe(268686);
+    const lt = s.loadTimes;
+    report('igea load', `${(ms / 1000).toFixed(2)} s from the file pick to the first frame (worker ${lt.worker_ms.toFixed(0)} ms, ` +
+      `face info ${lt.info_ms.toFixed(0)} ms, scene ${lt.draw_ms.toFixed(0)} ms, first render() ${first.render_ms.toFixed(0)} ms)`);
+    const loadTasks = await page.evaluate(() => window.__longTasks.splice(0));
+
+    const o = await orbit(page, 'tests/e2e/screenshots/igea-orbit.png');
+    const intervals = o.intervals, renders = o.renders, log = o.log;
+    const orbitTasks = await page.evaluate(() => window.__longTasks.splice(0));
+    report('igea orbit', `${log.length} frames; interval median ${median(intervals).toFixed(1)} ms, max ${Math.max(...intervals).toFixed(1)} ms; ` +
+      `render() median ${median(renders).toFixed(1)} ms, max ${Math.max(...renders).toFixed(1)} ms; long tasks during load ` +
+      `${loadTasks.length} (max ${Math.max(0, ...loadTasks).toFixed(0)} ms), during orbit ${orbitTasks.length} (max ${Math.max(0, ...orbitTasks).toFixed(0)} ms)`);
+    await page.screenshot({ path: 'tests/e2e/screenshots/igea.png' });
+    expect(errors).toEqual([]);
+  });
+}
+
+// The paper's Fig. 8 on fandisk, by hand: everything through the page's controls with the mouse and
+// keyboard, as a user would do it. The solve of this design is slow today (wasm on 2 shared, loaded
+// cores, 2026-12-13: 238 s in the page — the metric's Gauss–Newton 202 s, its 50 iterations without
+// converging, the parameterization 30 s — giving 276 quads), so by default the test follows the solve
+// through the page's progress bar for kFandiskBudgetMs, then cancels it with the Cancel button and
+// checks that the design survived; it reports how far the solve got. MF_E2E_FULL=1 waits for the quads
+// instead (up to kFandiskFullTimeoutMs), checks that they came out and reports the quality the page shows.
+const kFandiskQuads = 400;            // coarse: the parameterization's cost grows with the density
+const kFandiskBudgetMs = 20_000;   // enough to see the metric stage start; keeps the extended suite short
+const kFandiskFullTimeoutMs = 40 * 60_000;
+const kFull = process.env.MF_E2E_FULL === '1';
+if (have('fandisk.off')) {
+  test(`Fig. 8 by hand on fandisk: feature curves, directions, two scale regions, quads${kFull ? '' : ' (solve followed, then cancelled)'}`, async ({ page }) => {
+    test.setTimeout((kFull ? kFandiskFullTimeoutMs : kFandiskBudgetMs) + 150_000);
+    const errors = collectErrors(page);
+    await openApp(page, '?mesh=cube');
+    const { state: s0 } = await loadShared(page, 'fandisk.off');
+    expect(s0.mesh.faces).toBe(14454);
+
+    // Feature curves: show them, drag the dihedral slider's thumb from 45° down to about 30°, turn them on.
+    await page.locator('#show-features').click();
+    await page.waitForFunction(() => window.__metricframe.state.features?.angle === 45);
+    const slider = await page.locator('#feature-angle').boundingBox();
+    const at = (deg) => slider.x + 8 + (slider.width - 16) * (deg - 5) / (90 - 5);   // thumb centre at a value (8 px thumb half-width)
+    await page.mouse.move(at(45), slider.y + slider.height / 2);
+    await page.mouse.down();
+    for (let i = 1; i <= 6; i++) await page.mouse.move(at(45 - 15 * i / 6), slider.y + slider.height / 2);
+    await page.mouse.up();
+    await page.waitForFunction(() => window.__metricframe.state.features?.angle < 40);
+    let s = await state(page);
+    expect(s.features.angle).toBeGreaterThanOrEqual(25);
+    expect(s.features.edges, 'fandisk has sharp edges').toBeGreaterThan(100);
+    await page.locator('#auto-features').click();
+    expect((await state(page)).design.auto.features).toBe(true);
+
+    // Visible faces spread over the screen (from the app's own picking).
+    const spots = await page.evaluate(() => {
+      const api = window.__metricframe;
+      const r = document.querySelector('#viewport canvas').getBoundingClientRect();
+      const out = [];
+      for (const [fx, fy] of [[0.42, 0.42], [0.58, 0.45], [0.5, 0.6], [0.38, 0.58], [0.62, 0.6], [0.45, 0.35]]) {
+        const x = r.left + fx * r.width, y = r.top + fy * r.height;
+        const ok = [[0, 0], [12, 0], [-12, 0], [0, 12], [0, -12]].every(([dx, dy]) => api.faceAt(x + dx, y + dy) !== null);
+        out.push(ok ? { x, y, face: api.faceAt(x, y) } : null);
+      }
+      return out;
+    });
+    const usable = spots.filter(Boolean);
+    expect(usable.length, 'enough of fandisk is under the probes').toBeGreaterThanOrEqual(4);
+
+    // A few directions (D, then drags); the last two probes are for the scale regions.
+    const dirSpots = usable.slice(0, Math.min(3, usable.length - 2));
+    const brushSpots = usable.slice(-2);
+    await page.keyboard.press('d');
+    for (const p of dirSpots) {
+      await page.mouse.move(p.x, p.y);
+      await page.mouse.down();
+      for (let i = 1; i <= 8; i++) await page.mouse.move(p.x + 5 * i, p.y + 1.5 * i);
+      await page.mouse.up();
+    }
+    s = await state(page);
+    expect(s.constraints.filter((c) => c.kind === 'direction').length).toBe(dirSpots.length);
+
+    // Two scale regions with the brush: larger quads (s = 2) and smaller ones (s = 0.5).
+    await page.keyboard.press('b');
+    await page.locator('#opt-radius').fill('7');
+    await page.locator('#opt-radius').press('Tab');
+    for (const [p, size] of [[brushSpots[0], '2'], [brushSpots[1], '0.5']]) {
+      await page.locator('#opt-scale').fill(size);
+      await page.mouse.move(p.x, p.y);
+      await page.mouse.down();
+      for (let i = 1; i <= 5; i++) await page.mouse.move(p.x + 4 * i, p.y + 2 * i);
+      await page.mouse.up();
+    }
+    s = await state(page);
+    const scales = s.constraints.filter((c) => c.kind === 'scale');
+    expect(scales.map((c) => c.s).sort()).toEqual([0.5, 2]);
+    for (const c of scales) expect(c.faces.length).toBeGreaterThan(5);
+
+    // Coarse quads, then solve (Ctrl+Enter).
+    await page.locator('#p-target_quads').fill(String(kFandiskQuads));
+    await page.locator('#p-target_quads').press('Tab');
+    await page.locator('#solve-quads').click();
+    expect((await state(page)).design.parameters.target_quads).toBe(kFandiskQuads);
+    await page.keyboard.press('o');
+    const t0 = Date.now();
+    await page.locator('#solve').click();
+    if (!kFull) {
+      // Follow the progress bar (stage, fraction) for the budget, then cancel like a user.
+      const seen = [];
+      while (Date.now() - t0 < kFandiskBudgetMs) {
+        const p = await page.evaluate(() => { const x = window.__metricframe.state; return { busy: x.busy, progress: x.progress, error: x.error }; });
+        if (p.busy === null) break;
+        if (p.progress && (!seen.length || seen[seen.length - 1].stage !== p.progress.stage)) seen.push({ stage: p.progress.stage, at_s: (Date.now() - t0) / 1000 });
+        if (p.progress) seen[seen.length - 1].fraction = p.progress.fraction;
+        await page.waitForTimeout(1000);
+      }
+      s = await state(page);
+      if (s.busy === 'solving') {
+        await expect(page.locator('#progress')).toBeVisible();
+        await page.locator('#cancel').click();
+        await page.waitForFunction(() => window.__metricframe.state.busy === null);
+        s = await state(page);
+        expect(s.message).toMatch(/cancelled/i);
+      }
+      report('fandisk Fig. 8', `${s.result ? 'solved' : 'cancelled'} after ${((Date.now() - t0) / 1000).toFixed(1)} s; stages seen: ` +
+        seen.map((x) => `${x.stage} from ${x.at_s.toFixed(0)} s (reached ${(100 * (x.fraction ?? 0)).toFixed(0)} %)`).join(', '));
+      expect(s.error).toBeNull();
+      // The design is intact: features, directions, both regions, the density and the quads switch.
+      expect(s.design.auto.features).toBe(true);
+      expect(s.design.directions).toHaveLength(dirSpots.length);
+      expect(s.design.scales.map((x) => x.s).sort()).toEqual([0.5, 2]);
+      expect(s.design.parameters.target_quads).toBe(kFandiskQuads);
+      await page.screenshot({ path: 'tests/e2e/screenshots/fandisk-fig8-design.png' });
+      expect(errors).toEqual([]);
+      return;
+    }
+    await page.waitForFunction(() => { const x = window.__metricframe.state; return x.busy === null && (x.result || x.error); },
+      null, { timeout: kFandiskFullTimeoutMs, polling: 2000 });
+    s = await state(page);
+    expect(s.error, 'the solve succeeds').toBeNull();
+    const seconds = (Date.now() - t0) / 1000;
+    const q = s.result.report.quads;
+    expect(s.result.quad_count).toBeGreaterThan(0);
+    const shown = await page.locator('#result-stats').innerText();
+    report('fandisk Fig. 8', `${seconds.toFixed(1)} s solve (page); ${s.result.quad_count} quads; ` +
+      `timings ${JSON.stringify(s.result.timings)}; quality shown: ${shown.replace(/\s*\n\s*/g, ' | ')}`);
+    expect(q.count).toBe(s.result.quad_count);
+    await page.locator('#view-quads').check();
+    await page.waitForTimeout(300);
+    await page.screenshot({ path: 'tests/e2e/screenshots/fandisk-fig8.png' });
+    expect(errors).toEqual([]);
+  });
+}
