@@ -10,7 +10,9 @@ if [ -d "$M" ]; then
   LOAD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
   FIELD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
   METRIC_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
-  QUAD_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off" "$M/skull.obj" "$M/igea.obj")
+  # skull and igea are left out of the quads bench: with features on, their metric is nonlinear and the
+  # full pipeline takes minutes (skull 257 s); run bench_quads on them by hand.
+  QUAD_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off")
 else
   echo "(../shared/meshes absent: benchmarking the shipped examples only)"
   LOAD_MESHES=(examples/meshes/spot.obj examples/meshes/bob_small.obj)
