@@ -4,8 +4,8 @@
 //     then a short orbit with the mouse, reporting frame intervals and render() times (reported as
 //     annotations and on the console, never asserted: timings on a shared 2-core machine are noise).
 //   * Fig. 8 of the paper by hand on fandisk: feature curves from the dihedral slider, a few directions,
-//     two scale regions painted with the brush, quads at a coarse density; the solve is followed and
-//     cancelled after a budget (MF_E2E_FULL=1: waited for, quads checked — ~4 min today).
+//     two scale regions painted with the brush, quads at a coarse density; solved, the quads checked
+//     (count, manifold) and the quality the page shows reported.
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -79,19 +79,13 @@ if (have('igea.obj')) {
 }
 
 // The paper's Fig. 8 on fandisk, by hand: everything through the page's controls with the mouse and
-// keyboard, as a user would do it. The solve of this design is slow today (wasm on 2 shared, loaded
-// cores, 2026-12-13: 238 s in the page — the metric's Gauss–Newton 202 s, its 50 iterations without
-// converging, the parameterization 30 s — giving 276 quads), so by default the test follows the solve
-// through the page's progress bar for kFandiskBudgetMs, then cancels it with the Cancel button and
-// checks that the design survived; it reports how far the solve got. MF_E2E_FULL=1 waits for the quads
-// instead (up to kFandiskFullTimeoutMs), checks that they came out and reports the quality the page shows.
-const kFandiskQuads = 400;            // coarse: the parameterization's cost grows with the density
-const kFandiskBudgetMs = 20_000;   // enough to see the metric stage start; keeps the extended suite short
-const kFandiskFullTimeoutMs = 40 * 60_000;
-const kFull = process.env.MF_E2E_FULL === '1';
+// keyboard, as a user would do it, then solved to quads (about 30 s in the page on 2 cores, 2026-12-13:
+// metric 16 s, quad extraction 11 s). Cancelling a running solve is field.spec.js's.
+const kFandiskQuads = 400;            // coarse: a quick solve, and the two regions' sizes stay visible
+const kFandiskTimeoutMs = 10 * 60_000;
 if (have('fandisk.off')) {
-  test(`Fig. 8 by hand on fandisk: feature curves, directions, two scale regions, quads${kFull ? '' : ' (solve followed, then cancelled)'}`, async ({ page }) => {
-    test.setTimeout((kFull ? kFandiskFullTimeoutMs : kFandiskBudgetMs) + 150_000);
+  test('Fig. 8 by hand on fandisk: feature curves, directions, two scale regions, quads', async ({ page }) => {
+    test.setTimeout(kFandiskTimeoutMs + 150_000);
     const errors = collectErrors(page);
     await openApp(page, '?mesh=cube');
     const { state: s0 } = await loadShared(page, 'fandisk.off');
@@ -165,38 +159,8 @@ if (have('fandisk.off')) {
     await page.keyboard.press('o');
     const t0 = Date.now();
     await page.locator('#solve').click();
-    if (!kFull) {
-      // Follow the progress bar (stage, fraction) for the budget, then cancel like a user.
-      const seen = [];
-      while (Date.now() - t0 < kFandiskBudgetMs) {
-        const p = await page.evaluate(() => { const x = window.__metricframe.state; return { busy: x.busy, progress: x.progress, error: x.error }; });
-        if (p.busy === null) break;
-        if (p.progress && (!seen.length || seen[seen.length - 1].stage !== p.progress.stage)) seen.push({ stage: p.progress.stage, at_s: (Date.now() - t0) / 1000 });
-        if (p.progress) seen[seen.length - 1].fraction = p.progress.fraction;
-        await page.waitForTimeout(1000);
-      }
-      s = await state(page);
-      if (s.busy === 'solving') {
-        await expect(page.locator('#progress')).toBeVisible();
-        await page.locator('#cancel').click();
-        await page.waitForFunction(() => window.__metricframe.state.busy === null);
-        s = await state(page);
-        expect(s.message).toMatch(/cancelled/i);
-      }
-      report('fandisk Fig. 8', `${s.result ? 'solved' : 'cancelled'} after ${((Date.now() - t0) / 1000).toFixed(1)} s; stages seen: ` +
-        seen.map((x) => `${x.stage} from ${x.at_s.toFixed(0)} s (reached ${(100 * (x.fraction ?? 0)).toFixed(0)} %)`).join(', '));
-      expect(s.error).toBeNull();
-      // The design is intact: features, directions, both regions, the density and the quads switch.
-      expect(s.design.auto.features).toBe(true);
-      expect(s.design.directions).toHaveLength(dirSpots.length);
-      expect(s.design.scales.map((x) => x.s).sort()).toEqual([0.5, 2]);
-      expect(s.design.parameters.target_quads).toBe(kFandiskQuads);
-      await page.screenshot({ path: 'tests/e2e/screenshots/fandisk-fig8-design.png' });
-      expect(errors).toEqual([]);
-      return;
-    }
     await page.waitForFunction(() => { const x = window.__metricframe.state; return x.busy === null && (x.result || x.error); },
-      null, { timeout: kFandiskFullTimeoutMs, polling: 2000 });
+      null, { timeout: kFandiskTimeoutMs, polling: 2000 });
     s = await state(page);
     expect(s.error, 'the solve succeeds').toBeNull();
     const seconds = (Date.now() - t0) / 1000;
@@ -206,6 +170,12 @@ if (have('fandisk.off')) {
     report('fandisk Fig. 8', `${seconds.toFixed(1)} s solve (page); ${s.result.quad_count} quads; ` +
       `timings ${JSON.stringify(s.result.timings)}; quality shown: ${shown.replace(/\s*\n\s*/g, ' | ')}`);
     expect(q.count).toBe(s.result.quad_count);
+    expect(q.manifold, 'the quad mesh is manifold (holes, if any, are reported)').toBe(true);
+    // The design is intact after the solve: features, directions, both regions, the density.
+    expect(s.design.auto.features).toBe(true);
+    expect(s.design.directions).toHaveLength(dirSpots.length);
+    expect(s.design.scales.map((x) => x.s).sort()).toEqual([0.5, 2]);
+    expect(s.design.parameters.target_quads).toBe(kFandiskQuads);
     await page.locator('#view-quads').check();
     await page.waitForTimeout(300);
     await page.screenshot({ path: 'tests/e2e/screenshots/fandisk-fig8.png' });
