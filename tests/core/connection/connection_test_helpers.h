@@ -14,24 +14,8 @@
 
 namespace mf::test {
 
-// Planar grid of [x0, x0+size]² with n×n cells, each split along the same diagonal, through the
-// project's own loader (so it is a validated Mesh). z = 0, faces counter-clockwise seen from +z.
-inline LoadMeshResult planarGrid(int n, double x0 = 0, double size = 1) {
-  std::ostringstream obj;
-  obj.precision(17);
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) obj << "v " << x0 + size * i / n << ' ' << x0 + size * j / n << " 0\n";
-  auto id = [n](int i, int j) { return j * (n + 1) + i + 1; };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      obj << "f " << id(i, j) << ' ' << id(i + 1, j) << ' ' << id(i + 1, j + 1) << '\n';
-      obj << "f " << id(i, j) << ' ' << id(i + 1, j + 1) << ' ' << id(i, j + 1) << '\n';
-    }
-  const std::string s = obj.str();
-  return loadMeshFromBuffer(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(), "grid.obj");
-}
-
-// planarGrid with vertex (i, j) moved to displace(i, j, position) (same connectivity): for slivers.
+// The unit square grid (n×n cells, one diagonal each) with vertex (i, j) at displace(i, j, (i/n, j/n)):
+// for slivers; planarGrid is the undisplaced case.
 inline LoadMeshResult displacedPlanarGrid(int n, const std::function<Vec2(int, int, Vec2)>& displace) {
   std::ostringstream obj;
   obj.precision(17);
@@ -48,6 +32,12 @@ inline LoadMeshResult displacedPlanarGrid(int n, const std::function<Vec2(int, i
     }
   const std::string s = obj.str();
   return loadMeshFromBuffer(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(), "grid.obj");
+}
+
+// Planar grid of [x0, x0+size]² with n×n cells, each split along the same diagonal, through the
+// project's own loader (so it is a validated Mesh). z = 0, faces counter-clockwise seen from +z.
+inline LoadMeshResult planarGrid(int n, double x0 = 0, double size = 1) {
+  return displacedPlanarGrid(n, [&](int, int, Vec2 p) { return Vec2(x0 + size * p.x(), x0 + size * p.y()); });
 }
 
 // The face frame B̄_t restricted to the xy plane (for planar meshes in z = 0): Q_t = [e1 e2] (2x2),

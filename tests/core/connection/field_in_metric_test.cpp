@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "connection_test_helpers.h"
+#include "connection_test_setup.h"
 #include "core/connection/connection_curvature.h"
 #include "core/connection/metric_connection.h"
 #include "core/field/solve_field.h"
@@ -17,30 +18,10 @@ namespace {
 
 using namespace mf;
 
-struct Loaded {
-  Mesh mesh;
-  Geometry geo;
-};
-
-Loaded loadWithGeometry(const LoadMeshResult& lm) {
-  EXPECT_TRUE(lm.status.ok()) << lm.status.message;
-  Loaded L;
-  L.mesh = lm.mesh;
-  GeometryResult gr = computeGeometry(L.mesh);
-  EXPECT_TRUE(gr.status.ok()) << gr.status.message;
-  L.geo = std::move(gr.geometry);
-  return L;
-}
-
-double fitOrder(const std::vector<double>& h, const std::vector<double>& err) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double n = static_cast<double>(h.size());
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    const double x = std::log(h[i]), y = std::log(err[i]);
-    sx += x, sy += y, sxx += x * x, sxy += x * y;
-  }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
+using test::Loaded;
+using test::fitOrder;
+using test::loadFile;
+using test::loadWithGeometry;
 
 // The Jacobian of the smooth map φ(x, y) = (x + 0.3 sin 2y, y + 0.2x² + 0.1 sin 3x) of the unit
 // square (det J ≥ 0.58 there): g = JᵀJ is flat, and the frame J⁻¹ (columns J⁻¹e_x, J⁻¹e_y) is

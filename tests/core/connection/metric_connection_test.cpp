@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "connection_test_helpers.h"
+#include "connection_test_setup.h"
 #include "core/connection/connection_curvature.h"
 #include "core/connection/metric_connection.h"
 #include "core/geometry/geometry.h"
@@ -17,33 +18,10 @@ namespace {
 
 using namespace mf;
 
-struct Loaded {
-  Mesh mesh;
-  Geometry geo;
-};
-
-Loaded loadWithGeometry(const LoadMeshResult& lm) {
-  EXPECT_TRUE(lm.status.ok()) << lm.status.message;
-  Loaded L;
-  L.mesh = lm.mesh;
-  GeometryResult gr = computeGeometry(L.mesh);
-  EXPECT_TRUE(gr.status.ok()) << gr.status.message;
-  L.geo = std::move(gr.geometry);
-  return L;
-}
-
-Loaded loadFile(const std::string& path) { return loadWithGeometry(loadMeshFromFile(path)); }
-
-// Least-squares slope of log(err) against log(h): the convergence order.
-double fitOrder(const std::vector<double>& h, const std::vector<double>& err) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double n = static_cast<double>(h.size());
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    const double x = std::log(h[i]), y = std::log(err[i]);
-    sx += x, sy += y, sxx += x * x, sxy += x * y;
-  }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
+using test::Loaded;
+using test::fitOrder;
+using test::loadFile;
+using test::loadWithGeometry;
 
 // Meshes for the property tests: the Small set (examples always, ../shared/meshes when present).
 std::vector<std::string> smallMeshes() { return test::testMeshes(test::MeshSet::Small); }

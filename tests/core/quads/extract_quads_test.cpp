@@ -14,6 +14,7 @@
 #include "core/mesh/load_mesh.h"
 #include "core/quads/extract_quads.h"
 #include "core/quads/quadrangulate.h"
+#include "quad_test_fields.h"
 #include "test_meshes.h"
 
 namespace mf {
@@ -280,25 +281,6 @@ TEST(ExtractQuads, FoldAtTheBoundaryKeepsTheBoundaryOnQuadEdges) {
   }
 }
 
-// A cross field along the world axes on cube.obj (as in quads_test.cpp): its map is an exact
-// integer grid; folding one side's centre must give back a closed, valid mesh.
-FrameField axisAlignedField(const Mesh& mesh, const Geometry& g) {
-  FrameField field;
-  field.symmetry = 4;
-  field.frame.resize(mesh.n_faces());
-  field.angle.assign(mesh.n_faces(), 0);
-  for (auto f : mesh.faces()) {
-    int t = f.idx();
-    const Vec3& n = g.normal[t];
-    int axis = 0;
-    for (int k = 1; k < 3; ++k)
-      if (std::abs(n[k]) > std::abs(n[axis])) axis = k;
-    Vec3 a = Vec3::Unit((axis + 1) % 3), b = n.cross(a);
-    field.frame[t][0] = Vec2(a.dot(g.e1[t]), a.dot(g.e2[t]));
-    field.frame[t][1] = Vec2(b.dot(g.e1[t]), b.dot(g.e2[t]));
-  }
-  return field;
-}
 
 TEST(ExtractQuads, FoldedPatchOnTheCubeGivesAClosedValidMesh) {
   auto loaded = loadMeshFromFile(test::examplesDir() + "/cube.obj");
@@ -308,7 +290,7 @@ TEST(ExtractQuads, FoldedPatchOnTheCubeGivesAClosedValidMesh) {
   ASSERT_TRUE(geo.status.ok());
   ParameterizeOptions opt;
   opt.quad_size = 2.0 / 8;  // 8 × 8 quads per side
-  auto clean = quadrangulate(mesh, geo.geometry, axisAlignedField(mesh, geo.geometry), opt);
+  auto clean = quadrangulate(mesh, geo.geometry, test::axisAlignedField(mesh, geo.geometry), opt);
   ASSERT_TRUE(clean.status.ok()) << clean.status.message;
   ASSERT_TRUE(clean.problems.empty() && clean.repairs.empty());
   ASSERT_EQ(clean.quads.quads.size(), 384u);

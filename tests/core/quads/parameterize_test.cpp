@@ -14,6 +14,7 @@
 #include "core/mesh/load_mesh.h"
 #include "core/quads/cut_graph.h"
 #include "core/quads/parameterize.h"
+#include "quad_test_fields.h"
 #include "test_meshes.h"
 
 namespace mf {
@@ -39,18 +40,7 @@ bool buildCase(const std::string& path, Case& out) {
   if (!loaded.status.ok()) return false;
   auto geo = computeGeometry(loaded.mesh);
   if (!geo.status.ok()) return false;
-  std::vector<DirectionConstraint> constraints;
-  for (auto e : loaded.mesh.edges()) {
-    if (!geo.geometry.boundary[e.idx()] && !geo.geometry.feature[e.idx()]) continue;
-    for (int side = 0; side < 2; ++side) {
-      auto h = loaded.mesh.halfedge_handle(e, side);
-      if (loaded.mesh.is_boundary(h)) continue;
-      int f = loaded.mesh.face_handle(h).idx();
-      auto a = loaded.mesh.point(loaded.mesh.from_vertex_handle(h)), b = loaded.mesh.point(loaded.mesh.to_vertex_handle(h));
-      Vec3 d(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-      constraints.push_back({f, Vec2(d.dot(geo.geometry.e1[f]), d.dot(geo.geometry.e2[f])).normalized(), 1.0});
-    }
-  }
+  const auto constraints = test::featureAlignedConstraints(loaded.mesh, geo.geometry);
   FieldOptions fo;
   fo.symmetry = 4;
   auto field = solveField(loaded.mesh, geo.geometry, euclideanConnection(geo.geometry), constraints, fo);

@@ -12,31 +12,12 @@
 #include "core/field/connection.h"
 #include "core/field/solve_field.h"
 #include "core/quads/quadrangulate.h"
+#include "quad_test_fields.h"
 #include "test_meshes.h"
 
 namespace mf {
 namespace {
 
-// A cross field aligned with the world axes on an axis-aligned box: each face's frame is the two
-// world axes that lie in its plane (in B̄_t coordinates), ordered so the frame is positively oriented.
-FrameField axisAlignedField(const Mesh& mesh, const Geometry& g) {
-  FrameField field;
-  field.symmetry = 4;
-  field.frame.resize(mesh.n_faces());
-  field.angle.assign(mesh.n_faces(), 0);
-  for (auto f : mesh.faces()) {
-    int t = f.idx();
-    const Vec3& n = g.normal[t];
-    int axis = 0;
-    for (int k = 1; k < 3; ++k)
-      if (std::abs(n[k]) > std::abs(n[axis])) axis = k;
-    Vec3 a = Vec3::Unit((axis + 1) % 3);
-    Vec3 b = n.cross(a);  // in the plane, positively oriented with a
-    field.frame[t][0] = Vec2(a.dot(g.e1[t]), a.dot(g.e2[t]));
-    field.frame[t][1] = Vec2(b.dot(g.e1[t]), b.dot(g.e2[t]));
-  }
-  return field;
-}
 
 Mesh flatGrid(int n, double size) {
   Mesh mesh;
@@ -59,7 +40,7 @@ TEST(Quads, CubeGivesExactly6kSquaredQuads) {
   ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
   auto geo = computeGeometry(loaded.mesh);
   ASSERT_TRUE(geo.status.ok());
-  FrameField field = axisAlignedField(loaded.mesh, geo.geometry);
+  FrameField field = test::axisAlignedField(loaded.mesh, geo.geometry);
   const double side = 2.0;  // cube.obj spans [-1, 1]^3
   for (int k = 1; k <= 4; ++k) {
     ParameterizeOptions opt;
@@ -81,7 +62,7 @@ TEST(Quads, FlatSquareWithConstantFrameIsARegularGrid) {
   Mesh mesh = flatGrid(7, 1.0);
   auto geo = computeGeometry(mesh);
   ASSERT_TRUE(geo.status.ok());
-  FrameField field = axisAlignedField(mesh, geo.geometry);
+  FrameField field = test::axisAlignedField(mesh, geo.geometry);
   for (int k : {1, 3, 10}) {
     ParameterizeOptions opt;
     opt.quad_size = 1.0 / k;
@@ -100,7 +81,7 @@ TEST(Quads, AnisotropicFrameGivesItsAspectRatio) {
   Mesh mesh = flatGrid(9, 3.0);
   auto geo = computeGeometry(mesh);
   ASSERT_TRUE(geo.status.ok());
-  FrameField field = axisAlignedField(mesh, geo.geometry);
+  FrameField field = test::axisAlignedField(mesh, geo.geometry);
   for (auto& f : field.frame) f[1] *= 3.0;
   ParameterizeOptions opt;
   opt.quad_size = 0.25;  // x spacing 0.25, y spacing 0.75: 12 × 4 quads
@@ -131,18 +112,7 @@ TEST(Quads, QuadMeshesAreValidOrTheProblemsAreReported) {
     if (loaded.mesh.n_faces() > 8000) continue;  // the larger ones run in the benchmark
     auto geo = computeGeometry(loaded.mesh);
     ASSERT_TRUE(geo.status.ok());
-    std::vector<DirectionConstraint> constraints;
-    for (auto e : loaded.mesh.edges()) {
-      if (!geo.geometry.boundary[e.idx()] && !geo.geometry.feature[e.idx()]) continue;
-      for (int side = 0; side < 2; ++side) {
-        auto h = loaded.mesh.halfedge_handle(e, side);
-        if (loaded.mesh.is_boundary(h)) continue;
-        int f = loaded.mesh.face_handle(h).idx();
-        auto a = loaded.mesh.point(loaded.mesh.from_vertex_handle(h)), b = loaded.mesh.point(loaded.mesh.to_vertex_handle(h));
-        Vec3 d(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-        constraints.push_back({f, Vec2(d.dot(geo.geometry.e1[f]), d.dot(geo.geometry.e2[f])).normalized(), 1.0});
-      }
-    }
+    const auto constraints = test::featureAlignedConstraints(loaded.mesh, geo.geometry);
     FieldOptions fo;
     fo.symmetry = 4;
     auto field = solveField(loaded.mesh, geo.geometry, euclideanConnection(geo.geometry), constraints, fo);

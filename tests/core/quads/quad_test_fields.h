@@ -1,0 +1,51 @@
+// Fields shared by the quads suites (quads_test, parameterize_test, extract_quads_test).
+#pragma once
+#include <cmath>
+#include <vector>
+
+#include "core/field/solve_field.h"
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+
+namespace mf::test {
+
+// A cross field aligned with the world axes on an axis-aligned box: each face's frame is the two
+// world axes that lie in its plane (in B̄_t coordinates), ordered so the frame is positively oriented.
+// Its map is an exact integer grid.
+inline FrameField axisAlignedField(const Mesh& mesh, const Geometry& g) {
+  FrameField field;
+  field.symmetry = 4;
+  field.frame.resize(mesh.n_faces());
+  field.angle.assign(mesh.n_faces(), 0);
+  for (auto f : mesh.faces()) {
+    int t = f.idx();
+    const Vec3& n = g.normal[t];
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(n[k]) > std::abs(n[axis])) axis = k;
+    Vec3 a = Vec3::Unit((axis + 1) % 3);
+    Vec3 b = n.cross(a);  // in the plane, positively oriented with a
+    field.frame[t][0] = Vec2(a.dot(g.e1[t]), a.dot(g.e2[t]));
+    field.frame[t][1] = Vec2(b.dot(g.e1[t]), b.dot(g.e2[t]));
+  }
+  return field;
+}
+
+// Direction constraints (weight 1) along every boundary and feature edge, on the faces beside it.
+inline std::vector<DirectionConstraint> featureAlignedConstraints(const Mesh& mesh, const Geometry& g) {
+  std::vector<DirectionConstraint> constraints;
+  for (auto e : mesh.edges()) {
+    if (!g.boundary[e.idx()] && !g.feature[e.idx()]) continue;
+    for (int side = 0; side < 2; ++side) {
+      auto h = mesh.halfedge_handle(e, side);
+      if (mesh.is_boundary(h)) continue;
+      int f = mesh.face_handle(h).idx();
+      auto a = mesh.point(mesh.from_vertex_handle(h)), b = mesh.point(mesh.to_vertex_handle(h));
+      Vec3 d(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+      constraints.push_back({f, Vec2(d.dot(g.e1[f]), d.dot(g.e2[f])).normalized(), 1.0});
+    }
+  }
+  return constraints;
+}
+
+}  // namespace mf::test
