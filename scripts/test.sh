@@ -4,7 +4,7 @@
 #      and the CLI's bad-input catalogue (node --test tests/cli)
 #   2. the same suites compiled to wasm (ctest)  build/wasm, under node
 #   3. the mesh and design suites under ASan + UBSan, and a bounded libFuzzer run of both parsers
-#   4. the JS API of the wasm module (node --test) tests/wasm
+#   4. the JS API of the wasm module (node --test) tests/wasm, and the web app's pure modules tests/web
 #   5. the browser app end to end (Playwright)   tests/e2e
 # The extended suite over ../shared/meshes runs when that folder exists (each suite prints how many
 # meshes it covered).
@@ -31,8 +31,8 @@ since
 echo "== fuzzing (libFuzzer, bounded: 20 s per harness; npm run fuzz runs longer)"
 bash scripts/fuzz.sh 20 || failed+=(fuzz)
 since
-echo "== JS API tests (node --test)"
-node --test tests/wasm/ || failed+=(js-api)
+echo "== JS API and web module tests (node --test)"
+node --test tests/wasm/ tests/web/ || failed+=(js-api)
 since
 echo "== browser tests (Playwright)"
 npx playwright test --config tests/e2e/playwright.config.js || failed+=(e2e)

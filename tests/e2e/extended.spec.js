@@ -47,7 +47,7 @@ async function orbit(page, midShot = null) {
   expect(log.length, 'the orbit drew frames').toBeGreaterThan(5);
   const intervals = log.slice(1).map((f, i) => f.at - log[i].at);
   const renders = log.map((f) => f.render_ms);
-  return { log, intervals, renders, frames: log.length, median: median(intervals), max: Math.max(...intervals) };
+  return { log, intervals, renders, frames: log.length, median: median(intervals), max: Math.max(...intervals), standInFaces: after.standInFaces };
 }
 
 if (have('igea.obj')) {
@@ -73,6 +73,12 @@ if (have('igea.obj')) {
     report('igea orbit', `${log.length} frames; interval median ${median(intervals).toFixed(1)} ms, max ${Math.max(...intervals).toFixed(1)} ms; ` +
       `render() median ${median(renders).toFixed(1)} ms, max ${Math.max(...renders).toFixed(1)} ms; long tasks during load ` +
       `${loadTasks.length} (max ${Math.max(0, ...loadTasks).toFixed(0)} ms), during orbit ${orbitTasks.length} (max ${Math.max(0, ...orbitTasks).toFixed(0)} ms)`);
+    // A second drag: the stand-in the first one settled on (it steps coarser while frames are slow).
+    const again = await orbit(page);
+    report('igea orbit again', `${again.frames} frames; interval median ${again.median.toFixed(1)} ms, max ${again.max.toFixed(1)} ms; ` +
+      `stand-in ${o.standInFaces} faces after the first drag, ${again.standInFaces} after the second`);
+    expect(again.standInFaces, 'a big mesh orbits as a stand-in').toBeGreaterThan(0);
+    expect(again.standInFaces, 'the stand-in is coarser than the mesh').toBeLessThan(s.mesh.faces / 5);
     await page.screenshot({ path: 'tests/e2e/screenshots/igea.png' });
     expect(errors).toEqual([]);
   });

@@ -869,6 +869,7 @@ export class App {
         has_uv: !!r.uv, draw_ms: this.drawTimes ? { ...this.drawTimes } : null } : null,
       frames: this.viewer.frames,
       frameLog: this.viewer.frameLog.slice(-60),
+      standInFaces: this.viewer.standInFaces,
       loadTimes: this.loadTimes ? { ...this.loadTimes } : null,
     };
   }

@@ -27,7 +27,9 @@ export const kDefaultVisibility = Object.freeze({
 });
 const kFov = 35;
 const kProxyMinFaces = 100000;   // meshes this large orbit as a coarse stand-in…
-const kProxyFaces = 30000;       // …of about this many faces
+const kProxyLevels = [30000, 10000, 3000];   // …of about this many faces, coarser while frames are slow
+const kOrbitFrameBudgetMs = 66;  // a stand-in whose frames come slower than this (under 15 fps) steps coarser
+const kOrbitFramesMeasured = 4;  // frame intervals measured before such a step
 
 export class Viewer {
   constructor(container) {
@@ -82,6 +84,8 @@ export class Viewer {
     this.renderPending = false;
     this.frames = 0;
     this.frameLog = [];
+    this.proxyLevel = 0;             // index into kProxyLevels; kept across meshes (it measures the machine)
+    this.orbitIntervals = [];
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -91,13 +95,52 @@ export class Viewer {
   // Orbiting a big mesh: the stand-in instead of the surface and the per-face layers.
   setMoving(moving) {
     if (!this.info || this.info.faceCount < kProxyMinFaces || !this.surface) return;
-    if (moving && !this.proxy) {
-      this.proxy = new THREE.Mesh(clusterDecimate(this.positions, this.indices, this.info.bbox, kProxyFaces), this.plainMaterial);
-      this.proxy.visible = false;
-      this.meshGroup.add(this.proxy);
-    }
+    if (moving) this.buildProxy();
     this.moving = moving;
+    this.movingSince = performance.now();
+    this.orbitIntervals = [];
     this.applyVisibility();
+  }
+
+  // The stand-in at the current level. The finest one is clustered from the mesh (O(#V + #F), about
+  // 0.1 s on igea: built while idle after the first frame, so the first drag does not wait for it);
+  // the coarser ones from the finest, which takes milliseconds.
+  buildProxy() {
+    if (!this.info || this.info.faceCount < kProxyMinFaces) return;
+    if (!this.proxyFinest) this.proxyFinest = clusterDecimate(this.positions, this.indices, this.info.bbox, kProxyLevels[0]);
+    const faces = kProxyLevels[this.proxyLevel];
+    if (this.proxy && this.proxy.userData.faces === faces) return;
+    const geometry = this.proxyLevel === 0 ? this.proxyFinest
+      : clusterDecimate(this.proxyFinest.attributes.position.array, this.proxyFinest.index.array, this.info.bbox, faces);
+    if (this.proxy) {
+      if (this.proxy.geometry !== this.proxyFinest) this.proxy.geometry.dispose();
+      this.meshGroup.remove(this.proxy);
+    }
+    this.proxy = new THREE.Mesh(geometry, this.plainMaterial);
+    this.proxy.userData.faces = faces;
+    this.proxy.visible = !!this.moving;
+    this.meshGroup.add(this.proxy);
+  }
+
+  // While orbiting: when the stand-in's frames come slower than the budget, the next coarser one.
+  // Frame times here are the renderer's (GPU or software rasterizer) as the page sees them.
+  measureOrbitFrame(now, previous) {
+    if (!this.moving || !this.proxy || previous < this.movingSince) return;
+    this.orbitIntervals.push(now - previous);
+    if (this.orbitIntervals.length < kOrbitFramesMeasured) return;
+    const sorted = this.orbitIntervals.slice(-kOrbitFramesMeasured).sort((a, b) => a - b);
+    const median = sorted[sorted.length >> 1];
+    if (median > kOrbitFrameBudgetMs && this.proxyLevel + 1 < kProxyLevels.length) {
+      this.proxyLevel++;
+      this.orbitIntervals = [];
+      this.buildProxy();
+      this.applyVisibility();
+    }
+  }
+
+  // The stand-in's face count now, or 0 (for the tests' reports).
+  get standInFaces() {
+    return this.proxy ? this.proxy.geometry.index.count / 3 : 0;
   }
 
   resize() {
@@ -173,12 +216,18 @@ export class Viewer {
       this.renderPending = false;
       const t0 = performance.now();
       this.renderer.render(this.scene, this.camera);
+      const last = this.frameLog[this.frameLog.length - 1];
+      if (last) this.measureOrbitFrame(now, last.at);
       this.frames++;
       // The last frames (for the performance tests): when each was drawn and what render() cost.
       this.frameLog.push({ at: now, render_ms: performance.now() - t0 });
       if (this.frameLog.length > 240) this.frameLog.splice(0, this.frameLog.length - 240);
       // After the first frame of a mesh: the other layers' shaders, while the page is idle.
       if (this.info && !this.warmScheduled) { this.warmScheduled = true; setTimeout(() => this.prewarm(), 0); }
+      if (this.info && !this.proxyFinest && !this.proxyScheduled) {
+        this.proxyScheduled = true;
+        setTimeout(() => { this.proxyScheduled = false; this.buildProxy(); }, 0);
+      }
     });
   }
 
@@ -480,6 +529,7 @@ export class Viewer {
     for (const g of [this.indexedGeometry, this.flatGeom]) if (g && (!this.surface || g !== this.surface.geometry)) g.dispose();
     this.indexedGeometry = null; this.flatGeom = null;
     if (this.proxy) { this.proxy.geometry.dispose(); this.meshGroup.remove(this.proxy); this.proxy = null; }
+    if (this.proxyFinest) { this.proxyFinest.dispose(); this.proxyFinest = null; }
     this.moving = false;
     for (const g of this.groups) disposeChildren(g);
     this.surface = null; this.wireframe = null; this.info = null; this.uv = null; this.surfaceMode = 'plain'; this.field = null;
@@ -531,12 +581,21 @@ export class Viewer {
 
 // A coarse stand-in of a mesh for orbiting: vertices clustered on a uniform grid over the bounding box
 // (cell = the average of its vertices), triangles whose corners fall in three different cells kept.
-// O(#V + #F) in typed arrays; about `targetFaces` faces on a surface (a surface crosses ~n² of n³ cells,
-// giving ~2n² triangles).
+// O(#V + #F) in typed arrays. The cell size h comes from the area A: a surface crosses about
+// 1.5·A/h² cells of size h (a plane with unit normal n crosses (|n_x| + |n_y| + |n_z|)·A/h², 1.5 on
+// average over directions), and a triangulated grid has about two triangles per vertex, so
+// h = √(3A / targetFaces) gives about `targetFaces` faces.
 export function clusterDecimate(positions, indices, bbox, targetFaces) {
-  const n = Math.max(8, Math.round(Math.sqrt(targetFaces / 2)));
+  let area = 0;
+  for (let f = 0; f < indices.length; f += 3) {
+    const a = 3 * indices[f], b = 3 * indices[f + 1], c = 3 * indices[f + 2];
+    const ux = positions[b] - positions[a], uy = positions[b + 1] - positions[a + 1], uz = positions[b + 2] - positions[a + 2];
+    const vx = positions[c] - positions[a], vy = positions[c + 1] - positions[a + 1], vz = positions[c + 2] - positions[a + 2];
+    const nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    area += 0.5 * Math.sqrt(nx * nx + ny * ny + nz * nz);
+  }
   const ext = [0, 1, 2].map((k) => Math.max(bbox.max[k] - bbox.min[k], 1e-12));
-  const size = Math.max(...ext) / n;
+  const size = Math.max(Math.sqrt(3 * area / Math.max(1, targetFaces)), Math.max(...ext) / 4096, 1e-12);
   const dims = ext.map((e) => Math.max(1, Math.ceil(e / size)));
   const V = positions.length / 3, F = indices.length / 3;
   const cellOf = new Int32Array(V);
