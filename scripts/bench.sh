@@ -36,7 +36,10 @@ metric_rows $B/bench_metric --json > build/bench/metric_native.jsonl || true
 metric_rows node --no-experimental-fetch bench/wasm_bench_metric.mjs > build/bench/metric_wasm.jsonl || true
 node bench/compare_metric.mjs build/bench/metric_native.jsonl build/bench/metric_wasm.jsonl
 echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESHES[@]}"
-echo "== quadrangulation, full pipeline (native)"; run $B/bench_quads --targets 5000,20000 "${QUAD_MESHES[@]}"
+echo "== quadrangulation, full pipeline: native and wasm (node) side by side"
+run $B/bench_quads --targets 5000,20000 "${QUAD_MESHES[@]}" > build/bench/quads_native.jsonl || true
+node --no-experimental-fetch bench/wasm_bench_quads.mjs --targets 5000,20000 "${QUAD_MESHES[@]}" > build/bench/quads_wasm.jsonl || true
+node bench/compare_quads.mjs build/bench/quads_native.jsonl build/bench/quads_wasm.jsonl
 echo "== field factorisation: Eigen SimplicialLDLT vs our SupernodalCholesky (native, side by side)"
 run $B/bench_cholesky --runs 3 "${FIELD_MESHES[@]}"
 echo "== field solve, metric + field, and g-connection + field: native and wasm (node), side by side, medians of 3"
