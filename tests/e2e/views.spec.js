@@ -56,6 +56,13 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   expect(r.quad_count).toBeGreaterThan(0);
   expect(r.quad_count).toBe(r.report.quads.count);
   expect(r.has_uv).toBe(true);
+  // The quad report's repaired regions and remaining problems are drawn on the input faces they name
+  // (amber, red), and listed in the result panel.
+  const facesOf = (list) => (list || []).flatMap((p) => p.faces);
+  expect(s.quadIssues).toEqual({ repaired: facesOf(r.report.quads.repairs).length, problems: facesOf(r.report.quads.problems).length });
+  if (r.report.quads.repaired_regions) await expect(page.locator('#result-stats')).toContainText('repaired (amber)');
+  for (const p of r.report.quads.problems) await expect(page.locator('#result-stats')).toContainText(p.kind);
+  console.log(`[views] quads: ${r.quad_count}, repaired regions ${r.report.quads.repaired_regions} (${s.quadIssues.repaired} faces), problems ${r.report.quads.problems.length} (${s.quadIssues.problems} faces)`);
   // Gauss–Newton never increases the energy (it line-searches); the plot has one point per iteration + 1.
   expect(r.energy_history.length).toBe(r.report.metric.iterations + 1);
   for (let i = 1; i < r.energy_history.length; i++) expect(r.energy_history[i]).toBeLessThanOrEqual(r.energy_history[i - 1] * (1 + 1e-12));

@@ -343,7 +343,8 @@ export class App {
       lap('field');
       await nextTask();
       t = performance.now();
-      this.viewer.setSolveLayers({ metricAxes: answer.metricAxes, quadPositions: answer.quadPositions, quadIndices: answer.quadIndices, uv: answer.uv });
+      this.viewer.setSolveLayers({ metricAxes: answer.metricAxes, quadPositions: answer.quadPositions, quadIndices: answer.quadIndices, uv: answer.uv,
+        quadIssues: quads ? quadIssueFaces(report.quads) : null });
       lap('layers');
       await nextTask();
       t = performance.now();
@@ -870,6 +871,7 @@ export class App {
       frames: this.viewer.frames,
       frameLog: this.viewer.frameLog.slice(-60),
       standInFaces: this.viewer.standInFaces,
+      quadIssues: this.viewer.quadIssueCounts,
       loadTimes: this.loadTimes ? { ...this.loadTimes } : null,
     };
   }
@@ -944,14 +946,23 @@ function resultStats(result) {
   }
   const q = result.report.quads;
   if (q) {
-    rows.push(['quads', `${q.count}${q.pure_quad ? ', pure' : ''}${q.manifold ? ', manifold' : ''}`]);
+    rows.push(['quads', `${q.count}${q.pure_quad ? ', pure' : ', not pure'}${q.manifold ? ', manifold' : ', not manifold'}${q.closed ? ', closed' : ''}`]);
     if (typeof q.irregular_vertices === 'number') rows.push(['irregular vertices', q.irregular_vertices]);
     if (typeof q.min_scaled_jacobian === 'number') rows.push(['min scaled Jacobian', fmt(q.min_scaled_jacobian)]);
+    if (q.repaired_regions) rows.push(['repaired (amber)', `${q.repaired_regions} region${q.repaired_regions > 1 ? 's' : ''}, ${q.repaired_quads} quads`]);
+    for (const p of q.problems || []) rows.push([`problem (red): ${p.kind}`, sentence(p.message)]);
   }
   if (s.timings_s.total !== undefined) rows.push(['solve time', `${Number(s.timings_s.total).toFixed(2)} s`]);
   if (s.glyph_stride > 1) rows.push(['glyphs', `every ${s.glyph_stride}th face`]);
   if (result.stale) rows.push(['', 'design changed: solve again']);
   return rows;
+}
+
+// The input faces the quad report names: under repair patches, and where the output is still wrong.
+function quadIssueFaces(q) {
+  if (!q) return null;
+  const faces = (list) => (Array.isArray(list) ? list.flatMap((p) => (Array.isArray(p.faces) ? p.faces : [])) : []);
+  return { repaired: faces(q.repairs), problems: faces(q.problems) };
 }
 
 function fillStats(dl, rows) {

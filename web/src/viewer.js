@@ -19,11 +19,13 @@ const kScaleUpColor = 0xf08c00;     // regions with s > 1 (larger quads)
 const kScaleDownColor = 0x1c7ed6;   // regions with s < 1 (smaller quads)
 const kCurveColor = 0x2b8a3e;
 const kFeatureColor = 0xd9480f;
+const kRepairedColor = 0xf59f00;  // input faces under a quad patch the repair made (not the grid there)
+const kProblemColor = 0xe03131;   // input faces where the quad mesh is still wrong (reported problems)
 
 // Layers and whether they start visible.
 export const kDefaultVisibility = Object.freeze({
   surface: true, constraints: true, glyphs: true, streamlines: false, singularities: true, ellipses: false,
-  quads: false, quadOnly: false, features: false,
+  quads: false, quadOnly: false, features: false, quadIssues: true,
 });
 const kFov = 35;
 const kProxyMinFaces = 100000;   // meshes this large orbit as a coarse stand-in…
@@ -66,11 +68,12 @@ export class Viewer {
     this.quadLineGroup = new THREE.Group();
     this.quadSolidGroup = new THREE.Group();
     this.featureGroup = new THREE.Group();
+    this.quadIssueGroup = new THREE.Group();
     this.streamlineGroup = new THREE.Group();
     this.previewGroup = new THREE.Group();
     this.field = null;
     this.groups = [this.meshGroup, this.constraintGroup, this.fieldGroup, this.streamlineGroup, this.singularityGroup, this.ellipseGroup,
-      this.quadLineGroup, this.quadSolidGroup, this.featureGroup, this.previewGroup];
+      this.quadLineGroup, this.quadSolidGroup, this.featureGroup, this.quadIssueGroup, this.previewGroup];
     this.scene.add(...this.groups);
     this.visibility = { ...kDefaultVisibility };
     this.surfaceMode = 'plain';        // 'plain' | 'heatmap' | 'checker'
@@ -136,6 +139,13 @@ export class Viewer {
       this.buildProxy();
       this.applyVisibility();
     }
+  }
+
+  // Faces drawn in the quad repairs / problems layer (for the tests).
+  get quadIssueCounts() {
+    const count = (color) => this.quadIssueGroup.children.filter((m) => m.material.color.getHex() === color)
+      .reduce((n, m) => n + m.geometry.attributes.position.count / 3, 0);
+    return { repaired: count(kRepairedColor), problems: count(kProblemColor) };
   }
 
   // The stand-in's face count now, or 0 (for the tests' reports).
@@ -377,8 +387,9 @@ export class Viewer {
   // ---- solve layers ---------------------------------------------------------------------------
 
   // {metricAxes?, quadPositions?, quadIndices?, uv?} from a solve; absent parts clear their layer.
-  setSolveLayers({ metricAxes, quadPositions, quadIndices, uv } = {}) {
-    for (const g of [this.ellipseGroup, this.quadLineGroup, this.quadSolidGroup]) disposeChildren(g);
+  // quadIssues: {repaired: face ids, problems: face ids} of the input mesh, from report.quads.
+  setSolveLayers({ metricAxes, quadPositions, quadIndices, uv, quadIssues } = {}) {
+    for (const g of [this.ellipseGroup, this.quadLineGroup, this.quadSolidGroup, this.quadIssueGroup]) disposeChildren(g);
     this.uv = uv || null;
     if (!this.info) return;
     if (metricAxes && metricAxes.length === 6 * this.info.faceCount) this.ellipseGroup.add(buildMetricEllipses(this.info, metricAxes));
@@ -386,6 +397,13 @@ export class Viewer {
       const { lines, solid, plainLines } = buildQuads(quadPositions, quadIndices, 0.25 * this.info.meanEdge);
       this.quadLineGroup.add(lines);
       this.quadSolidGroup.add(solid, plainLines);
+    }
+    if (quadIssues) {
+      const F = this.info.faceCount, lift = 0.06 * this.info.meanEdge;
+      const valid = (faces) => (faces || []).filter((f) => Number.isInteger(f) && f >= 0 && f < F);
+      const repaired = valid(quadIssues.repaired), problems = valid(quadIssues.problems);
+      if (repaired.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, repaired, lift, kRepairedColor, 0.45));
+      if (problems.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, problems, 1.5 * lift, kProblemColor, 0.6));
     }
     if (this.surfaceMode === 'checker' && !this.uv) this.setSurfaceMode('plain');
     this.applyVisibility();
@@ -473,6 +491,7 @@ export class Viewer {
     this.quadLineGroup.visible = v.quads && !quadOnly;
     this.quadSolidGroup.visible = quadOnly;
     this.featureGroup.visible = v.features;
+    this.quadIssueGroup.visible = v.quadIssues;
     if (this.proxy) {
       const moving = !!this.moving;
       this.proxy.visible = moving && this.meshGroup.visible;
