@@ -285,9 +285,16 @@ FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connect
       // (large smooth meshes), with full re-orthogonalisation and an explicit restart from the
       // Ritz vector every kLanczosBasis steps to bound the memory.
       auto mDot = [&](const Eigen::VectorXcd& u, const Eigen::VectorXcd& v) {
-        Complex sum(0, 0);
-        for (int t = 0; t < F; ++t) sum += std::conj(u[t]) * (m[t] * v[t]);
-        return sum;
+        // Σ m_t conj(u_t) v_t in real arithmetic (std::complex's product checks for NaN/∞ per call).
+        const double* a = reinterpret_cast<const double*>(u.data());
+        const double* c = reinterpret_cast<const double*>(v.data());
+        double re = 0, im = 0;
+        for (int t = 0; t < F; ++t) {
+          const double ar = a[2 * t], ai = a[2 * t + 1], cr = c[2 * t], ci = c[2 * t + 1];
+          re += m[t] * (ar * cr + ai * ci);
+          im += m[t] * (ar * ci - ai * cr);
+        }
+        return Complex(re, im);
       };
       auto restrictToFree = [&](Eigen::VectorXcd& v) {
         for (int t = 0; t < F; ++t)
@@ -301,12 +308,12 @@ FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connect
       const int maxSolves = std::max(1, options.max_eigen_iterations);
       bool converged = false;
       int solves = 0;
+      Eigen::VectorXcd Mq(F);
       while (!converged && solves < maxSolves) {
         std::vector<Eigen::VectorXcd> Q{x};
         std::vector<double> alpha, beta;
         Eigen::VectorXd ritz;  // coefficients of the Ritz vector in Q
         for (int j = 0; j < kLanczosBasis && solves < maxSolves; ++j) {
-          Eigen::VectorXcd Mq(F);
           for (int t = 0; t < F; ++t) Mq[t] = m[t] * Q[j][t];
           Eigen::VectorXcd w = cholesky.solve(Mq);
           ++solves;

@@ -177,12 +177,14 @@ GeometryResult computeGeometry(const Mesh& mesh, const GeometryOptions& options)
     g.curveKappa = std::move(fc.curveKappa);
     g.curves = std::move(fc.curves);
 
-    CurvatureTensorResult ct = computeCurvatureTensor(mesh, g);
-    if (!ct.status.ok()) {
-      result.status = ct.status;
-      return result;
+    if (options.curvature_tensor) {
+      CurvatureTensorResult ct = computeCurvatureTensor(mesh, g);
+      if (!ct.status.ok()) {
+        result.status = ct.status;
+        return result;
+      }
+      g.curvature = std::move(ct.curvature);
     }
-    g.curvature = std::move(ct.curvature);
   } catch (const std::exception& e) {
     result.status = Status::internal(std::string("computeGeometry: ") + e.what());
   } catch (...) {

@@ -39,6 +39,7 @@ struct GeometryOptions {
   double feature_angle_deg = 45;   // dihedral angle above which an interior edge is a feature
   double corner_angle_deg = 45;    // a curve vertex where the curve turns more than this is a corner
   bool detect_features = true;     // false: only boundary edges become curves
+  bool curvature_tensor = true;    // false: `curvature` left empty (only automatic curvature constraints read it)
 };
 
 // One polyline of feature or boundary edges, oriented: halfedges[i] is followed by halfedges[i+1]

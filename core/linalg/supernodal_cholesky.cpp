@@ -1,8 +1,8 @@
 #include "core/linalg/supernodal_cholesky.h"
 
+#include "core/linalg/dense_kernels.h"
 #include "core/linalg/nested_dissection.h"
 
-#include <Eigen/Cholesky>
 #include <Eigen/OrderingMethods>
 #include <algorithm>
 #include <exception>
@@ -24,6 +24,10 @@ namespace {
 
 // Below this much work (multiply-adds, see the thread schedule) a second thread costs more than it saves.
 constexpr double kParallelMinWork = 2e7;
+// Updates from supernodes of at most this many columns use Eigen's unpacked lazy product, which needs
+// no packing; the blocked kernel packs its operands first (a guess, not tuned: the blocked kernel wins
+// on igea either way, the large supernodes carry the work).
+constexpr int kSmallInner = 4;
 
 // Lower-triangular pattern of P A Pᵀ in compressed columns (row indices sorted, diagonal included).
 struct LowerPattern {
@@ -518,6 +522,7 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
     // unused row (updateRow[K] indexes its rows), updates it, and moves on. The lists are per thread
     // (heads[worker]); a supernode gathers its updaters from every list and applies them in
     // increasing K, so the sums run in the same order whatever the number of threads.
+    const dense::Isa isa = options_.wide_kernels ? dense::bestIsa() : dense::Isa::Baseline;
     const int workers = static_cast<int>(threadRanges_.size());
     std::vector<std::vector<int>> heads(std::max(1, workers), std::vector<int>(S, -1));
     std::vector<int> next(S, -1), updateRow(S, 0);
@@ -548,16 +553,21 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
         Panel Lk(values_.data() + panelStart_[k], mk, ck);
         const auto B = Lk.middleRows(p0, mk - p0);
         const auto C = Lk.middleRows(p0, p1 - p0);
-        const std::size_t block = static_cast<std::size_t>(mk - p0) * static_cast<std::size_t>(p1 - p0);
+        const int mb = mk - p0, nb = p1 - p0;
+        const std::size_t block = static_cast<std::size_t>(mb) * static_cast<std::size_t>(nb);
         if (ws.W.size() < block) ws.W.resize(block);
-        Panel Wk(ws.W.data(), mk - p0, p1 - p0);
-        if (ck <= 8) Wk.noalias() = B.lazyProduct(C.adjoint());  // small inner size: no blocking overhead
-        else Wk.noalias() = B * C.adjoint();
-        for (int jj = 0; jj < p1 - p0; ++jj) {
+        Panel Wk(ws.W.data(), mb, nb);
+        if (ck <= kSmallInner) {  // small inner size: no packing overhead
+          Wk.noalias() = -B.lazyProduct(C.adjoint());
+        } else {  // W = −B Cᴴ, lower part (rows ii ≥ jj) only
+          std::fill(ws.W.begin(), ws.W.begin() + static_cast<long>(block), Scalar(0));
+          dense::gemmSubNH(isa, mb, nb, ck, Lk.data() + p0, mk, Lk.data() + p0, mk, Wk.data(), mb, true);
+        }
+        for (int jj = 0; jj < nb; ++jj) {
           const int column = rk[p0 + jj] - first;
           Scalar* target = L.data() + static_cast<long>(column) * m;
-          const Scalar* w = Wk.data() + static_cast<long>(jj) * (mk - p0);
-          for (int ii = jj; ii < mk - p0; ++ii) target[ws.local[rk[p0 + ii]]] -= w[ii];
+          const Scalar* w = Wk.data() + static_cast<long>(jj) * mb;
+          for (int ii = jj; ii < mb; ++ii) target[ws.local[rk[p0 + ii]]] += w[ii];
         }
         updateRow[k] = p1;
         if (p1 < mk) {
@@ -566,20 +576,12 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
           head[t] = k;
         }
       }
-      auto D = L.topRows(cols);
-      Eigen::LLT<Eigen::Ref<Dense>> llt(D);
-      if (llt.info() != Eigen::Success) {
-        ws.badColumn = first;
-        for (int j = 0; j < cols; ++j)
-          if (!(Eigen::numext::real(D(j, j)) > 0)) {
-            ws.badColumn = first + j;
-            break;
-          }
+      // L_D L_Dᴴ = D and X := X L_D⁻ᴴ for the rows below, in one panel factorisation.
+      if (const int bad = dense::panelCholesky(isa, m, cols, L.data(), m); bad >= 0) {
+        ws.badColumn = first + bad;
         return false;
       }
       if (m > cols) {
-        auto X = L.bottomRows(m - cols);
-        D.template triangularView<Eigen::Lower>().adjoint().template solveInPlace<Eigen::OnTheRight>(X);
         updateRow[s] = cols;
         const int t = superOf_[rows[cols]];
         next[s] = head[t];
@@ -635,35 +637,32 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
 
 template <typename Scalar>
 typename SupernodalCholesky<Scalar>::Vector SupernodalCholesky<Scalar>::solve(const Vector& b) const {
-  using Dense = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  using Panel = Eigen::Map<const Dense>;
-  Vector x(n_);
   if (!factorized_ || b.size() != n_) return Vector::Constant(n_, Scalar(std::numeric_limits<double>::quiet_NaN()));
+  const dense::Isa isa = options_.wide_kernels ? dense::bestIsa() : dense::Isa::Baseline;
+  // The permuted vector and one panel's rows, kept per thread between calls: an eigen solve makes
+  // dozens of solves, and fresh pages cost a fault each (a tenth of a solve on a large mesh).
+  thread_local std::vector<Scalar> x, v;
+  if (x.size() < static_cast<std::size_t>(n_)) x.resize(n_);
   for (int k = 0; k < n_; ++k) x[k] = b[iperm_[k]];
   const int S = supernodes();
-  Vector t;
+  int maxRows = 0;
+  for (int s = 0; s < S; ++s) maxRows = std::max(maxRows, rowStart_[s + 1] - rowStart_[s]);
+  if (v.size() < static_cast<std::size_t>(maxRows)) v.resize(maxRows);
   for (int s = 0; s < S; ++s) {  // L y = P b
     const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
-    Panel L(values_.data() + panelStart_[s], m, cols);
-    auto xs = x.segment(first, cols);
-    L.topRows(cols).template triangularView<Eigen::Lower>().solveInPlace(xs);
-    if (m > cols) {
-      t.noalias() = L.bottomRows(m - cols) * xs;
-      const int* rows = rowIndex_.data() + rowStart_[s] + cols;
-      for (int i = 0; i < m - cols; ++i) x[rows[i]] -= t[i];
-    }
+    const int* rows = rowIndex_.data() + rowStart_[s];
+    std::copy(x.data() + first, x.data() + first + cols, v.begin());
+    std::fill(v.begin() + cols, v.begin() + m, Scalar(0));
+    dense::forwardSolve(isa, m, cols, values_.data() + panelStart_[s], m, v.data());
+    std::copy(v.begin(), v.begin() + cols, x.data() + first);
+    for (int i = cols; i < m; ++i) x[rows[i]] += v[i];
   }
   for (int s = S - 1; s >= 0; --s) {  // Lᴴ (P x) = y
     const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
-    Panel L(values_.data() + panelStart_[s], m, cols);
-    auto xs = x.segment(first, cols);
-    if (m > cols) {
-      t.resize(m - cols);
-      const int* rows = rowIndex_.data() + rowStart_[s] + cols;
-      for (int i = 0; i < m - cols; ++i) t[i] = x[rows[i]];
-      xs.noalias() -= L.bottomRows(m - cols).adjoint() * t;
-    }
-    L.topRows(cols).template triangularView<Eigen::Lower>().adjoint().solveInPlace(xs);
+    const int* rows = rowIndex_.data() + rowStart_[s];
+    for (int i = 0; i < m; ++i) v[i] = x[rows[i]];  // the supernode's own columns come first
+    dense::backwardSolve(isa, m, cols, values_.data() + panelStart_[s], m, v.data());
+    std::copy(v.begin(), v.begin() + cols, x.data() + first);
   }
   Vector out(n_);
   for (int k = 0; k < n_; ++k) out[iperm_[k]] = x[k];

@@ -16,13 +16,15 @@
 //   * numeric factorisation: each supernode's dense panel (its rows × its columns) receives the
 //     entries of A, then the updates L_K L_Kᴴ of every earlier supernode K with rows in its columns
 //     (one dense product per pair), then a dense Cholesky of its diagonal block and a triangular
-//     solve for the rows below;
+//     solve for the rows below — our register-blocked kernels (dense_kernels.h), chosen at run time
+//     for the CPU's instruction set, rather than Eigen's SSE2-only (natively) or scalar (wasm) ones;
 //   * natively, independent subtrees of the supernodal elimination tree are factorised on
 //     CholeskyOptions::threads threads (std::thread) and the supernodes above them after the join;
 //     each supernode applies its updates in increasing order of the updating supernode whatever the
 //     thread count, so the factor is bitwise the same on 1 or 2 threads. wasm runs one thread.
 // analyzePattern() once per sparsity pattern, factorize() per set of values (it checks the pattern
-// is the analysed one), solve() any number of times. Only the lower triangle of A is read (entries
+// is the analysed one), solve() any number of times (it keeps a work vector per calling thread between
+// calls). Only the lower triangle of A is read (entries
 // with row >= column); the upper triangle may be stored or not.
 #pragma once
 #include <Eigen/Core>
@@ -67,6 +69,7 @@ enum class CholeskyOrdering {
 
 struct CholeskyOptions {
   CholeskyOrdering ordering = CholeskyOrdering::MinimumDegree;  // fill-reducing ordering of analyzePattern
+  bool wide_kernels = true;  // dense kernels for the widest instruction set the CPU has (dense_kernels.h: AVX2 + FMA on x86-64); false: the baseline build's
   int threads = 2;  // factorize() splits independent elimination subtrees over this many threads (native; always 1 in wasm); the result does not depend on it
 };
 

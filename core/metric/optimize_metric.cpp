@@ -42,11 +42,12 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // the CG iterations allowed before refactorizing. A relative residual of 1e-3 keeps the Newton-like
 // local rate (forcing term η_k = 1e-3, Dembo–Eisenstat–Steihaug). The cap is about half a
 // factorization's worth of CG iterations: on fandisk's 43k unknowns one supernodal factorization
-// costs 0.26–0.35 s and one CG iteration (two triangular solves and a product) 10–13 ms, so a longer
-// CG would cost more than the fresh factorization it avoids. Fixed (not timed) so results are
-// reproducible.
+// costs 0.19–0.35 s and one CG iteration (two triangular solves and a product) 11–13 ms, so a longer
+// CG would cost more than the fresh factorization it avoids (measured on fandisk, features + sizing:
+// cap 6 → 22 factorizations + 225 CG iterations, 8.4 s CPU; 12 → 19 + 383, 10.8 s; 24 → 15 + 657,
+// 12.4 s). Fixed (not timed) so results are reproducible.
 constexpr double kInexactTol = 1e-3;
-constexpr int kFrozenCgIterations = 12;
+constexpr int kFrozenCgIterations = 8;
 // Energy at which the residuals are at rounding level of the log-metric (|r| ~ 1e-14): stop.
 constexpr double kEnergyFloor = 1e-28;
 // Step of the central differences of the analytic residual gradients giving r ∇²r of the nonlinear
@@ -944,69 +945,98 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       return res;
     }
 
-    // Starting guess for designs with single lengths (Gauss–Newton's slowest part is carrying their
-    // sizes, ln dᵀgd = −2 ln l ≈ 5..10, from the strips into the whole mesh through the smoothness):
-    // the minimizer of the energy restricted to isotropic metrics g = e^m I with P linearized at its
-    // zero (P ≈ ½ (m + 2 ln l), so weight ¼ w_d|t|/|D|); the linear part and the curve terms are
-    // exact there (ln dᵀ e^m d = m). Only the start changes, never the energy; kept only when it
-    // lowers E.
-    if (!warmStart && !constraints.lengths.empty() && options.max_iterations >= 1 && nF <= kDirectMaxFaces) {
+    // Starting guess for designs with nonlinear terms (without it Newton has to carry the sizes of the
+    // constraints, ln dᵀgd ≈ 5..15 for curvature-sized faces, from x = 0 through the stiff curve terms,
+    // whose 1/h_n weights then make it crawl: bunny with curvature + features stopped after 50
+    // iterations at S_δ = 2770 %). Two exact sub-solves of the split linear part:
+    //  1. z = p + iq from the linear part alone (scales, doubles, smoothness, gauge);
+    //  2. m given that z: with z fixed, ln dᵀe^𝔤d = m + φ(z), φ(z) = ln dᵀe^Z d, so the curve terms are
+    //     exactly linear in m (constant coefficients ±1/h_n, ±1, targets shifted by φ); single lengths
+    //     use P linearized at its zero (P ≈ ½ (m + φ + 2 ln l), weight ¼ w_d|t|/|D|), angles do not
+    //     depend on m. The m system is Hm plus these constant terms.
+    // Only the start changes, never the energy; kept only when it lowers E.
+    if (!warmStart && options.max_iterations >= 1) {
       CpuTimer ta;
-      double areaD = 0;
+      double areaD = 0, areaC = 0;
       {
-        std::vector<char> seen(nF, 0);
-        auto mark = [&](int t) {
-          if (!seen[t]) areaD += geometry.area[t];
+        std::vector<char> seenD(nF, 0), seenC(nF, 0);
+        auto mark = [&](std::vector<char>& seen, double& area, int t) {
+          if (!seen[t]) area += geometry.area[t];
           seen[t] = 1;
         };
-        for (const auto& d : constraints.doubles) mark(d.face);
-        for (const auto& l : constraints.lengths) mark(l.face);
-        for (const auto& a : constraints.angles) mark(a.face);
+        for (const auto& d : constraints.doubles) mark(seenD, areaD, d.face);
+        for (const auto& l : constraints.lengths) mark(seenD, areaD, l.face);
+        for (const auto& a : constraints.angles) mark(seenD, areaD, a.face);
+        for (const auto& c : constraints.curves) mark(seenC, areaC, c.face);
       }
-      std::vector<Triplet> trip;
-      VecX bm = pb.bmRhs();
-      for (const auto& l : constraints.lengths) {
-        const double w = 0.25 * constraints.w_d * geometry.area[l.face] / areaD;
-        trip.emplace_back(l.face, l.face, w);
-        bm[l.face] += w * (-2 * std::log(l.l));
-      }
-      // The curve terms are exactly linear in m for isotropic metrics (ln dᵀ e^m I d = m).
-      double areaC = 0;
-      {
-        std::vector<char> seen(nF, 0);
-        for (const auto& c : constraints.curves) {
-          if (!seen[c.face]) areaC += geometry.area[c.face];
-          seen[c.face] = 1;
-        }
-      }
-      auto addPair = [&](int a, int b, double w, double ra) {  // w (m_a − m_b − ra)²
-        trip.emplace_back(a, a, w);
-        trip.emplace_back(b, b, w);
-        trip.emplace_back(a, b, -w);
-        trip.emplace_back(b, a, -w);
-        bm[a] += w * ra;
-        bm[b] -= w * ra;
-      };
-      for (const auto& c : constraints.curves) {
-        if (c.faceN >= 0)  // w [(m_n − m_t)/h − 2r]² = w/h² (m_n − m_t − 2 r h)²
-          addPair(c.faceN, c.face, constraints.w_c * geometry.area[c.face] / areaC / (c.hN * c.hN), 2 * c.r * c.hN);
-        if (c.faceAcross >= 0)
-          addPair(c.face, c.faceAcross, constraints.w_c * 0.5 * (geometry.area[c.face] + geometry.area[c.faceAcross]) / areaC, 0);
-      }
-      SpMat D(nF, nF);
-      D.setFromTriplets(trip.begin(), trip.end());
-      const SpMat Hm = pb.Hm() + D;
-      const SplitSystem S{Hm, pb.Hz(), bm, pb.bzRhs()};
       res.time_assembly_s += ta.seconds();
-      VecX xs = x;
-      if (solveSplit(S, false, 0, 0, xs, res)) {
-        CpuTimer te;
-        const double Es = pb.energy(xs);
-        res.time_energy_s += te.seconds();
-        if (std::isfinite(Es) && Es < E) {
-          x = xs;
-          E = Es;
-          res.start_from_linearized = true;
+      CpuTimer tf;
+      SupernodalCholesky<Complex> lz;
+      const bool okz = lz.compute(pb.Hz()).ok();
+      res.time_factor_s += tf.seconds();
+      ++res.factorizations;
+      VecXC z;
+      if (okz) {
+        CpuTimer ts;
+        z = lz.solve(pb.bzRhs());
+        res.time_solve_s += ts.seconds();
+      }
+      if (okz && z.allFinite()) {
+        CpuTimer tb;
+        // φ_t(u) = ln uᵀ e^{Z_t} u (m = 0).
+        auto phi = [&](int t, const Vec2& u) {
+          return std::log(sym2::quadFormExp(fromMpq(Vec3d(0, z[t].real(), z[t].imag())), u, u).value);
+        };
+        std::vector<Triplet> trip;
+        VecX bm = pb.bmRhs();
+        for (const auto& l : constraints.lengths) {
+          const double w = 0.25 * constraints.w_d * geometry.area[l.face] / areaD;
+          trip.emplace_back(l.face, l.face, w);
+          bm[l.face] += w * (-2 * std::log(l.l) - phi(l.face, l.d));
+        }
+        auto addPair = [&](int a, int b, double w, double ra) {  // w (m_a − m_b − ra)²
+          trip.emplace_back(a, a, w);
+          trip.emplace_back(b, b, w);
+          trip.emplace_back(a, b, -w);
+          trip.emplace_back(b, a, -w);
+          bm[a] += w * ra;
+          bm[b] -= w * ra;
+        };
+        for (const auto& c : constraints.curves) {
+          if (c.faceN >= 0) {  // w [(m_n + φ_n − m_t − φ_t)/h − 2r]² = w/h² (m_n − m_t − (2rh − φ_n + φ_t))²
+            const double fn = phi(c.faceN, rotation(transportAngle(mesh, geometry.thetaBar, c.edgeN, c.face)) * c.d);
+            addPair(c.faceN, c.face, constraints.w_c * geometry.area[c.face] / areaC / (c.hN * c.hN),
+                    2 * c.r * c.hN - fn + phi(c.face, c.d));
+          }
+          if (c.faceAcross >= 0) {  // w (m_t + φ_t − m_x − φ_x)²
+            const double fx = phi(c.faceAcross, rotation(transportAngle(mesh, geometry.thetaBar, c.edgeAcross, c.face)) * c.d);
+            addPair(c.face, c.faceAcross, constraints.w_c * 0.5 * (geometry.area[c.face] + geometry.area[c.faceAcross]) / areaC,
+                    fx - phi(c.face, c.d));
+          }
+        }
+        SpMat D(nF, nF);
+        D.setFromTriplets(trip.begin(), trip.end());
+        const SpMat Hm = pb.Hm() + D;
+        res.time_assembly_s += tb.seconds();
+        CpuTimer tf2;
+        SupernodalCholesky<double> lm;
+        const bool okm = lm.compute(Hm).ok();
+        res.time_factor_s += tf2.seconds();
+        ++res.factorizations;
+        if (okm) {
+          CpuTimer ts;
+          const VecX m = lm.solve(bm);
+          res.time_solve_s += ts.seconds();
+          VecX xs(3 * nF);
+          for (int t = 0; t < nF; ++t) xs.segment<3>(3 * t) = Vec3d(m[t], z[t].real(), z[t].imag());
+          CpuTimer te;
+          const double Es = xs.allFinite() ? pb.energy(xs) : kNaN;
+          res.time_energy_s += te.seconds();
+          if (std::isfinite(Es) && Es < E) {
+            x = xs;
+            E = Es;
+            res.start_from_linearized = true;
+          }
         }
       }
     }
@@ -1033,24 +1063,52 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       double En = E, pred = 0;
       VecX xn;
       for (int tries = 0; tries < 12 && !accepted; ++tries) {
-        const SpMat M = H + (mu * pb.meanDiag_) * I;
+        const SpMat damp = (mu * pb.meanDiag_) * I;
+        const SpMat M = H + damp;
         VecX dx;
-        // Newton–CG preconditioned by the last factorization of the projected matrix; a fresh one
-        // (of this iteration's projected matrix) when that does not converge within the cap.
+        // Newton–CG on Newton's matrix, preconditioned by the last factorization of the projected
+        // matrix; a fresh one (of this iteration's projected matrix) when that does not converge
+        // within the cap. Where Newton's matrix has negative curvature along the CG direction (the
+        // energy is not convex there: ln dᵀe^𝔤d of the curve and length terms), the step is instead
+        // the projected Newton step, (Hproj + μ)⁻¹(−∇E/2) by the same preconditioned CG (positive
+        // definite, so it converges): a truncated Newton–CG iterate there is a poor direction (bunny,
+        // rockerarm and camelhead with curvature + features crept for 50 iterations on such steps),
+        // while the projected step is a full descent step of a convex model.
+        bool fresh = false, projected = false;
         int outcome = ldlt.factorized() ? truncatedPcg(M, Jtr, dx, res) : 0;
         if (outcome == 0) {
-          if (!factor(Hproj + (mu * pb.meanDiag_) * I)) {
+          if (!factor(Hproj + damp)) {
             mu = std::max(10 * mu, 1e-12);
             continue;
           }
-          truncatedPcg(M, Jtr, dx, res);  // any outcome: its iterate is a descent direction
+          fresh = true;
+          outcome = truncatedPcg(M, Jtr, dx, res);
+        }
+        if (outcome == 1) {
+          projected = true;
+          const SpMat Mp = Hproj + damp;
+          // With an earlier iteration's factorization CG may reach its cap; its iterate on the positive
+          // definite Mp is still a descent direction (an inexact projected step), and keeping it
+          // instead of refactorizing cost fewer factorizations for a few more iterations (rockerarm,
+          // curvature + features + boundary: 34 iterations and 13 factorizations against 29 and 29,
+          // 8.9 s CPU against 10.2 s; camelhead 15 and 7 against 13 and 11). pᵀMp ≤ 0 (only by
+          // rounding: Mp is positive definite) refactorizes; a non-finite iterate raises μ below.
+          outcome = truncatedPcg(Mp, Jtr, dx, res);
+          if (outcome == 1 && !fresh) {
+            if (!factor(Mp)) {
+              mu = std::max(10 * mu, 1e-12);
+              continue;
+            }
+            truncatedPcg(Mp, Jtr, dx, res);  // converges: the factorization is of Mp itself
+          }
         }
         if (!dx.allFinite()) {
           mu = std::max(10 * mu, 1e-12);
           continue;
         }
         pred = -Jtr.dot(dx);  // first-order predicted decrease / 2
-        const double dHd = dx.dot(H * dx);
+        // The model the step came from: Newton's, or the projected one for a projected step.
+        const double dHd = dx.dot((projected ? Hproj : H) * dx);
         double alpha = 1;
         for (int ls = 0; ls <= options.max_line_search; ++ls, alpha *= 0.5) {
           xn = x + alpha * dx;

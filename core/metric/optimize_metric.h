@@ -37,8 +37,14 @@
 //    the positive semidefinite cone; that projected matrix (always positive definite) is factorized
 //    by SupernodalCholesky and preconditions truncated CG (Steihaug) on Newton's own, possibly
 //    indefinite, matrix; the factorization is reused while CG converges within a few iterations.
-//    Levenberg–Marquardt damping μ (gain-ratio update) on top. Designs with single lengths start
-//    from the isotropic, linearized problem's minimizer when that lowers E.
+//    Where CG meets negative curvature the step is the projected Newton step instead (same
+//    preconditioned CG on the projected matrix, which converges): a truncated Newton–CG iterate
+//    there made curvature + features designs creep for 50 iterations. Levenberg–Marquardt damping μ
+//    (gain-ratio update, against the model the step came from) on top.
+//  - start (no warm start): z = p + iq from the linear part alone, then m exactly given that z
+//    (ln dᵀe^𝔤d = m + ln dᵀe^Z d, so the curve terms are linear in m there; single lengths linearized
+//    at their zero): two split factorizations. Without it Newton has to carry the constraints' sizes
+//    (ln dᵀgd ≈ 5..15) from g = I through the stiff curve terms; kept only when it lowers E.
 #pragma once
 #include <vector>
 
@@ -111,7 +117,7 @@ struct MetricResult {
   // diagnostics), and how many factorizations / CG iterations were done.
   double time_build_s = 0, time_assembly_s = 0, time_factor_s = 0, time_solve_s = 0, time_energy_s = 0;
   int factorizations = 0, cg_iterations = 0;
-  bool start_from_linearized = false;  // Gauss–Newton started from the linearized lengths' solution
+  bool start_from_linearized = false;  // Newton started from the split linear start (see the header)
   bool cg_fallback = false;       // CG reached cg_max_iterations and the direct solve was used
 };
 

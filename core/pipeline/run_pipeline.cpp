@@ -47,6 +47,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
     Timer tGeometry;
     GeometryOptions geometryOptions;
     geometryOptions.feature_angle_deg = design.params.feature_angle_deg;
+    geometryOptions.curvature_tensor = design.autos.curvature;   // 0.3–0.5 s on igea, read by nothing else
     GeometryResult geometry = computeGeometry(mesh, geometryOptions);
     timings["geometry"] = tGeometry.seconds();
     if (!geometry.status.ok()) return finish(geometry.status);
@@ -155,6 +156,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           {"repaired_regions", q.repairedRegions},
           {"repaired_quads", q.repairedQuads},
           {"repairs", repairs},
+          {"density_retries", result.quads.densityRetries},
       };
     }
     return finish(Status::success());

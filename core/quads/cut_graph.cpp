@@ -1,6 +1,10 @@
 #include "core/quads/cut_graph.h"
 
+#include <algorithm>
+#include <cmath>
 #include <deque>
+#include <limits>
+#include <queue>
 
 #include "core/quads/seamless_map.h"
 
@@ -21,6 +25,130 @@ int bestMatching(const Mat2& F0, const Mat2& F1, const Mat2& Rbar) {
     if (err < bestErr) bestErr = err, best = r;
   }
   return best;
+}
+
+VertexData<int> singularityIndices(const Mesh& mesh, const EdgeData<int>& rotation) {
+  VertexData<int> singularity(mesh.n_vertices(), 0);
+  for (auto vh : mesh.vertices()) {
+    if (mesh.is_boundary(vh)) continue;
+    int sum = 0;
+    for (auto oh : mesh.voh_range(vh)) {
+      // Going CCW around v we cross the edge of prev(oh) from face(oh) to the next face.
+      auto crossed = mesh.prev_halfedge_handle(oh);
+      int e = mesh.edge_handle(crossed).idx();
+      int from = mesh.face_handle(oh).idx();
+      int f0 = mesh.face_handle(mesh.halfedge_handle(Mesh::EdgeHandle(e), 0)).idx();
+      sum += (from == f0) ? rotation[e] : -rotation[e];
+    }
+    int s = mod4(sum);
+    singularity[vh.idx()] = s == 3 ? -1 : s;  // 1 ↔ +1/4 turn, 3 ↔ −1/4, 2 ↔ ±1/2
+  }
+  return singularity;
+}
+
+namespace {
+
+// Vertices on a boundary or feature curve.
+std::vector<char> curveVertices(const Mesh& mesh, const Geometry& geometry) {
+  std::vector<char> onCurve(mesh.n_vertices(), 0);
+  for (auto eh : mesh.edges())
+    if (geometry.boundary[eh.idx()] || geometry.feature[eh.idx()] || mesh.is_boundary(eh)) {
+      auto h = mesh.halfedge_handle(eh, 0);
+      onCurve[mesh.from_vertex_handle(h).idx()] = onCurve[mesh.to_vertex_handle(h).idx()] = 1;
+    }
+  return onCurve;
+}
+
+// Moves the index s of from_vertex(path[0]) along the halfedge path (see cancelSingularityPairs):
+// crossing edge e from p to q changes the sum at p by δ·σ_p(e), σ_p = +1 when face(q→p) is f0;
+// δ = −s·σ_p removes s at p and adds it at q.
+void moveIndexAlong(const Mesh& mesh, CutGraph& cg, const std::vector<int>& path, int s) {
+  for (int hi : path) {
+    Mesh::HalfedgeHandle h(hi);
+    int e = mesh.edge_handle(h).idx();
+    int f0 = mesh.face_handle(mesh.halfedge_handle(Mesh::EdgeHandle(e), 0)).idx();
+    int sigma = mesh.face_handle(mesh.opposite_halfedge_handle(h)).idx() == f0 ? 1 : -1;
+    cg.rotation[e] = mod4(cg.rotation[e] - s * sigma);
+    cg.cut[e] = true;
+  }
+}
+
+}  // namespace
+
+CutGraphResult cancelSingularityPairs(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,
+                                      const EdgeData<double>& edgeLength, double maxLength) {
+  CutGraphResult result;
+  result.cut = cut;
+  const int nV = static_cast<int>(mesh.n_vertices()), nE = static_cast<int>(mesh.n_edges());
+  if (!(maxLength > 0) || static_cast<int>(edgeLength.size()) != nE) return result;
+  CutGraph& cg = result.cut;
+  // Vertices a path may not use: on a boundary or feature curve.
+  const std::vector<char> onCurve = curveVertices(mesh, geometry);
+  struct Pair {
+    double length;
+    int a, b;
+    std::vector<int> halfedges;  // the path a → b
+  };
+  std::vector<Pair> pairs;
+  std::vector<double> dist(nV, std::numeric_limits<double>::infinity());
+  std::vector<int> via(nV, -1);  // halfedge reaching the vertex
+  for (int a = 0; a < nV; ++a) {
+    if (cg.singularity[a] != 1 || onCurve[a]) continue;
+    // Dijkstra from a, out to maxLength, through regular vertices off the curves.
+    std::vector<int> touched{a};
+    using QE = std::pair<double, int>;
+    std::priority_queue<QE, std::vector<QE>, std::greater<QE>> queue;
+    dist[a] = 0;
+    queue.push({0, a});
+    while (!queue.empty()) {
+      auto [d, v] = queue.top();
+      queue.pop();
+      if (d > dist[v]) continue;
+      if (v != a && cg.singularity[v] != 0) {
+        if (cg.singularity[v] == -1) {
+          Pair p{d, a, v, {}};
+          for (int w = v; w != a;) {
+            int h = via[w];
+            p.halfedges.push_back(h);
+            w = mesh.from_vertex_handle(Mesh::HalfedgeHandle(h)).idx();
+          }
+          std::reverse(p.halfedges.begin(), p.halfedges.end());
+          pairs.push_back(std::move(p));
+        }
+        continue;  // not through another singularity
+      }
+      for (auto oh : mesh.voh_range(Mesh::VertexHandle(v))) {
+        int w = mesh.to_vertex_handle(oh).idx();
+        if (onCurve[w]) continue;
+        double nd = d + edgeLength[mesh.edge_handle(oh).idx()];
+        if (!(nd < maxLength) || !(nd < dist[w])) continue;
+        if (!std::isfinite(dist[w])) touched.push_back(w);
+        dist[w] = nd;
+        via[w] = oh.idx();
+        queue.push({nd, w});
+      }
+    }
+    for (int v : touched) dist[v] = std::numeric_limits<double>::infinity(), via[v] = -1;
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) { return x.length < y.length; });
+  std::vector<char> used(nV, 0);
+  for (const Pair& p : pairs) {
+    if (used[p.a] || used[p.b]) continue;
+    used[p.a] = used[p.b] = 1;
+    moveIndexAlong(mesh, cg, p.halfedges, 1);  // a's +1 travels to b and cancels its −1
+    ++result.cancelledPairs;
+  }
+  if (result.cancelledPairs == 0) return result;
+  VertexData<int> singularity = singularityIndices(mesh, cg.rotation);
+  for (int v = 0; v < nV; ++v) {
+    int expected = used[v] ? 0 : cg.singularity[v];
+    if (singularity[v] != expected) {
+      result.status = Status::internal("singularity pair cancellation changed the index of vertex " + std::to_string(v));
+      return result;
+    }
+  }
+  cg.singularity = std::move(singularity);
+  return result;
 }
 
 CutGraphResult computeCutGraph(const Mesh& mesh, const Geometry& geometry, const FrameField& field) {
@@ -87,22 +215,7 @@ CutGraphResult computeCutGraph(const Mesh& mesh, const Geometry& geometry, const
   }
 
   // Singularities: the rotations around a vertex, crossed counter-clockwise, sum to its index·4 mod 4.
-  cg.singularity.assign(nV, 0);
-  for (int v = 0; v < nV; ++v) {
-    Mesh::VertexHandle vh(v);
-    if (mesh.is_boundary(vh)) continue;
-    int sum = 0;
-    for (auto oh : mesh.voh_range(vh)) {
-      // Going CCW around v we cross the edge of prev(oh) from face(oh) to the next face.
-      auto crossed = mesh.prev_halfedge_handle(oh);
-      int e = mesh.edge_handle(crossed).idx();
-      int from = mesh.face_handle(oh).idx();
-      int f0 = mesh.face_handle(mesh.halfedge_handle(Mesh::EdgeHandle(e), 0)).idx();
-      sum += (from == f0) ? cg.rotation[e] : -cg.rotation[e];
-    }
-    int s = mod4(sum);
-    cg.singularity[v] = s == 3 ? -1 : s;  // 1 ↔ +1/4 turn, 3 ↔ −1/4, 2 ↔ ±1/2
-  }
+  cg.singularity = singularityIndices(mesh, cg.rotation);
 
   // Prune dangling branches: a cut edge whose endpoint has no other cut edge, is regular and
   // interior, is not needed to reach a singularity, a handle or the boundary.

@@ -30,9 +30,28 @@ struct CutGraph {
 struct CutGraphResult {
   Status status;
   CutGraph cut;
+  int cancelledPairs = 0;  // cancelSingularityPairs: opposite singularity pairs removed
 };
 
 CutGraphResult computeCutGraph(const Mesh& mesh, const Geometry& geometry, const FrameField& field);
+
+// Cancels pairs of opposite singularities (+1/4 and −1/4) closer than maxLength along the edges
+// (edge lengths `edgeLength`, e.g. in grid cells). Rounding puts every singular vertex on an
+// integer point, so a pair closer than a grid cell either lands on one point — collapsing the faces
+// between them — or is torn a cell apart, folding its neighbourhood; a quad mesh has no use for
+// such a pair (it is a regular vertex at that resolution). Along a shortest edge path a → b the
+// matchings change so that the index moves with the path: crossing edge (p, q) changes the sum at
+// p by −s and at q by +s (the edge is crossed in opposite directions around its two ends), so every
+// inner vertex keeps its index and a's index cancels b's. Edges whose matching becomes non-zero
+// join the cut. Pairs are taken closest first; vertices on a boundary or feature curve (their
+// iso-lines tie them to the curve) and other singular vertices are neither ends nor inner
+// vertices of a path. The frames stay as they are: the distortion of the 90° the field turns
+// between the pair is left to the parameterization, spread over less than maxLength.
+CutGraphResult cancelSingularityPairs(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,
+                                      const EdgeData<double>& edgeLength, double maxLength);
+
+// Σ r_e around every interior vertex (see CutGraph::singularity).
+VertexData<int> singularityIndices(const Mesh& mesh, const EdgeData<int>& rotation);
 
 // r in {0..3} minimising ‖F1⁻¹ Rbar F0 Rot(−r·90°) − I‖_F (see above).
 int bestMatching(const Mat2& F0, const Mat2& F1, const Mat2& Rbar);

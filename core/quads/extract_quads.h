@@ -37,7 +37,8 @@ struct QuadMesh {
 struct QuadProblem {
   std::string kind;       // "fold_over", "trace_left_surface" (through the boundary), "trace_non_integer_end",
                           // "trace_no_grid_point", "trace_into_fold", "trace_vertex_turn", "trace_too_long",
-                          // "unpaired_edge", "non_quad_face"; after repair: "repaired_region" (in `repairs`),
+                          // "unpaired_edge", "non_quad_face"; after repair: "repaired_region" or, for a whole
+                          // component split into quads triangle by triangle, "remeshed_component" (in `repairs`),
                           // "repair_failed" (a hole left open), "topology_changed", "boundary_loop_lost"
   std::string message;
   std::vector<int> faces; // input faces where it happens (up to 20)

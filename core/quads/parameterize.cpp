@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "core/common/timer.h"
 #include "core/linalg/supernodal_cholesky.h"
@@ -195,7 +196,7 @@ class Eliminator {
 
 }  // namespace
 
-ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,
+ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& inputCut,
                                 const ParameterizeOptions& options, const ProgressCallback& progress) {
   Timer timer;
   ParameterizeResult result;
@@ -207,7 +208,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
 
   // Grid spacing h: uv = F⁻¹ x / h, so #quads ≈ Σ_t |t| / (h² |det F_t|).
   double paramArea = 0;
-  for (int t = 0; t < nF; ++t) paramArea += geometry.area[t] / std::abs(cut.frame[t].determinant());
+  for (int t = 0; t < nF; ++t) paramArea += geometry.area[t] / std::abs(inputCut.frame[t].determinant());
   double h;
   if (options.quad_size) {
     h = *options.quad_size;
@@ -222,6 +223,34 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     return result;
   }
   result.gridSpacing = h;
+
+  // Opposite singularity pairs closer than cancel_pairs_within grid cells are cancelled (see
+  // cancelSingularityPairs): an edge's length in cells is its length over the mean cell size
+  // h·sqrt|det F| of its faces (uv = F⁻¹x/h).
+  CutGraphResult adjusted;
+  const bool adjust = options.cancel_pairs_within > 0;
+  if (adjust) {
+    EdgeData<double> cells(nE, 0.0);
+    for (auto eh : mesh.edges()) {
+      double cell = 0;
+      int n = 0;
+      for (int k = 0; k < 2; ++k) {
+        auto hh = mesh.halfedge_handle(eh, k);
+        if (mesh.is_boundary(hh)) continue;
+        cell += h * std::sqrt(std::abs(inputCut.frame[mesh.face_handle(hh).idx()].determinant()));
+        ++n;
+      }
+      cells[eh.idx()] = geometry.length[eh.idx()] / std::max(cell / std::max(n, 1), 1e-300);
+    }
+    adjusted = cancelSingularityPairs(mesh, geometry, inputCut, cells, options.cancel_pairs_within);
+    if (!adjusted.status.ok()) {
+      result.status = adjusted.status;
+      return result;
+    }
+    result.cancelledSingularityPairs = adjusted.cancelledPairs;
+  }
+  const CutGraph& cut = adjust ? adjusted.cut : inputCut;
+  result.singularity = cut.singularity;
 
   Wedges wedges = buildWedges(mesh, cut.cut);
   for (int w : wedges.ofCorner)
@@ -374,9 +403,12 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     }
   }
   std::vector<double> stiffness(nF, 1.0);
-  // Gauge: the map is defined up to a translation per connected component. A weak spring on one
-  // wedge of each (not a hard pin, which would fight the integer conditions once they fix the
-  // translation) keeps the system definite; its pull is 1e-8 of the energy's mean stiffness.
+  // Gauge: the map is defined up to a translation per chart, i.e. per connected piece of the mesh
+  // cut open along the seams (one per connected component for a cut graph; one more for every
+  // closed loop a cancelled singularity pair adds to the cut — the seams' translations absorb the
+  // piece's). A weak spring on one wedge of each (not a hard pin, which would fight the integer
+  // conditions once they fix the translation) keeps the system definite; its pull is 1e-8 of the
+  // energy's mean stiffness.
   std::vector<int> gaugeVars;
   {
     std::vector<int> component(nF, -1);
@@ -387,8 +419,12 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       while (!stack.empty()) {
         int t = stack.back();
         stack.pop_back();
-        for (auto ff : mesh.ff_range(Mesh::FaceHandle(t)))
-          if (component[ff.idx()] < 0) component[ff.idx()] = seed, stack.push_back(ff.idx());
+        for (auto fh : mesh.fh_range(Mesh::FaceHandle(t))) {
+          auto oh = mesh.opposite_halfedge_handle(fh);
+          if (mesh.is_boundary(oh) || cut.cut[mesh.edge_handle(fh).idx()]) continue;
+          int s = mesh.face_handle(oh).idx();
+          if (component[s] < 0) component[s] = seed, stack.push_back(s);
+        }
       }
       for (int k = 0; k < 2; ++k) gaugeVars.push_back(uvar(seed, 0, k));
     }
@@ -397,6 +433,12 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   Eigen::VectorXd b;
   double meanDiag = 0;
   auto assemble = [&]() -> bool {
+    Timer tAssemble;
+    struct AddTime {
+      Timer& t;
+      double& into;
+      ~AddTime() { into += t.seconds(); }
+    } addAssemble{tAssemble, result.assembleSeconds};
     std::vector<Triplet> ht;
     ht.reserve(static_cast<std::size_t>(36) * nF + gaugeVars.size());
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nXw);
@@ -447,6 +489,12 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   int solves = 0, backSolves = 0;
   Status solveStatus;
   auto solveFull = [&]() -> bool {
+    Timer tSolve;
+    struct AddTime {
+      Timer& t;
+      double& into;
+      ~AddTime() { into += t.seconds(); }
+    } addSolve{tSolve, result.factorizeSeconds};
     SpMat A = K;
     Eigen::VectorXd yFixed = Eigen::VectorXd::Zero(nY);
     for (int j = 0; j < nY; ++j)
@@ -542,30 +590,78 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   int folds = stiffen(options.stiffening_rounds);
   if (folds < 0) return failed("stiffening");
 
-  // Greedy rounding (MIQ), fold-aware (in the spirit of Bommes et al. 2013, Sec. 4): singular
-  // vertices first, then the unknown closest to an integer. Fixing y_i = n moves the constrained
-  // minimizer by (n − y_i) w / w_i with w the constrained response to e_i, so both neighbouring
-  // integers are evaluated exactly from one back-solve; the nearer is kept unless it folds more
-  // faces than the other, and a kept rounding that adds folds is counted in foldingRoundings.
+  // Rounding (MIQ's greedy order: singular vertices first, then the unknown closest to an
+  // integer), fold-aware (in the spirit of Bommes et al. 2013, Sec. 4), in two kinds of steps:
+  //  * a batch: every open unknown of the current class (singular / other) within batch_threshold
+  //    of an integer is rounded at once and the system refactorized — one factorization for many
+  //    roundings, since such unknowns barely move each other (the greedy order among them matters
+  //    little). The batch is kept only if it folds no more faces than the map before it; otherwise
+  //    it is undone and the next batch may hold at most half as many unknowns.
+  //  * a single rounding, when fewer than min_batch unknowns are that close: fixing y_i = n moves
+  //    the constrained minimizer by (n − y_i) w / w_i with w the constrained response to e_i, so
+  //    neighbouring integers are evaluated exactly from one back-solve; the nearest is kept unless
+  //    another folds fewer faces, and a kept rounding that adds folds is counted in foldingRoundings.
   Eigen::VectorXd xw = P * y;
   std::vector<char> open(nY, 0);
   for (int j : intY) open[j] = 1;
+  int openCount = static_cast<int>(intY.size());
   int rounded = 0, foldingRoundings = 0, trials = 0;
   const int refactorEvery = std::max(1, options.refactor_every);
+  const int minBatch = options.min_batch > 0 ? std::max(2, options.min_batch) : std::numeric_limits<int>::max();
+  std::size_t batchCap = intY.size();
+  bool stale = false;  // the factorization is not the one of the current fixed set (a batch was undone)
   Eigen::VectorXd e = Eigen::VectorXd::Zero(nY);
-  for (std::size_t step = 0; step < intY.size(); ++step) {
-    int i = -1;
-    double bestFrac = 2;
-    bool bestSingular = false;
-    for (int j : intY) {
-      if (!open[j]) continue;
-      double f = std::abs(y[j] - std::round(y[j]));
-      if (i < 0 || (singularY[j] && !bestSingular) || (singularY[j] == bestSingular && f < bestFrac))
-        i = j, bestFrac = f, bestSingular = singularY[j];
+  auto fracOf = [&](int j) { return std::abs(y[j] - std::round(y[j])); };
+  while (openCount > 0) {
+    bool singularLeft = false;
+    for (int j : intY)
+      if (open[j] && singularY[j]) singularLeft = true;
+    // This class's open unknowns, closest to an integer first.
+    std::vector<std::pair<double, int>> candidates;
+    for (int j : intY)
+      if (open[j] && (singularY[j] != 0) == singularLeft) candidates.push_back({fracOf(j), j});
+    std::sort(candidates.begin(), candidates.end());
+    std::vector<int> batch;
+    for (auto [f, j] : candidates)
+      if (f <= options.batch_threshold && batch.size() < batchCap) batch.push_back(j);
+    if (static_cast<int>(batch.size()) >= minBatch) {
+      const Eigen::VectorXd yBefore = y;
+      const int foldsBefore = folds;
+      for (int j : batch) y[j] = std::round(y[j]), fixed[j] = 1;
+      if (!solveFull()) return failed("rounding");
+      stale = false;
+      ++result.batches;
+      int now = static_cast<int>(foldedFaces(P * y).size());
+      if (now <= foldsBefore) {
+        for (int j : batch) open[j] = 0;
+        openCount -= static_cast<int>(batch.size());
+        rounded += static_cast<int>(batch.size());
+        result.batchedRoundings += static_cast<int>(batch.size());
+        folds = now;
+      } else {
+        for (int j : batch) fixed[j] = 0;
+        y = yBefore;
+        stale = true;
+        ++result.rejectedBatches;
+        batchCap = batch.size() / 2;
+      }
+      xw = P * y;
+      if (reportProgress(progress, "parameterization", double(rounded) / intY.size(), "rounding")) {
+        result.status = Status::cancelled();
+        return result;
+      }
+      continue;
     }
-    if (i < 0) break;
+    if (stale) {
+      if (!solveFull()) return failed("rounding");
+      stale = false;
+      xw = P * y;
+    }
+    const int i = candidates.front().second;
     open[i] = 0;
+    --openCount;
     e[i] = 1;
+    Timer tTrial;
     Eigen::VectorXd w = chol.solve(e);
     e[i] = 0;
     ++backSolves;
@@ -602,6 +698,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       if (f0 > folds) ++foldingRoundings;
       folds = f0;
     }
+    result.trialSeconds += tTrial.seconds();
     y += (n - v) / wi * w;
     y[i] = n;
     fixed[i] = 1;
@@ -624,9 +721,11 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       }
       if (!solveFull()) return failed("rounding");
       folds = static_cast<int>(foldedFaces(P * y).size());
+      // Singles refresh the map; batches may be worth trying at full size again.
+      batchCap = intY.size();
     }
     xw = P * y;
-    if (reportProgress(progress, "parameterization", double(step + 1) / intY.size(), "rounding")) {
+    if (reportProgress(progress, "parameterization", double(rounded) / intY.size(), "rounding")) {
       result.status = Status::cancelled();
       return result;
     }

@@ -4,6 +4,9 @@
 // Quadrangulation") and greedy rounding of the integer unknowns: singular vertices' uv, seam
 // translations, and the constant coordinate of every feature / boundary edge (integer iso-lines).
 //
+// Opposite singularity pairs closer than a grid cell are cancelled first (cancelSingularityPairs in
+// cut_graph.h): rounding would put both on one integer point and collapse the faces between them.
+//
 // Unknowns: the uv of every wedge (a vertex's corners between two cut edges) and the translation t_e
 // of every cut edge. The seams u_f1 = Rot(r_e·90°) u_f0 + t_e and the iso-lines are eliminated
 // exactly (sparse Gaussian elimination with unit pivots, as MIQ does), which leaves one free
@@ -17,7 +20,8 @@
 // integers, and the fold check is made on both before one is kept (after Bommes, Campen, Ebke,
 // Alliez, Kobbelt 2013, "Integer-Grid Maps for Reliable Quad Meshing": a map with folded faces is no
 // integer-grid map). Singular vertices are rounded first, then the rest closest-to-integer first
-// (MIQ). Folded (or collapsed, uv area below 1e-3 of the target) faces are stiffened and the
+// (MIQ). Optionally (min_batch > 0), unknowns already within batch_threshold of an integer are
+// rounded together, one factorization per batch (kept only if it folds no more faces). Folded (or collapsed, uv area below 1e-3 of the target) faces are stiffened and the
 // rounded system re-solved (Bommes et al. 2009, Sec. 5); whatever folds remain is reported in
 // SeamlessMap::flippedFaces.
 #pragma once
@@ -43,6 +47,10 @@ struct ParameterizeOptions {
   int max_fold_aware_solves = 1 << 30;  // fold-checked trial roundings; past it, rounding is plain greedy
   int refactor_every = 32;            // roundings between two factorizations of the reduced system (≥ 1)
   bool stiffen_while_rounding = true; // at each of those factorizations, stiffen the faces folded so far
+  double cancel_pairs_within = 1.0;   // opposite singularities closer than this many grid cells (along edges) cancel (0: off)
+  double batch_threshold = 0.2;       // open integers this close to an integer are rounded together (one factorization)
+  int min_batch = 0;                  // batch when at least this many are that close (0: off — one at a time,
+                                      // low-rank update; batching saved little and folded more on bunny/camelhead)
 };
 
 struct ParameterizeResult {
@@ -55,12 +63,20 @@ struct ParameterizeResult {
   int foldingRoundings = 0;     // roundings kept although both neighbouring integers fold faces
   int droppedIsoLines = 0;      // feature / boundary edges not made iso-lines (they would collapse a face)
   int solves = 0;               // numeric factorizations of the reduced system (the expensive solves)
-  int backSolves = 0;           // triangular solve pairs with a factorization (one per trial rounding)
+  int backSolves = 0;           // triangular solve pairs with a factorization (one per single rounding)
+  int batches = 0;              // batch roundings tried (each one factorization)
+  int rejectedBatches = 0;      // of them, undone because they folded more faces
+  int batchedRoundings = 0;     // integers rounded in kept batches (the rest: one back-solve each)
   int freeVariables = 0;        // unknowns left after eliminating the seams and iso-lines
   int freeIntegers = 0;         // of them, integer unknowns (each rounding fixes one)
   int foldsBeforeRounding = 0;  // faces with det J <= 0 in the continuous (unrounded) solution
+  int cancelledSingularityPairs = 0;  // opposite singularity pairs cancelled (cancel_pairs_within)
+  VertexData<int> singularity;  // the singularities the map has (the cut's, less the cancelled pairs)
   double maxIntegerResidual = 0;  // largest distance of an integer condition from its integer after rounding
   double seconds = 0;
+  double factorizeSeconds = 0;  // of them: in the factorizations and their solves
+  double trialSeconds = 0;      // in the single roundings' back-solves and fold checks
+  double assembleSeconds = 0;   // in assembling the reduced system (P^T H P)
 };
 
 ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,

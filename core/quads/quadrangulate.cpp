@@ -1,9 +1,34 @@
 #include "core/quads/quadrangulate.h"
 
+#include <cmath>
 #include <cstdio>
+#include <optional>
+#include <utility>
 #include <sstream>
 
 namespace mf {
+
+namespace {
+
+// A map whose repair left holes open or had to remesh a whole component (each triangle split into
+// quads, valid but not the field-aligned grid) is tried again on a finer grid: a coarse grid has
+// fewer integer points than the singularities and curves need, and the folds it forces are its own.
+// Each retry asks for kRetryQuadFactor times the quads. The best attempt is kept: a clean one first,
+// then one with holes left open (reported) over a remeshed one, then the fewest faces around open
+// holes, then the earliest; the report says how many retries were made and the grid spacing kept.
+constexpr int kMaxDensityRetries = 2;
+constexpr double kRetryQuadFactor = 1.5;
+
+// Lower is better: (0 clean | 1 holes left open | 2 a component remeshed, faces around open holes).
+std::pair<int, std::size_t> outcome(const QuadExtractionResult& ex) {
+  bool remeshed = false;
+  for (const QuadProblem& p : ex.repairs) remeshed = remeshed || p.kind == "remeshed_component";
+  std::size_t open = 0;
+  for (const QuadProblem& p : ex.problems) open += p.count;
+  return {remeshed ? 2 : ex.problems.empty() ? 0 : 1, open};
+}
+
+}  // namespace
 
 QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
                                   const ParameterizeOptions& options, const ProgressCallback& progress,
@@ -14,36 +39,55 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     r.status = cut.status;
     return r;
   }
-  ParameterizeResult param = parameterize(mesh, geometry, cut.cut, options, progress);
-  if (!param.status.ok()) {
-    r.status = param.status;
-    return r;
+  ParameterizeOptions attemptOptions = options;
+  double paramSeconds = 0, extractSeconds = 0;
+  int solves = 0;
+  std::optional<std::pair<int, std::size_t>> best;
+  for (int attempt = 0; attempt <= kMaxDensityRetries; ++attempt) {
+    ParameterizeResult param = parameterize(mesh, geometry, cut.cut, attemptOptions, progress);
+    if (!param.status.ok()) {
+      r.status = param.status;
+      return r;
+    }
+    paramSeconds += param.seconds;
+    solves += param.solves;
+    if (reportProgress(progress, "quads", 0.0, attempt ? "extracting (finer grid)" : "extracting")) {
+      r.status = Status::cancelled();
+      return r;
+    }
+    QuadExtractionResult ex = extractQuads(mesh, geometry, param.map, extraction);
+    if (!ex.status.ok()) {
+      r.status = ex.status;
+      return r;
+    }
+    extractSeconds += ex.seconds;
+    r.densityRetries = attempt;
+    const double h = param.gridSpacing;
+    const auto o = outcome(ex);
+    if (!best || o < *best) {
+      best = o;
+      r.map = std::move(param.map);
+      r.gridSpacing = param.gridSpacing;
+      r.integerVariables = param.integerVariables;
+      r.unroundable = param.unroundable;
+      r.foldingRoundings = param.foldingRoundings;
+      r.droppedIsoLines = param.droppedIsoLines;
+      r.foldsBeforeRounding = param.foldsBeforeRounding;
+      r.maxIntegerResidual = param.maxIntegerResidual;
+      r.quads = std::move(ex.quads);
+      r.problems = std::move(ex.problems);
+      r.repairs = std::move(ex.repairs);
+      r.mapProblems = std::move(ex.mapProblems);
+    }
+    if (o.first == 0) break;
+    // The same map, finer: h shrinks by √kRetryQuadFactor (#quads ∝ 1/h²).
+    attemptOptions.target_quads.reset();
+    attemptOptions.quad_size = h / std::sqrt(kRetryQuadFactor);
   }
-  r.map = param.map;
-  r.gridSpacing = param.gridSpacing;
-  r.parameterizationSeconds = param.seconds;
-  r.integerVariables = param.integerVariables;
-  r.unroundable = param.unroundable;
-  r.foldingRoundings = param.foldingRoundings;
-  r.droppedIsoLines = param.droppedIsoLines;
-  r.solves = param.solves;
-  r.foldsBeforeRounding = param.foldsBeforeRounding;
-  r.maxIntegerResidual = param.maxIntegerResidual;
+  r.solves = solves;
+  r.extractionSeconds = extractSeconds;
+  r.parameterizationSeconds = paramSeconds;
   for (int s : cut.cut.singularity) r.singularities += s != 0;
-  if (reportProgress(progress, "quads", 0.0, "extracting")) {
-    r.status = Status::cancelled();
-    return r;
-  }
-  QuadExtractionResult ex = extractQuads(mesh, geometry, r.map, extraction);
-  if (!ex.status.ok()) {
-    r.status = ex.status;
-    return r;
-  }
-  r.quads = std::move(ex.quads);
-  r.problems = std::move(ex.problems);
-  r.repairs = std::move(ex.repairs);
-  r.mapProblems = std::move(ex.mapProblems);
-  r.extractionSeconds = ex.seconds;
   r.quality = measureQuadQuality(mesh, geometry, cut.cut, r.quads, r.gridSpacing, r.problems.empty());
   r.quality.repairedRegions = r.repairs.size();
   for (const auto& p : r.repairs) r.quality.repairedQuads += p.quadsFilled;

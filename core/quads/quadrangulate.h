@@ -34,6 +34,7 @@ struct QuadrangulateResult {
   int solves = 0;                    // linear solves of the parameterization
   int foldsBeforeRounding = 0;       // folded faces of the continuous map
   double maxIntegerResidual = 0;     // worst integer condition after rounding
+  int densityRetries = 0;            // finer grids tried because holes were left or a component remeshed (see quadrangulate)
 };
 
 QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, const FrameField& field,

@@ -10,6 +10,8 @@
 #include <set>
 #include <unordered_map>
 
+#include <Eigen/SparseLU>
+
 #include "core/quads/extract_quads.h"
 
 namespace mf {
@@ -24,6 +26,14 @@ constexpr double kMinFillJacobian = 0.05;
 // Polygons up to this size try chords from every corner; larger ones from their flattest quarter
 // of this many corners (runtime).
 constexpr int kAllChordsUpTo = 40;
+// A component whose unfilled holes cover at least this fraction of its faces is remeshed by
+// splitting its triangles (splitComponent); below it the holes stay open, reported. Half: the
+// remesh throws away the field-aligned grid, so only where most of it is lost already (at 0.1,
+// Fig. 8's design on fandisk at 400 quads became 43k split triangles).
+constexpr double kSplitFraction = 0.5;
+// Loops longer than this are not filled (runtime: the chord search is quadratic per level); they
+// grow until the rounds end and are left open or remeshed.
+constexpr int kMaxFillLoop = 300;
 
 double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -73,6 +83,8 @@ struct BoundaryChain {
   std::vector<Vec3> pts;        // from the chain end a … to the chain start s (both included)
   std::vector<int> faces;
   std::vector<char> corner;     // pts' ends count as corners
+  std::vector<int> he;          // face-side boundary halfedge each point lies on
+  std::vector<double> t;        // its position along he in [0, 1)
 };
 
 struct Hole {
@@ -80,6 +92,13 @@ struct Hole {
   std::vector<BoundaryChain> chains;
   bool touchesBoundary = false; // part of the loop was walked on the input boundary
   std::vector<int> cornerVerts; // loop vertices that are kept quad vertices
+  std::set<std::pair<int, int>> boundarySegments;  // loop edges (a, b) on the input boundary (after materialize)
+};
+
+// A hole closed by a patch: its quads are pool quads [first, first + count).
+struct Commit {
+  std::size_t first = 0, count = 0, removed = 0;
+  QuadProblem problem;
 };
 
 class Repairer {
@@ -89,71 +108,220 @@ class Repairer {
 
   RepairQuadHolesResult run() {
     RepairQuadHolesResult result;
-    const int nQ = static_cast<int>(d_.quads.size());
+    // The working pool: the draft's quads, then the patches committed so far (a later, grown hole
+    // may cut into an earlier patch like into any other quad).
+    positions_ = d_.positions;
+    sourceFace_ = d_.sourceFace;
+    bhe_ = d_.boundaryHalfedge;
+    bpar_ = d_.boundaryParam;
+    quads_ = d_.quads;
+    bedge_ = d_.boundaryEdge;
+    foot_ = d_.footprint;
+    const int nQ = static_cast<int>(quads_.size());
     removed_.assign(nQ, 0);
     inputComponents();
+    isSeed_.assign(mesh_.n_faces(), 0);
+    for (int f : d_.seedFaces) isSeed_[f] = 1;
     seedRemoval();
     for (int q = 0; q < nQ; ++q)
-      if (!removed_[q] && minJacobian(d_.positions, d_.quads[q], surfaceNormalOf(d_.sourceFace, d_.quads[q])) <= kMinKeptJacobian)
+      if (!removed_[q] && minJacobian(positions_, quads_[q], surfaceNormalOf(sourceFace_, quads_[q])) <= kMinKeptJacobian)
         removed_[q] = 1, invertedKept_.push_back(q);
-    const std::vector<char> removedAtStart = removed_;
+    const bool anyKeptAtStart = std::count(removed_.begin(), removed_.end(), 0) > 0;
 
-
-    std::vector<std::vector<std::array<int, 4>>> fills;
+    // Clean-up steps (islands, non-manifold vertices, pinched loops, odd loops) each remove quads
+    // and start over; a fill round commits every hole it can close and grows the others by one
+    // ring of quads (at most max_rounds times).
     std::vector<Hole> holes;
     bool done = false;
-    for (int round = 0; round < opt_.max_rounds && !done; ++round) {
-      positions_ = d_.positions;
-      sourceFace_ = d_.sourceFace;
+    int fillRounds = 0;
+    const int cleanupLimit = 400 + opt_.max_rounds;
+    for (int step = 0; step < cleanupLimit; ++step) {
       if (removeIslands()) continue;
       if (removeNonManifold()) continue;
       holes.clear();
-      std::vector<int> pinched, grow;
+      std::vector<int> pinched;
       if (!findHoles(holes, pinched)) {
-        for (int v : pinched) removeAround(v);
+        removeAround(pinched);
         continue;
       }
+      if (holes.empty()) { done = true; break; }
       if (mergeOddHoles(holes)) continue;
-      fills.assign(holes.size(), {});
-      bool allFilled = true;
-      for (std::size_t i = 0; i < holes.size(); ++i) {
-        if (!fillHole(holes[i], fills[i])) {
-          allFilled = false;
-          for (int v : holes[i].cornerVerts) removeAround(v);
-        }
+      if (fillRounds >= opt_.max_rounds) break;
+      ++fillRounds;
+      std::vector<int> grow;
+      buildRemovedIndex();
+      for (const Hole& hole : holes) {
+        std::vector<std::array<int, 4>> fill;
+        bool ok = fillHole(hole, fill);
+        if (ok) commit(hole, fill);
+        else grow.insert(grow.end(), hole.cornerVerts.begin(), hole.cornerVerts.end());
       }
-      done = allFilled;
+      if (grow.empty()) { done = true; break; }
+      removeAround(grow);
+      if (anyKeptAtStart && std::count(removed_.begin(), removed_.end(), 0) == 0) break;  // grown over everything
     }
-    // Growing until nothing is left is no repair: fall back as for a failure.
-    if (done && std::count(removed_.begin(), removed_.end(), 0) == 0 &&
-        std::count(removedAtStart.begin(), removedAtStart.end(), 0) > 0)
-      done = false;
     if (!done) {
-      // Leave the holes open, reported: the grid quads away from the bad faces (not the ones the
-      // failed rounds cut away), still valid and manifold.
-      removed_ = removedAtStart;
-      for (int guard = 0; guard < 100 && removeNonManifold(); ++guard) {}
-      positions_ = d_.positions;
-      sourceFace_ = d_.sourceFace;
-      fills.clear();
+      // Leave what is still open, reported hole by hole; the kept quads and the patches that
+      // worked stay (valid and manifold after the clean-up). A component where the holes cover
+      // a large part (kSplitFraction) is remeshed instead (splitComponent).
+      for (int guard = 0; guard < 400 && (removeIslands() || removeNonManifold()); ++guard) {}
       holes.clear();
       std::vector<int> pinched;
-      findHoles(holes, pinched);
-      QuadProblem p;
-      p.kind = "repair_failed";
-      std::vector<int> faces = regionFaces(allLoopVerts(holes));
-      p.count = faces.size();
-      p.faces.assign(faces.begin(), faces.begin() + std::min<std::size_t>(20, faces.size()));
-      p.message = std::to_string(holes.size()) + " holes around " + std::to_string(faces.size()) +
-                  " input faces could not be filled with valid quads (left open)";
-      result.unrepaired.push_back(p);
+      bool found = findHoles(holes, pinched);
+      buildRemovedIndex();
+      std::map<int, std::size_t> openFaces;  // input component → faces around its open holes
+      for (const Hole& hole : holes) {
+        std::vector<int> faces = regionFaces(hole.cornerVerts);
+        if (!faces.empty()) openFaces[faceComponent_[faces.front()]] += faces.size();
+      }
+      if (!found)
+        for (int v : pinched)
+          if (v < static_cast<int>(sourceFace_.size())) openFaces[faceComponent_[sourceFace_[v]]] += 1u << 30;
+      bool split = false;
+      for (auto& [comp, count] : openFaces)
+        if (count >= kSplitFraction * componentSize_[comp]) splitComponent(comp, "the holes left after " +
+              std::to_string(fillRounds) + " rounds cover " + std::to_string(std::min<std::size_t>(count, componentSize_[comp])) +
+              " of its faces"), split = true;
+      if (split) {
+        for (int guard = 0; guard < 400 && (removeIslands() || removeNonManifold()); ++guard) {}
+        holes.clear();
+        pinched.clear();
+        found = findHoles(holes, pinched);
+        buildRemovedIndex();
+      }
+      if (!found) {
+        QuadProblem p;
+        p.kind = "repair_failed";
+        std::vector<int> faces = regionFaces(pinched);
+        p.count = faces.size();
+        p.faces.assign(faces.begin(), faces.begin() + std::min<std::size_t>(20, faces.size()));
+        p.message = "holes around " + std::to_string(faces.size()) +
+                    " input faces could not be filled with valid quads (left open; a hole's loop touches itself)";
+        result.unrepaired.push_back(p);
+      }
+      for (const Hole& hole : holes) {
+        QuadProblem p;
+        p.kind = "repair_failed";
+        std::vector<int> faces = regionFaces(hole.cornerVerts);
+        p.count = faces.size();
+        p.faces.assign(faces.begin(), faces.begin() + std::min<std::size_t>(20, faces.size()));
+        p.message = "hole of " + std::to_string(hole.verts.size()) + " edges around " + std::to_string(faces.size()) +
+                    " input faces could not be filled with valid quads after " + std::to_string(fillRounds) +
+                    " rounds (" + failWhy(hole) + "; left open)";
+        result.unrepaired.push_back(p);
+      }
     }
-    assemble(result, holes, fills, done);
+    // Components without any quad left (a map folded almost everywhere): remeshed.
+    {
+      std::vector<char> covered(componentSize_.size(), 0);
+      for (std::size_t q = 0; q < quads_.size(); ++q)
+        if (!removed_[q]) covered[faceComponent_[sourceFace_[quads_[q][0]]]] = 1;
+      for (std::size_t c = 0; c < covered.size(); ++c)
+        if (!covered[c]) splitComponent(static_cast<int>(c), "no valid grid quad is left there");
+    }
+    assemble(result);
     validateOutput(result);
     return result;
   }
 
- private:
+  // The last resort for an input component: every triangle split into three quads (vertex, edge
+  // midpoints, centroid; an affine image of a convex reference quad, so each is convex and its
+  // scaled Jacobian positive whenever the triangle is not degenerate). Valid, closed where the
+  // input is, boundaries and features on quad edges; not the field-aligned grid, and denser.
+  void splitComponent(int comp, const std::string& why) {
+    std::size_t removedHere = 0;
+    for (std::size_t q = 0; q < quads_.size(); ++q)
+      if (!removed_[q] && faceComponent_[sourceFace_[quads_[q][0]]] == comp) removed_[q] = 1, ++removedHere;
+    std::unordered_map<int, int> vertexId, edgeId;
+    auto addVertex = [&](const Vec3& x, int f) {
+      positions_.push_back(x);
+      sourceFace_.push_back(f);
+      bhe_.push_back(-1);
+      bpar_.push_back(0);
+      return static_cast<int>(positions_.size()) - 1;
+    };
+    Commit c;
+    c.first = quads_.size();
+    std::vector<int> faces;
+    for (int f = 0; f < static_cast<int>(mesh_.n_faces()); ++f) {
+      if (faceComponent_[f] != comp) continue;
+      faces.push_back(f);
+      auto h = mesh_.halfedge_handle(Mesh::FaceHandle(f));
+      int v[3], m[3];
+      bool onBoundary[3];
+      for (int k = 0; k < 3; ++k, h = mesh_.next_halfedge_handle(h)) {
+        auto vh = mesh_.from_vertex_handle(h);
+        auto it = vertexId.find(vh.idx());
+        v[k] = it != vertexId.end() ? it->second : (vertexId[vh.idx()] = addVertex(point(vh), f));
+        int e = mesh_.edge_handle(h).idx();
+        auto et = edgeId.find(e);
+        m[k] = et != edgeId.end() ? et->second
+                                  : (edgeId[e] = addVertex(0.5 * (point(vh) + point(mesh_.to_vertex_handle(h))), f));
+        onBoundary[k] = mesh_.is_boundary(mesh_.opposite_halfedge_handle(h));
+      }
+      int centre = addVertex(geo_.centroid[f], f);
+      for (int k = 0; k < 3; ++k) {
+        // Corner k: v_k → m_k (on edge k) → centroid → m_{k−1} (on edge k−1).
+        quads_.push_back({v[k], m[k], centre, m[(k + 2) % 3]});
+        bedge_.push_back({onBoundary[k], false, false, onBoundary[(k + 2) % 3]});
+        foot_.push_back({f});
+        removed_.push_back(0);
+      }
+    }
+    c.count = quads_.size() - c.first;
+    c.removed = removedHere;
+    c.problem.kind = "remeshed_component";
+    c.problem.count = faces.size();
+    c.problem.faces.assign(faces.begin(), faces.begin() + std::min<std::size_t>(20, faces.size()));
+    c.problem.quadsRemoved = removedHere;
+    c.problem.message = "input component of " + std::to_string(faces.size()) + " faces remeshed (" + why +
+                        "): each triangle split into 3 quads, not the field-aligned grid";
+    commits_.push_back(c);
+  }
+
+  std::string failWhy(const Hole& hole) const {
+    if (hole.verts.size() % 2) return "odd boundary: no quad patch exists";
+    return "no patch with every scaled Jacobian above " + std::to_string(kMinFillJacobian).substr(0, 4);
+  }
+
+  // A filled hole becomes part of the pool: its quads (and any new boundary vertices) are kept
+  // like grid quads, and the region is reported.
+  void commit(const Hole& hole, const std::vector<std::array<int, 4>>& fill) {
+    Commit c;
+    c.first = quads_.size();
+    std::size_t seedCount = 0;
+    std::vector<int> faces = regionFaces(hole.cornerVerts, &c.removed, &seedCount);
+    for (const auto& q : fill) {
+      std::array<bool, 4> be{};
+      std::vector<int> fp;
+      for (int k = 0; k < 4; ++k) {
+        be[k] = hole.boundarySegments.count({q[k], q[(k + 1) % 4]}) > 0;
+        fp.push_back(sourceFace_[q[k]]);
+      }
+      std::sort(fp.begin(), fp.end());
+      fp.erase(std::unique(fp.begin(), fp.end()), fp.end());
+      quads_.push_back(q);
+      bedge_.push_back(be);
+      foot_.push_back(fp);
+      removed_.push_back(0);
+    }
+    c.count = fill.size();
+    std::map<std::string, int> why;
+    std::set<int> seedsHere(faces.begin(), faces.begin() + seedCount);
+    for (std::size_t s = 0; s < d_.seedFaces.size(); ++s)
+      if (seedsHere.count(d_.seedFaces[s])) ++why[d_.seedKinds[d_.seedReason[s]]];
+    std::string reasons;
+    for (auto& [k, n] : why) reasons += (reasons.empty() ? "" : ", ") + k + " ×" + std::to_string(n);
+    if (reasons.empty()) reasons = invertedKept_.empty() ? "non-manifold or parity fix" : "inverted or non-manifold grid quads";
+    c.problem.kind = "repaired_region";
+    c.problem.count = faces.size();
+    c.problem.faces.assign(faces.begin(), faces.begin() + std::min<std::size_t>(20, faces.size()));
+    c.problem.quadsRemoved = c.removed;
+    c.problem.message = std::to_string(faces.size()) + " input faces (" + reasons + "): hole of " +
+                        std::to_string(hole.verts.size()) + " edges" + (hole.touchesBoundary ? " (on the boundary)" : "") +
+                        " filled with " + std::to_string(fill.size()) + " quads, not the field-aligned grid";
+    commits_.push_back(c);
+  }
   // ---------------------------------------------------------------- setup
   void inputComponents() {
     const int nF = static_cast<int>(mesh_.n_faces());
@@ -175,6 +343,8 @@ class Repairer {
       }
       ++c;
     }
+    componentSize_.assign(c, 0);
+    for (int f = 0; f < nF; ++f) ++componentSize_[faceComponent_[f]];
   }
 
   void seedRemoval() {
@@ -196,8 +366,8 @@ class Repairer {
       bad.swap(grown);
     }
 
-    for (std::size_t q = 0; q < d_.quads.size(); ++q)
-      for (int f : d_.footprint[q])
+    for (std::size_t q = 0; q < quads_.size(); ++q)
+      for (int f : foot_[q])
         if (bad[f]) { removed_[q] = 1; break; }
   }
 
@@ -214,22 +384,27 @@ class Repairer {
   }
 
   // ---------------------------------------------------------------- removal rules
-  void removeAround(int v) {
-    for (std::size_t q = 0; q < d_.quads.size(); ++q) {
+  // Removes every kept quad with a vertex in `verts` (one pass over the pool).
+  void removeAround(const std::vector<int>& verts) {
+    if (verts.empty()) return;
+    std::vector<char> mark(positions_.size(), 0);
+    for (int v : verts)
+      if (v >= 0 && v < static_cast<int>(mark.size())) mark[v] = 1;
+    for (std::size_t q = 0; q < quads_.size(); ++q) {
       if (removed_[q]) continue;
-      for (int w : d_.quads[q])
-        if (w == v) { removed_[q] = 1; break; }
+      for (int w : quads_[q])
+        if (mark[w]) { removed_[q] = 1; break; }
     }
   }
 
   // Kept quads that are not in the largest kept component of their input component.
   bool removeIslands() {
-    const int nQ = static_cast<int>(d_.quads.size());
+    const int nQ = static_cast<int>(quads_.size());
     std::map<std::pair<int, int>, std::vector<int>> byEdge;
     for (int q = 0; q < nQ; ++q) {
       if (removed_[q]) continue;
       for (int k = 0; k < 4; ++k) {
-        int a = d_.quads[q][k], b = d_.quads[q][(k + 1) % 4];
+        int a = quads_[q][k], b = quads_[q][(k + 1) % 4];
         byEdge[{std::min(a, b), std::max(a, b)}].push_back(q);
       }
     }
@@ -245,7 +420,7 @@ class Repairer {
         stack.pop_back();
         ++size[c];
         for (int k = 0; k < 4; ++k) {
-          int a = d_.quads[r][k], b = d_.quads[r][(k + 1) % 4];
+          int a = quads_[r][k], b = quads_[r][(k + 1) % 4];
           for (int s : byEdge[{std::min(a, b), std::max(a, b)}])
             if (comp[s] < 0) comp[s] = c, stack.push_back(s);
         }
@@ -254,14 +429,14 @@ class Repairer {
     std::map<int, int> best;  // input component → largest quad component
     for (int q = 0; q < nQ; ++q) {
       if (removed_[q]) continue;
-      int ic = faceComponent_[d_.sourceFace[d_.quads[q][0]]];
+      int ic = faceComponent_[sourceFace_[quads_[q][0]]];
       auto it = best.find(ic);
       if (it == best.end() || size[comp[q]] > size[it->second]) best[ic] = comp[q];
     }
     bool changed = false;
     for (int q = 0; q < nQ; ++q) {
       if (removed_[q]) continue;
-      int ic = faceComponent_[d_.sourceFace[d_.quads[q][0]]];
+      int ic = faceComponent_[sourceFace_[quads_[q][0]]];
       if (comp[q] != best[ic]) removed_[q] = 1, changed = true;
     }
     return changed;
@@ -269,11 +444,11 @@ class Repairer {
 
   // A directed edge used twice, or a vertex whose kept quads form more than one fan.
   bool removeNonManifold() {
-    const int nQ = static_cast<int>(d_.quads.size());
+    const int nQ = static_cast<int>(quads_.size());
     std::map<std::pair<int, int>, std::vector<int>> directed;
     for (int q = 0; q < nQ; ++q) {
       if (removed_[q]) continue;
-      for (int k = 0; k < 4; ++k) directed[{d_.quads[q][k], d_.quads[q][(k + 1) % 4]}].push_back(q);
+      for (int k = 0; k < 4; ++k) directed[{quads_[q][k], quads_[q][(k + 1) % 4]}].push_back(q);
     }
     bool changed = false;
     for (auto& [e, qs] : directed)
@@ -284,7 +459,7 @@ class Repairer {
     std::unordered_map<int, std::vector<std::pair<int, int>>> corners;
     for (int q = 0; q < nQ; ++q)
       if (!removed_[q])
-        for (int k = 0; k < 4; ++k) corners[d_.quads[q][k]].push_back({q, k});
+        for (int k = 0; k < 4; ++k) corners[quads_[q][k]].push_back({q, k});
     for (auto& [v, cs] : corners) {
       // Union the corners that share an edge at v.
       std::vector<int> parent(cs.size());
@@ -292,7 +467,7 @@ class Repairer {
       std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
       std::map<int, int> byNeighbour;  // other endpoint of an edge at v → first corner using it
       for (std::size_t i = 0; i < cs.size(); ++i) {
-        const auto& quad = d_.quads[cs[i].first];
+        const auto& quad = quads_[cs[i].first];
         for (int w : {quad[(cs[i].second + 1) % 4], quad[(cs[i].second + 3) % 4]}) {
           auto it = byNeighbour.find(w);
           if (it == byNeighbour.end()) byNeighbour[w] = static_cast<int>(i);
@@ -321,11 +496,11 @@ class Repairer {
   // Builds the hole loops; false (with the vertices to clear in `pinched`) when a vertex is
   // visited by a hole twice or a hole ends where the boundary walk finds no way back.
   bool findHoles(std::vector<Hole>& holes, std::vector<int>& pinched) {
-    const int nQ = static_cast<int>(d_.quads.size());
+    const int nQ = static_cast<int>(quads_.size());
     std::set<std::pair<int, int>> keptDirected;
     for (int q = 0; q < nQ; ++q)
       if (!removed_[q])
-        for (int k = 0; k < 4; ++k) keptDirected.insert({d_.quads[q][k], d_.quads[q][(k + 1) % 4]});
+        for (int k = 0; k < 4; ++k) keptDirected.insert({quads_[q][k], quads_[q][(k + 1) % 4]});
     std::unordered_map<int, std::vector<int>> out;  // hole half-edges b → a, keyed by b
     std::unordered_map<int, int> inDegree;
     std::vector<std::pair<int, int>> holeEdges;
@@ -334,9 +509,9 @@ class Repairer {
     for (int q = 0; q < nQ; ++q) {
       if (removed_[q]) continue;
       for (int k = 0; k < 4; ++k) {
-        int a = d_.quads[q][k], b = d_.quads[q][(k + 1) % 4];
-        keptEdgeLength_ += (d_.positions[a] - d_.positions[b]).norm(), ++keptEdges;
-        if (d_.boundaryEdge[q][k] || keptDirected.count({b, a})) continue;
+        int a = quads_[q][k], b = quads_[q][(k + 1) % 4];
+        keptEdgeLength_ += (positions_[a] - positions_[b]).norm(), ++keptEdges;
+        if (bedge_[q][k] || keptDirected.count({b, a})) continue;
         out[b].push_back(a);
         ++inDegree[a];
         holeEdges.push_back({b, a});
@@ -354,11 +529,11 @@ class Repairer {
     std::unordered_map<int, std::vector<int>> startsOn;
     for (auto& [v, o] : out)
       if (!inDegree.count(v)) {
-        if (d_.boundaryHalfedge[v] < 0) {
+        if (bhe_[v] < 0) {
           pinched.push_back(v);
           continue;
         }
-        startsOn[d_.boundaryHalfedge[v]].push_back(v);
+        startsOn[bhe_[v]].push_back(v);
       }
     if (!pinched.empty()) return false;
     std::set<std::pair<int, int>> visited;
@@ -379,15 +554,16 @@ class Repairer {
           int s = -1;
           std::vector<std::pair<Vec3, int>> polyline;  // points after a and before s, with the input face
           std::vector<char> corner;
-          if (d_.boundaryHalfedge[a] < 0) { pinched.push_back(a); return false; }
-          Mesh::HalfedgeHandle h(d_.boundaryHalfedge[a]);
-          double from = d_.boundaryParam[a];
+          std::vector<int> polyHe;  // the boundary halfedge starting at each polyline point
+          if (bhe_[a] < 0) { pinched.push_back(a); return false; }
+          Mesh::HalfedgeHandle h(bhe_[a]);
+          double from = bpar_[a];
           for (std::size_t step = 0; step < boundaryHalfedges && s < 0; ++step) {
             double bestParam = 2;
             auto found = startsOn.find(h.idx());
             if (found != startsOn.end())
               for (int c : found->second) {
-                double t = d_.boundaryParam[c];
+                double t = bpar_[c];
                 if ((step == 0 ? t > from + 1e-12 : t >= 0) && t < bestParam) bestParam = t, s = c;
               }
             if (s >= 0) break;
@@ -395,6 +571,7 @@ class Repairer {
             polyline.push_back({point(v), mesh_.face_handle(h).idx()});
             corner.push_back(geo_.corner[v.idx()]);
             h = nextAlongBoundary(h);
+            polyHe.push_back(h.idx());
           }
           if (s < 0) {
             pinched.push_back(a);
@@ -403,19 +580,25 @@ class Repairer {
           hole.verts.push_back(a);
           hole.cornerVerts.push_back(a);
           BoundaryChain chain;
-          chain.pts.push_back(d_.positions[a]);
-          chain.faces.push_back(d_.sourceFace[a]);
+          chain.pts.push_back(positions_[a]);
+          chain.faces.push_back(sourceFace_[a]);
           chain.corner.push_back(1);
+          chain.he.push_back(bhe_[a]);
+          chain.t.push_back(bpar_[a]);
           const double tiny = 1e-9 * (keptEdgeLength_ > 0 ? keptEdgeLength_ : geo_.meanEdgeLength);
           for (std::size_t i = 0; i < polyline.size(); ++i) {
-            if ((polyline[i].first - d_.positions[a]).norm() < tiny || (polyline[i].first - d_.positions[s]).norm() < tiny) continue;
+            if ((polyline[i].first - positions_[a]).norm() < tiny || (polyline[i].first - positions_[s]).norm() < tiny) continue;
             chain.pts.push_back(polyline[i].first);
             chain.faces.push_back(polyline[i].second);
             chain.corner.push_back(corner[i]);
+            chain.he.push_back(polyHe[i]);
+            chain.t.push_back(0);
           }
-          chain.pts.push_back(d_.positions[s]);
+          chain.pts.push_back(positions_[s]);
           chain.faces.push_back(mesh_.face_handle(h).idx());
           chain.corner.push_back(1);
+          chain.he.push_back(bhe_[s]);
+          chain.t.push_back(bpar_[s]);
           hole.verts.push_back(-1 - static_cast<int>(hole.chains.size()));
           hole.chains.push_back(chain);
           hole.touchesBoundary = true;
@@ -467,10 +650,12 @@ class Repairer {
       ++longest->m;
     }
     std::vector<int> verts;
+    std::vector<char> onChain;  // verts[i] → verts[i+1] runs along the input boundary
     for (int v : hole.verts) {
-      if (v >= 0) { verts.push_back(v); continue; }
+      if (v >= 0) { verts.push_back(v); onChain.push_back(0); continue; }
       const std::size_t c = static_cast<std::size_t>(-1 - v);
       const auto& ch = hole.chains[c];
+      if (!onChain.empty()) onChain.back() = 1;  // the chain's start a
       for (const Piece& p : pieces) {
         if (p.chain != c) continue;
         for (int t = 1; t <= p.m; ++t) {
@@ -479,22 +664,33 @@ class Repairer {
             double l = (ch.pts[j + 1] - ch.pts[j]).norm();
             if (acc + l >= target || j + 1 == p.to) {
               double u = l > 0 ? std::clamp((target - acc) / l, 0.0, 1.0) : 0;
-              verts.push_back(addChainVertex((1 - u) * ch.pts[j] + u * ch.pts[j + 1], ch.faces[j + 1]));
+              const double tEnd = ch.he[j + 1] == ch.he[j] ? ch.t[j + 1] : 1.0;
+              verts.push_back(addChainVertex((1 - u) * ch.pts[j] + u * ch.pts[j + 1], ch.faces[j + 1], ch.he[j],
+                                             (1 - u) * ch.t[j] + u * tEnd));
+              onChain.push_back(1);
               break;
             }
             acc += l;
           }
         }
-        if (p.to + 1 < ch.pts.size()) verts.push_back(addChainVertex(ch.pts[p.to], ch.faces[p.to]));
+        if (p.to + 1 < ch.pts.size()) {
+          verts.push_back(addChainVertex(ch.pts[p.to], ch.faces[p.to], ch.he[p.to], ch.t[p.to]));
+          onChain.push_back(1);
+        }
       }
     }
     hole.verts = verts;
+    for (std::size_t i = 0; i < verts.size(); ++i)
+      if (onChain[i]) hole.boundarySegments.insert({verts[i], verts[(i + 1) % verts.size()]});
   }
 
-  int addChainVertex(const Vec3& p, int face) {
+  int addChainVertex(const Vec3& p, int face, int he, double t) {
     int id = static_cast<int>(positions_.size());
+    if (t >= 1 - 1e-12) he = nextAlongBoundary(Mesh::HalfedgeHandle(he)).idx(), t = 0;
     positions_.push_back(p);
     sourceFace_.push_back(face);
+    bhe_.push_back(he);
+    bpar_.push_back(std::clamp(t, 0.0, 1.0 - 1e-12));
     return id;
   }
 
@@ -506,7 +702,7 @@ class Repairer {
     for (std::size_t i = 0; i < holes.size(); ++i)
       if (holes[i].verts.size() % 2) odd.push_back(static_cast<int>(i));
     if (odd.empty()) return false;
-    const int nQ = static_cast<int>(d_.quads.size());
+    const int nQ = static_cast<int>(quads_.size());
     // Which hole each kept quad touches (through a hole edge), and the quad dual graph.
     std::map<std::pair<int, int>, int> holeOfEdge;  // kept directed edge (a, b) whose reverse is a hole edge
     for (std::size_t i = 0; i < holes.size(); ++i) {
@@ -518,37 +714,277 @@ class Repairer {
     for (int q = 0; q < nQ; ++q) {
       if (removed_[q]) continue;
       for (int k = 0; k < 4; ++k) {
-        std::pair<int, int> e{d_.quads[q][k], d_.quads[q][(k + 1) % 4]};
+        std::pair<int, int> e{quads_[q][k], quads_[q][(k + 1) % 4]};
         quadOfDirected[e] = q;
         auto it = holeOfEdge.find(e);
         if (it != holeOfEdge.end()) touches[q].push_back(it->second);
       }
     }
-    const int A = odd.front();
-    std::vector<int> parent(nQ, -2);
-    std::deque<int> queue;
+    // Every odd hole in one pass: joined to the nearest (in quad steps) odd hole not joined yet, or
+    // to a hole on the input boundary (whose boundary subdivision takes up the parity), by
+    // removing the strip of quads between them. The parity of all hole loops together is even on a
+    // closed quad mesh, so odd holes pair up.
+    std::vector<char> used(holes.size(), 0), inStrip(nQ, 0);
+    std::vector<int> parent(nQ, -2), grow;
+    for (int A : odd) {
+      if (used[A]) continue;
+      used[A] = 1;
+      std::vector<int> visited;
+      std::deque<int> queue;
+      for (int q = 0; q < nQ; ++q)
+        if (!removed_[q] && !inStrip[q] && std::count(touches[q].begin(), touches[q].end(), A))
+          parent[q] = -1, queue.push_back(q), visited.push_back(q);
+      int target = -1, B = -1;
+      while (!queue.empty() && target < 0) {
+        int q = queue.front();
+        queue.pop_front();
+        for (int h : touches[q])
+          if (h != A && ((holes[h].verts.size() % 2 && !used[h]) || holes[h].touchesBoundary)) { target = q, B = h; break; }
+        if (target >= 0) break;
+        for (int k = 0; k < 4; ++k) {
+          auto it = quadOfDirected.find({quads_[q][(k + 1) % 4], quads_[q][k]});
+          if (it == quadOfDirected.end() || parent[it->second] != -2 || removed_[it->second] || inStrip[it->second]) continue;
+          parent[it->second] = q;
+          queue.push_back(it->second);
+          visited.push_back(it->second);
+        }
+      }
+      if (target < 0) {
+        grow.insert(grow.end(), holes[A].cornerVerts.begin(), holes[A].cornerVerts.end());
+      } else {
+        used[B] = 1;
+        for (int q = target; q >= 0; q = parent[q]) inStrip[q] = 1;
+      }
+      for (int q : visited) parent[q] = -2;
+    }
     for (int q = 0; q < nQ; ++q)
-      if (!removed_[q] && std::count(touches[q].begin(), touches[q].end(), A)) parent[q] = -1, queue.push_back(q);
-    int target = -1;
-    while (!queue.empty() && target < 0) {
-      int q = queue.front();
-      queue.pop_front();
-      for (int h : touches[q])
-        if (h != A && (holes[h].verts.size() % 2 || holes[h].touchesBoundary)) { target = q; break; }
-      if (target >= 0) break;
-      for (int k = 0; k < 4; ++k) {
-        auto it = quadOfDirected.find({d_.quads[q][(k + 1) % 4], d_.quads[q][k]});
-        if (it == quadOfDirected.end() || parent[it->second] != -2) continue;
-        parent[it->second] = q;
-        queue.push_back(it->second);
+      if (inStrip[q]) removed_[q] = 1;
+    removeAround(grow);
+    return true;
+  }
+  // ---------------------------------------------------------------- disk map of a hole's region
+  // The input faces under a hole (the removed quads' footprints, the loop's faces and one vertex
+  // ring around them, with enclosed gaps added), mapped to the unit disk by Floater's mean-value
+  // embedding (Floater 2003: with a convex boundary the map is a bijection, so the hole loop's
+  // image is a simple polygon when the loop is simple on the surface). The patch is then built
+  // and smoothed in the disk and its vertices mapped back to the surface through the same map.
+  struct DiskMap {
+    bool ok = false;
+    std::vector<int> faces;
+    std::unordered_map<int, int> local;  // input vertex → index into uv
+    std::vector<Vec2> uv;
+  };
+
+  DiskMap diskMap(const Hole& hole) const {
+    DiskMap dm;
+    std::unordered_map<int, char> inS;
+    std::vector<int> stack;
+    auto at = [&](int v) -> const std::vector<int>* {
+      auto it = removedAt_.find(v);
+      return it == removedAt_.end() ? nullptr : &it->second;
+    };
+    std::set<int> quads;
+    for (int v : hole.cornerVerts)
+      if (auto qs = at(v))
+        for (int q : *qs)
+          if (quads.insert(q).second) stack.push_back(q);
+    while (!stack.empty()) {
+      int q = stack.back();
+      stack.pop_back();
+      for (int v : quads_[q])
+        if (auto qs = at(v))
+          for (int r : *qs)
+            if (quads.insert(r).second) stack.push_back(r);
+    }
+    std::set<int> S;
+    for (int q : quads) S.insert(foot_[q].begin(), foot_[q].end());
+    for (int v : hole.verts) S.insert(sourceFace_[v]);
+    {
+      std::set<int> ring = S;
+      for (int f : S)
+        for (auto v : mesh_.fv_range(Mesh::FaceHandle(f)))
+          for (auto g : mesh_.vf_range(v)) ring.insert(g.idx());
+      S.swap(ring);
+    }
+    if (S.size() > 20000) return dm;  // runtime bound; the fallback fill handles it
+    // Gaps: components of the rest of the input component that are not its largest part.
+    {
+      const int comp = faceComponent_[*S.begin()];
+      std::unordered_map<int, int> label;
+      std::vector<std::vector<int>> parts;
+      for (int f : S)
+        for (auto h : mesh_.fh_range(Mesh::FaceHandle(f))) {
+          auto o = mesh_.opposite_halfedge_handle(h);
+          if (mesh_.is_boundary(o)) continue;
+          int g = mesh_.face_handle(o).idx();
+          if (S.count(g) || label.count(g)) continue;
+          // Flood the complement from g, up to the size of S (larger ones are the outside).
+          std::vector<int> part{g}, st{g};
+          label[g] = static_cast<int>(parts.size());
+          bool large = false;
+          while (!st.empty() && !large) {
+            int x = st.back();
+            st.pop_back();
+            for (auto hx : mesh_.fh_range(Mesh::FaceHandle(x))) {
+              auto ox = mesh_.opposite_halfedge_handle(hx);
+              if (mesh_.is_boundary(ox)) continue;
+              int y = mesh_.face_handle(ox).idx();
+              if (S.count(y) || label.count(y)) continue;
+              label[y] = static_cast<int>(parts.size());
+              part.push_back(y), st.push_back(y);
+              if (part.size() > S.size()) large = true;
+            }
+          }
+          parts.push_back(large ? std::vector<int>{} : part);
+        }
+      (void)comp;
+      // Keep the largest complement part out (the outside), add the others.
+      std::size_t largest = 0, best = 0;
+      bool anyLarge = false;
+      for (std::size_t i = 0; i < parts.size(); ++i) {
+        if (parts[i].empty()) anyLarge = true;
+        else if (parts[i].size() > best) best = parts[i].size(), largest = i;
+      }
+      for (std::size_t i = 0; i < parts.size(); ++i)
+        if (!parts[i].empty() && (anyLarge || i != largest)) S.insert(parts[i].begin(), parts[i].end());
+    }
+    // A disk: Euler characteristic 1 and one boundary loop.
+    std::vector<Mesh::HalfedgeHandle> bnd;
+    std::unordered_map<int, int> outOf;  // from-vertex → index into bnd
+    std::set<int> edges;
+    for (int f : S) {
+      for (auto h : mesh_.fh_range(Mesh::FaceHandle(f))) {
+        edges.insert(mesh_.edge_handle(h).idx());
+        auto o = mesh_.opposite_halfedge_handle(h);
+        if (mesh_.is_boundary(o) || !S.count(mesh_.face_handle(o).idx())) {
+          int from = mesh_.from_vertex_handle(h).idx();
+          if (outOf.count(from)) return dm;  // pinched
+          outOf[from] = static_cast<int>(bnd.size());
+          bnd.push_back(h);
+        }
+        int v = mesh_.from_vertex_handle(h).idx();
+        if (!dm.local.count(v)) dm.local[v] = static_cast<int>(dm.local.size());
       }
     }
-    if (target < 0) {
-      for (int v : holes[A].cornerVerts) removeAround(v);
-      return true;
+    const long chi = static_cast<long>(dm.local.size()) - static_cast<long>(edges.size()) + static_cast<long>(S.size());
+    if (chi != 1 || bnd.empty()) return dm;
+    std::vector<int> loop;
+    {
+      int h = 0;
+      for (std::size_t step = 0; step <= bnd.size(); ++step) {
+        loop.push_back(mesh_.from_vertex_handle(bnd[h]).idx());
+        auto it = outOf.find(mesh_.to_vertex_handle(bnd[h]).idx());
+        if (it == outOf.end()) return dm;
+        h = it->second;
+        if (h == 0) break;
+      }
+      if (loop.size() != bnd.size()) return dm;  // more than one boundary loop
     }
-    for (int q = target; q >= 0; q = parent[q]) removed_[q] = 1;
+    const int nV = static_cast<int>(dm.local.size());
+    dm.uv.assign(nV, Vec2::Zero());
+    std::vector<char> fixed(nV, 0);
+    double total = 0;
+    std::vector<double> acc{0};
+    for (std::size_t k = 0; k < loop.size(); ++k)
+      total += (point(Mesh::VertexHandle(loop[(k + 1) % loop.size()])) - point(Mesh::VertexHandle(loop[k]))).norm(), acc.push_back(total);
+    if (!(total > 0)) return dm;
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      int i = dm.local[loop[k]];
+      dm.uv[i] = Vec2(std::cos(2 * kPi * acc[k] / total), std::sin(2 * kPi * acc[k] / total));
+      fixed[i] = 1;
+    }
+    // Mean-value weights w_ij = (tan(α/2) + tan(β/2)) / |x_i − x_j|, α, β the angles at i beside edge ij.
+    std::vector<int> unknown(nV, -1);
+    int nU = 0;
+    for (int i = 0; i < nV; ++i)
+      if (!fixed[i]) unknown[i] = nU++;
+    std::vector<Eigen::Triplet<double>> T;
+    Eigen::VectorXd bu = Eigen::VectorXd::Zero(nU), bv = Eigen::VectorXd::Zero(nU);
+    std::vector<double> diag(nU, 0);
+    for (int f : S) {
+      auto h = mesh_.halfedge_handle(Mesh::FaceHandle(f));
+      int vs[3];
+      Vec3 x[3];
+      for (int k = 0; k < 3; ++k, h = mesh_.next_halfedge_handle(h)) {
+        vs[k] = mesh_.from_vertex_handle(h).idx();
+        x[k] = point(mesh_.from_vertex_handle(h));
+      }
+      for (int k = 0; k < 3; ++k) {
+        int i = dm.local[vs[k]];
+        if (fixed[i]) continue;
+        Vec3 a = x[(k + 1) % 3] - x[k], b = x[(k + 2) % 3] - x[k];
+        double la = a.norm(), lb = b.norm();
+        if (!(la > 0 && lb > 0)) return dm;
+        double ang = std::acos(std::clamp(a.dot(b) / (la * lb), -1.0, 1.0));
+        double t = std::tan(ang / 2);
+        for (int side = 0; side < 2; ++side) {
+          int j = dm.local[vs[(k + 1 + side) % 3]];
+          double w = t / (side ? lb : la);
+          diag[unknown[i]] += w;
+          if (fixed[j]) bu[unknown[i]] += w * dm.uv[j].x(), bv[unknown[i]] += w * dm.uv[j].y();
+          else T.push_back({unknown[i], unknown[j], -w});
+        }
+      }
+    }
+    if (nU > 0) {
+      for (int i = 0; i < nU; ++i) T.push_back({i, i, diag[i]});
+      Eigen::SparseMatrix<double> A(nU, nU);
+      A.setFromTriplets(T.begin(), T.end());
+      Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+      lu.compute(A);
+      if (lu.info() != Eigen::Success) return dm;
+      Eigen::VectorXd u = lu.solve(bu), w = lu.solve(bv);
+      if (lu.info() != Eigen::Success || !u.allFinite() || !w.allFinite()) return dm;
+      for (int i = 0; i < nV; ++i)
+        if (!fixed[i]) dm.uv[i] = Vec2(u[unknown[i]], w[unknown[i]]);
+    }
+    dm.faces.assign(S.begin(), S.end());
+    dm.ok = true;
+    return dm;
+  }
+
+  // The disk position of a surface point p on input face f (its barycentric coordinates in f).
+  bool toDisk(const DiskMap& dm, const Vec3& p, int f, Vec2& x) const {
+    auto h = mesh_.halfedge_handle(Mesh::FaceHandle(f));
+    Vec3 a = point(mesh_.from_vertex_handle(h)), b = point(mesh_.to_vertex_handle(h)),
+         c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+    int ia[3] = {mesh_.from_vertex_handle(h).idx(), mesh_.to_vertex_handle(h).idx(),
+                 mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)).idx()};
+    Vec2 u[3];
+    for (int k = 0; k < 3; ++k) {
+      auto it = dm.local.find(ia[k]);
+      if (it == dm.local.end()) return false;
+      u[k] = dm.uv[it->second];
+    }
+    Vec3 e1 = b - a, e2 = c - a, d = p - a;
+    double d11 = e1.dot(e1), d12 = e1.dot(e2), d22 = e2.dot(e2), det = d11 * d22 - d12 * d12;
+    if (!(det > 0)) return false;
+    double s = (d22 * d.dot(e1) - d12 * d.dot(e2)) / det, t = (d11 * d.dot(e2) - d12 * d.dot(e1)) / det;
+    s = std::clamp(s, 0.0, 1.0), t = std::clamp(t, 0.0, 1.0 - s);
+    x = (1 - s - t) * u[0] + s * u[1] + t * u[2];
     return true;
+  }
+
+  // The surface point of disk position x: the face of the map whose image holds x (or is nearest).
+  void fromDisk(const DiskMap& dm, const Vec2& x, Vec3& p, int& face) const {
+    double best = -1e300;
+    for (int f : dm.faces) {
+      auto h = mesh_.halfedge_handle(Mesh::FaceHandle(f));
+      Mesh::VertexHandle vh[3] = {mesh_.from_vertex_handle(h), mesh_.to_vertex_handle(h),
+                                  mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h))};
+      Vec2 u[3];
+      for (int k = 0; k < 3; ++k) u[k] = dm.uv[dm.local.at(vh[k].idx())];
+      double area = cross2(u[1] - u[0], u[2] - u[0]);
+      if (!(std::abs(area) > 1e-300)) continue;
+      double l0 = cross2(u[1] - x, u[2] - x) / area, l1 = cross2(u[2] - x, u[0] - x) / area, l2 = 1 - l0 - l1;
+      double m = std::min({l0, l1, l2});
+      if (m > best) {
+        best = m, face = f;
+        double c0 = std::max(l0, 0.0), c1 = std::max(l1, 0.0), c2 = std::max(l2, 0.0), s = c0 + c1 + c2;
+        p = (c0 * point(vh[0]) + c1 * point(vh[1]) + c2 * point(vh[2])) / s;
+      }
+      if (best >= 0) break;
+    }
   }
 
   // ---------------------------------------------------------------- fill
@@ -559,6 +995,7 @@ class Repairer {
     std::vector<int> face;  // source face (fixed vertices) or closest face (free ones)
     std::vector<std::array<int, 4>> quads;
     bool planar = false;    // p2 is the loop's projection to the plane (c; t1, t2), normal N
+    const DiskMap* disk = nullptr;  // p2 is in the disk of this map (see diskMap); planar is false then
     Vec3 c = Vec3::Zero(), t1 = Vec3::UnitX(), t2 = Vec3::UnitY(), N = Vec3::UnitZ();
   };
 
@@ -614,7 +1051,7 @@ class Repairer {
       for (auto v : mesh_.fv_range(Mesh::FaceHandle(f)))
         for (auto g : mesh_.vf_range(v)) ring.push_back(g.idx());
       auto r = closestAmong(p, ring);
-      if (r.second == f) return r;
+      if (r.second == f || step == 11) return r;  // settled, or close enough (runtime: no global scan)
       f = r.second;
     }
     return closestAmong(p, faces);
@@ -622,7 +1059,7 @@ class Repairer {
 
   bool fillHole(const Hole& hole, std::vector<std::array<int, 4>>& out) {
     const int n = static_cast<int>(hole.verts.size());
-    if (n < 4 || n % 2) return false;
+    if (n < 4 || n % 2 || n > kMaxFillLoop) return false;
     Patch base;
     Vec3 N = Vec3::Zero(), c = Vec3::Zero();
     for (int v : hole.verts) N += geo_.normal[sourceFace_[v]], c += positions_[v];
@@ -640,9 +1077,16 @@ class Repairer {
       base.free.push_back(0);
       base.face.push_back(sourceFace_[v]);
     }
-    base.planar = simpleCCW(base.p2);
+    DiskMap dm = diskMap(hole);
+    if (dm.ok) {
+      std::vector<Vec2> mapped(n);
+      bool all = true;
+      for (int k = 0; k < n && all; ++k) all = toDisk(dm, positions_[hole.verts[k]], sourceFace_[hole.verts[k]], mapped[k]);
+      if (all && simpleCCW(mapped)) base.p2 = mapped, base.disk = &dm;
+    }
+    base.planar = !base.disk && simpleCCW(base.p2);
     base.c = c, base.t1 = t1, base.t2 = t2, base.N = N;
-    if (!base.planar) {
+    if (!base.planar && !base.disk) {
       // A circle by arc length: convex, so every chord is inside.
       double total = 0;
       std::vector<double> acc{0};
@@ -654,7 +1098,12 @@ class Repairer {
     ell2 /= n;
     std::vector<int> poly(n);
     std::iota(poly.begin(), poly.end(), 0);
-    const std::vector<int> faces = nearFaces(hole);
+    std::vector<int> faces = nearFaces(hole);
+    if (base.disk) {
+      faces.insert(faces.end(), dm.faces.begin(), dm.faces.end());
+      std::sort(faces.begin(), faces.end());
+      faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    }
 
     // Candidate topologies: the greedy one, then randomised among the best chords; ranked by the
     // smallest scaled Jacobian of their uniform-Laplacian embedding in the plane.
@@ -708,6 +1157,8 @@ class Repairer {
         id[k] = static_cast<int>(positions_.size());
         positions_.push_back(p.p3[k]);
         sourceFace_.push_back(p.face[k]);
+        bhe_.push_back(-1);
+        bpar_.push_back(0);
       }
       for (const auto& q : p.quads) out.push_back({id[q[0]], id[q[1]], id[q[2]], id[q[3]]});
       return true;
@@ -776,7 +1227,12 @@ class Repairer {
         auto flat = [](double angle) { return std::clamp((angle - kPi / 2) / (kPi / 2), 0.0, 2.0); };
         // Both sides smaller than the polygon, or one side a quad (cutting a quad off a polygon
         // whose other chords all leave degenerate corners); the depth limit ends any cycle.
-        for (int k = (d % 2 == 0 ? 1 : 0); k <= std::max(d - 2, n - d - 2) + 1; k += 2) {
+        // Only interior counts near the ideal one (the others score lower on spacing anyway),
+        // which keeps a level at O(n²).
+        const int kLo = std::max(0, static_cast<int>(ideal) - 3);
+        const int kHi = static_cast<int>(std::max(0.0, ideal)) + 4;
+        for (int k = (d % 2 == 0 ? 1 : 0); k <= std::min(kHi, std::max(d - 2, n - d - 2) + 1); k += 2) {
+          if (k > 1 && k < kLo) continue;
           if (d + 1 + k > n || n - d + 1 + k > n) continue;
           if ((d + 1 + k == n && n - d + 1 + k != 4) || (n - d + 1 + k == n && d + 1 + k != 4)) continue;
           Chord c{i, d, k, 0};
@@ -841,7 +1297,8 @@ class Repairer {
     }
     std::vector<Chord> cs = chords(p, poly, ell);
     if (cs.empty()) return false;
-    std::sort(cs.begin(), cs.end(), [](const Chord& a, const Chord& b) { return a.score > b.score; });
+    const std::size_t top = std::min<std::size_t>(3, cs.size());
+    std::partial_sort(cs.begin(), cs.begin() + top, cs.end(), [](const Chord& a, const Chord& b) { return a.score > b.score; });
     std::size_t pick = 0;
     if (rng) {
       double u = std::uniform_real_distribution<double>(0, 1)(*rng);
@@ -896,6 +1353,11 @@ class Repairer {
         for (int w : nb[v]) s += p.p3[w];
         p.p3[v] = s / static_cast<double>(nb[v].size());
       }
+    if (p.disk) {
+      for (std::size_t v = 0; v < p.p3.size(); ++v)
+        if (p.free[v]) fromDisk(*p.disk, p.p2[v], p.p3[v], p.face[v]);
+      return;
+    }
     if (!p.planar) {
       relaxTangentially(p, faces, nb);
       return;
@@ -979,10 +1441,13 @@ class Repairer {
       for (int i : quadsOf[v]) m = std::min(m, quadMin(p, p.quads[i]));
       return m;
     };
-    for (int sweep = 0; sweep < 30; ++sweep) {
+    // Runtime: at most about 40 probes per free vertex and sweep, and a bounded total.
+    long budget = 400000;
+    for (int sweep = 0; sweep < 30 && budget > 0; ++sweep) {
       bool improved = false;
-      for (std::size_t v = 0; v < p.p3.size(); ++v) {
+      for (std::size_t v = 0; v < p.p3.size() && budget > 0; ++v) {
         if (!p.free[v]) continue;
+        budget -= 32 * static_cast<long>(quadsOf[v].size());
         double cur = local(static_cast<int>(v));
         if (cur > 0.5) continue;
         Vec3 n = geo_.normal[p.face[v]];
@@ -1021,37 +1486,35 @@ class Repairer {
   // removed quads sharing vertices) to the hole's vertices, and the bad faces among or beside them.
   std::vector<int> regionFaces(const std::vector<int>& loopVerts, std::size_t* removedQuads = nullptr,
                                std::size_t* seedCount = nullptr) const {
-    std::set<int> loop(loopVerts.begin(), loopVerts.end());
-    std::unordered_map<int, std::vector<int>> removedAt;
-    for (std::size_t q = 0; q < d_.quads.size(); ++q)
-      if (removed_[q])
-        for (int v : d_.quads[q]) removedAt[v].push_back(static_cast<int>(q));
+    const auto& removedAt = removedAt_;
+    auto at = [&](int v) -> const std::vector<int>& {
+      static const std::vector<int> none;
+      auto it = removedAt.find(v);
+      return it == removedAt.end() ? none : it->second;
+    };
     std::set<int> quads, faces;
     std::vector<int> stack;
     for (int v : loopVerts)
-      for (int q : removedAt[v])
+      for (int q : at(v))
         if (quads.insert(q).second) stack.push_back(q);
     while (!stack.empty()) {
       int q = stack.back();
       stack.pop_back();
-      for (int v : d_.quads[q])
-        for (int r : removedAt[v])
+      for (int v : quads_[q])
+        for (int r : at(v))
           if (quads.insert(r).second) stack.push_back(r);
     }
-    for (int q : quads) faces.insert(d_.footprint[q].begin(), d_.footprint[q].end());
+    for (int q : quads) faces.insert(foot_[q].begin(), foot_[q].end());
     if (removedQuads) *removedQuads = quads.size();
     for (int v : loopVerts)
-      if (v < static_cast<int>(d_.sourceFace.size())) faces.insert(d_.sourceFace[v]);
+      if (v < static_cast<int>(sourceFace_.size())) faces.insert(sourceFace_[v]);
     // The bad faces that caused the region: those at or next to (one vertex ring) its faces; they
     // come first in the list.
     std::set<int> seeds;
-    for (int f : d_.seedFaces) {
-      if (seeds.count(f)) continue;
-      bool near = faces.count(f) > 0;
+    for (int f : faces)
       for (auto v : mesh_.fv_range(Mesh::FaceHandle(f)))
-        for (auto g : mesh_.vf_range(v)) near |= faces.count(g.idx()) > 0;
-      if (near) seeds.insert(f);
-    }
+        for (auto g : mesh_.vf_range(v))
+          if (isSeed_[g.idx()]) seeds.insert(g.idx());
     std::vector<int> list(seeds.begin(), seeds.end());
     for (int f : faces)
       if (!seeds.count(f)) list.push_back(f);
@@ -1059,33 +1522,26 @@ class Repairer {
     return list;
   }
 
-  void assemble(RepairQuadHolesResult& r, const std::vector<Hole>& holes,
-                const std::vector<std::vector<std::array<int, 4>>>& fills, bool done) {
+  // The removed quads by vertex, for regionFaces (rebuilt before each round's reports).
+  void buildRemovedIndex() {
+    removedAt_.clear();
+    for (std::size_t q = 0; q < quads_.size(); ++q)
+      if (removed_[q])
+        for (int v : quads_[q]) removedAt_[v].push_back(static_cast<int>(q));
+  }
+
+  void assemble(RepairQuadHolesResult& r) {
     std::vector<std::array<int, 4>> quads;
-    for (std::size_t q = 0; q < d_.quads.size(); ++q)
-      if (!removed_[q]) quads.push_back(d_.quads[q]);
-    std::vector<char> seedFace(mesh_.n_faces(), 0);
-    for (std::size_t i = 0; i < d_.seedFaces.size(); ++i) seedFace[d_.seedFaces[i]] = 1;
-    for (std::size_t i = 0; i < fills.size() && done; ++i) {
-      quads.insert(quads.end(), fills[i].begin(), fills[i].end());
-      std::size_t removedHere = 0, seedCount = 0;
-      std::vector<int> faces = regionFaces(holes[i].cornerVerts, &removedHere, &seedCount);
-      std::map<std::string, int> why;
-      std::set<int> seedsHere(faces.begin(), faces.begin() + seedCount);
-      for (std::size_t s = 0; s < d_.seedFaces.size(); ++s)
-        if (seedsHere.count(d_.seedFaces[s])) ++why[d_.seedKinds[d_.seedReason[s]]];
-      std::string reasons;
-      for (auto& [k, c] : why) reasons += (reasons.empty() ? "" : ", ") + k + " ×" + std::to_string(c);
-      if (reasons.empty()) reasons = invertedKept_.empty() ? "non-manifold or parity fix" : "inverted or non-manifold grid quads";
-      QuadProblem p;
-      p.kind = "repaired_region";
-      p.count = faces.size();
-      p.faces.assign(faces.begin(), faces.begin() + std::min<std::size_t>(20, faces.size()));
-      p.quadsFilled = fills[i].size();
-      p.quadsRemoved = removedHere;
-      p.message = std::to_string(faces.size()) + " input faces (" + reasons + "): hole of " +
-                  std::to_string(holes[i].verts.size()) + " edges" + (holes[i].touchesBoundary ? " (on the boundary)" : "") +
-                  " filled with " + std::to_string(fills[i].size()) + " quads, not the field-aligned grid";
+    for (std::size_t q = 0; q < quads_.size(); ++q)
+      if (!removed_[q]) quads.push_back(quads_[q]);
+    // A patch a later, grown hole cut into is reported with that hole (which counts its quads as
+    // removed); one that is only partly left keeps its report with the quads left.
+    for (const Commit& c : commits_) {
+      std::size_t left = 0;
+      for (std::size_t q = c.first; q < c.first + c.count; ++q) left += !removed_[q];
+      if (left == 0) continue;
+      QuadProblem p = c.problem;
+      p.quadsFilled = left;
       r.repairs.push_back(p);
     }
     // Compact the vertices.
@@ -1148,8 +1604,17 @@ class Repairer {
   std::vector<char> removed_;
   std::vector<int> invertedKept_;
   std::vector<int> faceComponent_;
+  std::vector<std::size_t> componentSize_;
   std::vector<Vec3> positions_;
   std::vector<int> sourceFace_;
+  std::vector<int> bhe_;                      // pool copies of the draft's arrays (see QuadDraft), grown by the patches
+  std::vector<double> bpar_;
+  std::vector<std::array<int, 4>> quads_;
+  std::vector<std::array<bool, 4>> bedge_;
+  std::vector<std::vector<int>> foot_;
+  std::vector<Commit> commits_;
+  std::vector<char> isSeed_;
+  std::unordered_map<int, std::vector<int>> removedAt_;
   double keptEdgeLength_ = 0;
 };
 

@@ -11,22 +11,29 @@
 //  2. Hole loops: the boundary of the kept quads, minus the edges on the input boundary. Where a
 //     hole reaches the input boundary, the missing piece of the boundary is walked on the input
 //     mesh and new vertices are placed on it (at its corners and by arc length), so the boundary is
-//     kept on quad edges. A quad disk has an even boundary (4Q = 2E_inner + E_boundary), so an odd
-//     closed loop is merged with another (odd, or boundary-touching) loop by removing the shortest
-//     strip of quads between them, which keeps the parity sum even.
-//  3. Fill: the loop, projected to its best-fit plane (or, when that is not a simple polygon,
-//     mapped to a circle by arc length), is split recursively by chords with interior vertices
-//     (parity chosen so both sides stay even) until only quads are left; chords start preferably
-//     at flat or reflex corners (which need an inner edge). Several topologies are generated
-//     (greedy, then randomised among the best chords) and ranked by their planar embedding. Interior vertices are smoothed (uniform Laplacian), projected to the closest point of
-//     the input surface near the hole and untangled by a local search that maximises the smallest
-//     scaled Jacobian of their quads. The best candidate with every scaled Jacobian above
-//     kMinFillJacobian is kept; if none is valid, the hole is grown by one ring of quads and tried
-//     again (up to `max_rounds`).
+//     kept on quad edges. A quad disk has an even boundary (4Q = 2E_inner + E_boundary), so every
+//     odd closed loop is joined, in one pass, to the nearest other odd loop (or a loop on the input
+//     boundary, whose subdivision takes up the parity) by removing the strip of quads between them.
+//     Odd loops pair up: the parity of all loops together is even.
+//  3. Fill: the input faces under the hole (removed quads' footprints plus a vertex ring, gaps
+//     closed) are mapped to the unit disk by Floater's mean-value embedding (a bijection for a
+//     convex boundary); the loop's image is a simple polygon, split recursively by chords with
+//     interior vertices (parity chosen so both sides stay even) until only quads are left; chords
+//     start preferably at flat or reflex corners. Several topologies are generated (greedy, then
+//     randomised among the best chords), smoothed in the disk and ranked there; interior vertices
+//     go back to the surface through the same map, then are untangled by a local search that
+//     maximises the smallest scaled Jacobian of their quads. Regions that are not disks fall back
+//     to the loop's best-fit plane or a circle by arc length, lifted by closest points. The best
+//     candidate with every scaled Jacobian above kMinFillJacobian is kept.
+//  4. Rounds: every hole that fills is committed (its patch joins the kept quads and is reported);
+//     each hole that does not is grown by one ring of quads (merging with neighbouring holes when
+//     they meet) and tried again, up to `max_rounds`. Holes left after that stay open and are
+//     reported one by one ("repair_failed", with faces and why), the rest of the mesh is kept. A
+//     component whose open holes cover at least a tenth of it, or that has no valid quad left (a
+//     map folded almost everywhere), is remeshed as the last resort: each triangle split into 3
+//     quads (valid, closed where the input is, curves on quad edges; reported as a region).
 // Every repaired region is reported (its input faces, why, how many quads were removed and
-// filled): the output there is a valid quad patch, not the field-aligned grid. What cannot be given
-// back is reported in `unrepaired`: "repair_failed" (holes left open after max_rounds, or input
-// components without any valid grid quad, e.g. a map folded almost everywhere), "not_closed".
+// filled): the output there is a valid quad patch, not the field-aligned grid.
 // Known limit: a sharp feature curve crossing a hole is not rebuilt inside the patch (seeds grow
 // only across non-feature edges and traces along feature edges count for neither side, so holes
 // usually stop at features; when they do not, the patch smooths over the feature).
@@ -61,8 +68,8 @@ struct QuadDraft {
 
 struct RepairQuadHolesOptions {
   int seed_rings = 1;     // rings (two steps across non-feature edges each) the bad faces are grown by before quads are removed
-  int max_rounds = 12;    // rounds of (remove, find loops, fill); each failed fill grows its hole by one ring
-  int fill_candidates = 32;  // patch topologies tried per hole (greedy, then randomised chord choices)
+  int max_rounds = 12;    // fill rounds; each grows the holes that failed by one ring of quads (clean-up steps do not count)
+  int fill_candidates = 32;  // patch topologies tried per hole (greedy, then randomised chord choices); 4 above 80 loop edges
 };
 
 struct RepairQuadHolesResult {
@@ -70,7 +77,7 @@ struct RepairQuadHolesResult {
   std::vector<Vec3> positions;               // compacted: only vertices of the output quads
   std::vector<int> sourceFace;
   std::vector<std::array<int, 4>> quads;
-  std::vector<QuadProblem> repairs;          // one per filled region (kind "repaired_region")
+  std::vector<QuadProblem> repairs;          // one per filled region (kind "repaired_region", or "remeshed_component")
   std::vector<QuadProblem> unrepaired;       // holes left open, with where and why
 };
 

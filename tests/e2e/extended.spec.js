@@ -175,6 +175,11 @@ if (have('fandisk.off')) {
     const shown = await page.locator('#result-stats').innerText();
     report('fandisk Fig. 8', `${seconds.toFixed(1)} s solve (page); ${s.result.quad_count} quads; ` +
       `timings ${JSON.stringify(s.result.timings)}; quality shown: ${shown.replace(/\s*\n\s*/g, ' | ')}`);
+    // The design made by hand and the report, for reproducing the run with the CLI (metricframe solve
+    // fandisk.off --design fandisk-fig8-design.json --quads).
+    fs.mkdirSync('build/e2e-results', { recursive: true });
+    fs.writeFileSync('build/e2e-results/fandisk-fig8-design.json', JSON.stringify(s.design, null, 1));
+    fs.writeFileSync('build/e2e-results/fandisk-fig8-report.json', JSON.stringify(s.result.report, null, 1));
     expect(q.count).toBe(s.result.quad_count);
     expect(q.manifold, 'the quad mesh is manifold (holes, if any, are reported)').toBe(true);
     // The design is intact after the solve: features, directions, both regions, the density.

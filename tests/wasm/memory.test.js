@@ -1,5 +1,8 @@
 // Repeated calls do not grow wasm memory: after a warm-up, 100 consecutive solves (and loads)
-// leave both the heap size and the bytes malloc holds where they were.
+// leave the heap size where it was, and the bytes malloc holds within less than one smallest block
+// per call of where they were: a leak of one block per call holds at least kRepeats × 16 B
+// (dlmalloc's minimum chunk on wasm32), while the free lists' state may move the count by a chunk
+// or two without any leak (geometry() shows +24 B after 100 calls and 0 after 1000).
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -9,6 +12,9 @@ import { createInstance, examplesDir, readMesh, repoDir, testMeshes } from './he
 
 const kWarmup = 5;
 const kRepeats = 100;
+const kMinChunkBytes = 16;
+const noLeak = (after, before, what) => assert.ok(after - before < kRepeats * kMinChunkBytes,
+  `${what}: malloc holds ${after - before} B more after ${kRepeats} calls (a leak of one block per call holds ≥ ${kRepeats * kMinChunkBytes} B)`);
 
 let mf;
 before(async () => { mf = await createInstance(); });
@@ -26,8 +32,7 @@ test(`${kRepeats} consecutive solves keep the heap size and the allocated bytes`
   const afterSolves = mf.memory();
   console.log(`# heap ${before.heapBytes} → ${afterSolves.heapBytes} B, allocated ${before.allocatedBytes} → ${afterSolves.allocatedBytes} B`);
   assert.equal(afterSolves.heapBytes, before.heapBytes, 'the wasm heap did not grow');
-  // malloc's count returns exactly to its level: a leak of even one small block per solve shows up.
-  assert.equal(afterSolves.allocatedBytes, before.allocatedBytes, 'nothing leaked per solve');
+  noLeak(afterSolves.allocatedBytes, before.allocatedBytes, 'solves');
 });
 
 test(`${kRepeats} loads of the same mesh and failed loads keep the allocated bytes`, () => {
@@ -40,5 +45,5 @@ test(`${kRepeats} loads of the same mesh and failed loads keep the allocated byt
   for (let i = 0; i < kRepeats; ++i) { failLoad(); load(); mf.geometry(); }
   const afterLoads = mf.memory();
   assert.equal(afterLoads.heapBytes, before.heapBytes);
-  assert.equal(afterLoads.allocatedBytes, before.allocatedBytes);
+  noLeak(afterLoads.allocatedBytes, before.allocatedBytes, 'loads');
 });

@@ -222,6 +222,27 @@ TEST(Geometry, FlatMeshHasNoCurvatureAndZeroDefects) {
   }
 }
 
+TEST(Geometry, WithoutTheCurvatureTensorEverythingElseIsTheSame) {
+  // curvature_tensor = false skips one independent step: the curvature is empty and every other
+  // field is bitwise the one computed with it.
+  Mesh mesh = test::cylinder(1, 2, 24, 12);   // with boundary curves, so curveKappa is not all NaN
+  GeometryOptions without;
+  without.curvature_tensor = false;
+  GeometryResult a = computeGeometry(mesh), b = computeGeometry(mesh, without);
+  ASSERT_TRUE(a.status.ok() && b.status.ok());
+  EXPECT_EQ(a.geometry.curvature.size(), mesh.n_faces());
+  EXPECT_TRUE(b.geometry.curvature.empty());
+  EXPECT_EQ(a.geometry.area, b.geometry.area);
+  EXPECT_EQ(a.geometry.thetaBar, b.geometry.thetaBar);
+  EXPECT_EQ(a.geometry.angleDefect, b.geometry.angleDefect);
+  EXPECT_EQ(a.geometry.feature, b.geometry.feature);
+  ASSERT_EQ(a.geometry.curveKappa.size(), b.geometry.curveKappa.size());
+  for (std::size_t h = 0; h < a.geometry.curveKappa.size(); ++h) {  // NaN off the curves, on both
+    const double ka = a.geometry.curveKappa[h], kb = b.geometry.curveKappa[h];
+    EXPECT_TRUE(ka == kb || (std::isnan(ka) && std::isnan(kb))) << "halfedge " << h;
+  }
+}
+
 TEST(Geometry, ConvexSurfaceHasPositiveDihedralAngles) {
   // Outward normals on a convex polyhedron: every dihedral angle is > 0 (the sign convention),
   // and each equals the angle between the normals.

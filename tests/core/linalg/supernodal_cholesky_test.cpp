@@ -168,6 +168,32 @@ TEST(SupernodalCholesky, IndefiniteMatrixIsRefusedNotSolved) {
   EXPECT_FALSE(chol.solve(randomVector<double>(A.rows(), 13)).allFinite());
 }
 
+TEST(SupernodalCholesky, BothDenseKernelPathsSolve) {
+  // wide_kernels off runs the baseline build's dense kernels even on an AVX2 machine; on it the
+  // default runs AVX2 + FMA (dense_kernels.h). Both are backward stable, so each residual is within
+  // the bound above, and the two solutions differ by at most κ (≈ 8/1e-2 here) times it.
+  const Sparse<Complex> A = gridLaplacian<Complex>(40, 2, 1e-2, 21);
+  const Sparse<double> R = gridLaplacian<double>(9, 3, 1e-1, 22);
+  const auto b = randomVector<Complex>(A.rows(), 23);
+  const auto br = randomVector<double>(R.rows(), 24);
+  CholeskyOptions baseline;
+  baseline.wide_kernels = false;
+  SupernodalCholesky<Complex> wide, base(baseline);
+  SupernodalCholesky<double> wideReal, baseReal(baseline);
+  ASSERT_TRUE(wide.compute(A).ok());
+  ASSERT_TRUE(base.compute(A).ok());
+  ASSERT_TRUE(wideReal.compute(R).ok());
+  ASSERT_TRUE(baseReal.compute(R).ok());
+  const auto x = wide.solve(b), xb = base.solve(b);
+  EXPECT_LT(relativeResidual(A, x, b), 1e-10);
+  EXPECT_LT(relativeResidual(A, xb, b), 1e-10);
+  EXPECT_LT((x - xb).norm() / x.norm(), 1e-9);
+  const auto y = wideReal.solve(br), yb = baseReal.solve(br);
+  EXPECT_LT(relativeResidual(R, y, br), 1e-10);
+  EXPECT_LT(relativeResidual(R, yb, br), 1e-10);
+  EXPECT_LT((y - yb).norm() / y.norm(), 1e-9);
+}
+
 TEST(SupernodalCholesky, OtherPatternIsRefused) {
   const Sparse<double> A = gridLaplacian<double>(10, 2, 1e-1, 14);
   const Sparse<double> B = gridLaplacian<double>(11, 2, 1e-1, 14);

@@ -87,9 +87,11 @@ TEST(Parameterize, IntegerConditionsHoldAfterRounding) {
     std::printf("[parameterize] %s: %d free unknowns, %d integers, %d factorizations, folds %d -> %zu, %.3f s\n",
                 c.name.c_str(), r.freeVariables, r.freeIntegers, r.solves, r.foldsBeforeRounding,
                 r.map.flippedFaces.size(), r.seconds);
-    // Every singular vertex sits on an integer point, in every face around it.
+    // Every singular vertex of the map (the cut's, less the cancelled pairs) sits on an integer
+    // point, in every face around it.
+    ASSERT_EQ(r.singularity.size(), c.mesh.n_vertices());
     for (auto vh : c.mesh.vertices()) {
-      if (c.cut.singularity[vh.idx()] == 0) continue;
+      if (r.singularity[vh.idx()] == 0) continue;
       for (auto oh : c.mesh.voh_range(vh)) {
         if (c.mesh.is_boundary(oh)) continue;
         Vec2 u = r.map.uv[c.mesh.face_handle(oh).idx()][cornerOf(c.mesh, oh)];
@@ -149,7 +151,7 @@ TEST(Parameterize, TransitionsComposeToTheSingularityAroundEveryVertex) {
         h = c.mesh.opposite_halfedge_handle(crossed);
       } while (h != h0);
       int s = ((rot % 4) + 4) % 4;
-      int expected = ((c.cut.singularity[vh.idx()] % 4) + 4) % 4;
+      int expected = ((r.singularity[vh.idx()] % 4) + 4) % 4;
       ASSERT_EQ(s, expected) << "vertex " << vh.idx();
       Vec2 image = rotateQuarter(start, rot) + trans;
       EXPECT_LT((image - start).norm(), kExact) << "vertex " << vh.idx();
@@ -173,6 +175,7 @@ TEST(Parameterize, LowRankRoundingMatchesRefactorizingEveryStep) {
     fast.refactor_every = 64;
     slow.refactor_every = 1;
     fast.stiffen_while_rounding = slow.stiffen_while_rounding = false;  // it is tied to the refactorizations
+    fast.min_batch = slow.min_batch = 1 << 30;  // so are the batch attempts: single roundings only
     auto a = parameterize(c.mesh, c.geometry, c.cut, fast);
     auto b = parameterize(c.mesh, c.geometry, c.cut, slow);
     ASSERT_TRUE(a.status.ok() && b.status.ok());
@@ -187,20 +190,28 @@ TEST(Parameterize, LowRankRoundingMatchesRefactorizingEveryStep) {
 }
 
 TEST(Parameterize, FactorizationsAreFewPerRounding) {
-  // One factorization up front, at most one per refactor_every roundings, one final and the
-  // stiffening rounds (≤ 2 per round, before and after rounding); every other rounding is one
-  // back-solve.
+  // One factorization up front, one per batch (and at most one more after an undone batch), at
+  // most one per refactor_every single roundings, one final and the stiffening rounds (≤ 2 per
+  // round, before and after rounding); every single rounding is one back-solve, every other
+  // integer is rounded in a kept batch.
+  int batched = 0;
   for (const Case& c : cases()) {
     SCOPED_TRACE(c.name);
     ParameterizeOptions po;
     po.target_quads = 400;
+    po.min_batch = 8;  // batch rounding on (off by default)
     auto r = parameterize(c.mesh, c.geometry, c.cut, po);
     ASSERT_TRUE(r.status.ok()) << r.status.message;
-    int bound = 2 + r.integerVariables / po.refactor_every + 4 * po.stiffening_rounds;
+    int bound = 2 + r.backSolves / po.refactor_every + r.batches + r.rejectedBatches + 4 * po.stiffening_rounds;
     EXPECT_LE(r.solves, bound);
-    EXPECT_EQ(r.backSolves, r.integerVariables);
+    EXPECT_EQ(r.backSolves + r.batchedRoundings, r.integerVariables);
+    EXPECT_LE(r.rejectedBatches, r.batches);
+    batched += r.batchedRoundings;
     EXPECT_LE(r.freeVariables, 2 * static_cast<int>(c.mesh.n_vertices()) + 2 * static_cast<int>(c.mesh.n_edges()));
   }
+  // bob_small (in the examples) has 58 integers at 400 quads, a third of them within 0.2 of an
+  // integer after the continuous solve: batches must take some (one factorization for them all).
+  EXPECT_GT(batched, 0);
 }
 
 TEST(Parameterize, NoFoldsWhereAnExactGridExists) {

@@ -227,8 +227,9 @@ TEST(Quads, AnisotropicDesignOnPlateWithHolesGivesAspectRatio3) {
   EXPECT_EQ(r.quality.pureQuad, r.problems.empty());
   for (const auto& p : r.problems) EXPECT_FALSE(p.faces.empty()) << p.kind;
   double ratio = medianAnisotropy(r.quads);
-  std::printf("[quads] anisotropic %s: %zu quads, median aspect ratio %.3f, min SJ %.3f\n", name.c_str(),
-              r.quality.count, ratio, r.quality.minScaledJacobian);
+  std::printf("[quads] anisotropic %s: %zu quads (%zu repaired regions, %zu quads), median aspect ratio %.3f, min SJ %.3f\n",
+              name.c_str(), r.quality.count, r.quality.repairedRegions, r.quality.repairedQuads, ratio,
+              r.quality.minScaledJacobian);
   EXPECT_NEAR(ratio, 3.0, 0.3);
 }
 
