@@ -42,10 +42,10 @@ node --no-experimental-fetch bench/wasm_bench_quads.mjs --targets 5000,20000 "${
 node bench/compare_quads.mjs build/bench/quads_native.jsonl build/bench/quads_wasm.jsonl
 echo "== field factorisation: Eigen SimplicialLDLT vs our SupernodalCholesky (native, side by side)"
 run $B/bench_cholesky --runs 3 "${FIELD_MESHES[@]}"
-echo "== field solve, metric + field, and g-connection + field: native and wasm (node), side by side, medians of 3"
+echo "== field solve, metric + field, and g-connection + field: native and wasm (node), side by side, medians of 5 (the first run of a process pays its page faults)"
 mkdir -p build/bench
-$B/bench_field --runs 3 "${FIELD_MESHES[@]}" > build/bench/native.jsonl || true
+$B/bench_field --runs 5 "${FIELD_MESHES[@]}" > build/bench/native.jsonl || true
 $B/bench_field --runs 3 --metric "${FIELD_MESHES[@]}" >> build/bench/native.jsonl || true
 $B/bench_connection --json --metric curvature --runs 3 "${FIELD_MESHES[@]}" >> build/bench/native.jsonl || true
-node --no-experimental-fetch bench/wasm_bench.mjs --runs 3 --metric "${FIELD_MESHES[@]}" > build/bench/wasm.jsonl || true
+node --no-experimental-fetch bench/wasm_bench.mjs --runs 5 --metric "${FIELD_MESHES[@]}" > build/bench/wasm.jsonl || true
 node bench/compare.mjs build/bench/native.jsonl build/bench/wasm.jsonl
