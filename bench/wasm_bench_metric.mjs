@@ -14,12 +14,9 @@
 //   MF_WASM_DIST: folder of metricframe_wasm.{js,wasm} (default build/wasm-dist).
 import fs from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
 
-import { createMetricframeWith } from '../wasm/metricframe-core.js';
+import { autosFrom, median, openWasmModule } from './wasm_bench_module.mjs';
 
-const repoDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
-const dist = process.env.MF_WASM_DIST ? path.resolve(process.env.MF_WASM_DIST) : path.join(repoDir, 'build', 'wasm-dist');
 
 function parseArgs(argv) {
   const o = { runs: 1, warmup: 1, auto: 'curvature', meshes: [] };
@@ -37,25 +34,10 @@ function parseArgs(argv) {
   return o;
 }
 
-const median = (v) => {
-  const s = [...v].sort((a, b) => a - b);
-  const m = s.length >> 1;
-  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
-};
-
 async function main() {
   const o = parseArgs(process.argv.slice(2));
-  const js = path.join(dist, 'metricframe_wasm.js');
-  const wasm = path.join(dist, 'metricframe_wasm.wasm');
-  if (!fs.existsSync(js) || !fs.existsSync(wasm)) throw new Error(`${dist} has no metricframe_wasm.js/.wasm: build the wasm module or set MF_WASM_DIST`);
-  const factory = (await import(pathToFileURL(js).href)).default;
-  const mf = await createMetricframeWith(factory, { wasmBinary: fs.readFileSync(wasm), moduleUrl: pathToFileURL(js).href });
-  const want = (k) => o.auto.split(',').includes(k);
-  const auto = {};
-  if (want('curvature')) auto.curvature = true;
-  if (want('features')) auto.features = true;
-  if (want('boundary')) auto.boundary = true;
-  if (want('sizing')) auto.feature_sizing = true;
+  const mf = await openWasmModule();
+  const auto = autosFrom(o.auto);
   const design = { format: 'metricframe-design', version: 1, auto };
   for (const file of o.meshes) {
     const name = path.basename(file);

@@ -15,21 +15,6 @@
 namespace mf {
 namespace {
 
-// An n×n grid of squares (two triangles each) over [0, size]², flat, z = 0.
-Mesh squareGrid(int n, double size) {
-  Mesh mesh;
-  std::vector<Mesh::VertexHandle> v;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) v.push_back(mesh.add_vertex(Mesh::Point(size * i / n, size * j / n, 0)));
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      auto a = v[j * (n + 1) + i], b = v[j * (n + 1) + i + 1], c = v[(j + 1) * (n + 1) + i + 1], d = v[(j + 1) * (n + 1) + i];
-      mesh.add_face(a, b, c);
-      mesh.add_face(a, c, d);
-    }
-  return mesh;
-}
-
 // The axis field's cut graph on the grid, with a ±1/4 pair planted on vertices (i, j) and
 // (i + L, j): a quarter-turn matching on each edge of the row between them (cut edges now). An edge
 // is crossed in opposite senses around its two ends (CutGraph::singularity's sum), so r_e = σ
@@ -44,7 +29,7 @@ struct PlantedPair {
 
 PlantedPair plantPair(int n, double size, int i, int j, int L = 1) {
   PlantedPair p;
-  p.mesh = squareGrid(n, size);
+  p.mesh = test::flatGrid(n, size);
   auto geo = computeGeometry(p.mesh);
   EXPECT_TRUE(geo.status.ok());
   p.geometry = geo.geometry;

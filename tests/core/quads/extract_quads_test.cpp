@@ -122,20 +122,6 @@ Check checkQuadMesh(const Mesh& mesh, const QuadMesh& q) {
   return c;
 }
 
-Mesh flatGrid(int n, double size) {
-  Mesh mesh;
-  std::vector<Mesh::VertexHandle> v;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) v.push_back(mesh.add_vertex(Mesh::Point(size * i / n, size * j / n, 0)));
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      auto a = v[j * (n + 1) + i], b = v[j * (n + 1) + i + 1], c = v[(j + 1) * (n + 1) + i + 1], d = v[(j + 1) * (n + 1) + i];
-      if ((i + j) % 2) mesh.add_face(a, b, c), mesh.add_face(a, c, d);
-      else mesh.add_face(a, b, d), mesh.add_face(b, c, d);
-    }
-  return mesh;
-}
-
 // The map uv = (x, y) / h of a flat mesh: an integer-grid map whose iso-lines are the grid of
 // spacing h (the square's sides at integers when h divides them).
 SeamlessMap planarMap(const Mesh& mesh, double h) {
@@ -197,7 +183,7 @@ void expectRegionsCover(const Mesh& mesh, const QuadExtractionResult& r, const s
 }
 
 TEST(ExtractQuads, CleanPlanarMapGivesExactlyTheGridAndNoRepair) {
-  Mesh mesh = flatGrid(10, 3.0);
+  Mesh mesh = test::flatGrid(10, 3.0);
   auto geo = computeGeometry(mesh);
   ASSERT_TRUE(geo.status.ok());
   auto r = extractQuads(mesh, geo.geometry, planarMap(mesh, 0.3));
@@ -214,7 +200,7 @@ TEST(ExtractQuads, CleanPlanarMapGivesExactlyTheGridAndNoRepair) {
 }
 
 TEST(ExtractQuads, FoldedPatchInAFlatGridIsRepairedAndReported) {
-  Mesh mesh = flatGrid(12, 3.0);
+  Mesh mesh = test::flatGrid(12, 3.0);
   auto geo = computeGeometry(mesh);
   ASSERT_TRUE(geo.status.ok());
   SeamlessMap map = planarMap(mesh, 0.3);
@@ -244,7 +230,7 @@ TEST(ExtractQuads, FoldedPatchInAFlatGridIsRepairedAndReported) {
 }
 
 TEST(ExtractQuads, FoldAtTheBoundaryKeepsTheBoundaryOnQuadEdges) {
-  Mesh mesh = flatGrid(12, 3.0);
+  Mesh mesh = test::flatGrid(12, 3.0);
   auto geo = computeGeometry(mesh);
   ASSERT_TRUE(geo.status.ok());
   SeamlessMap map = planarMap(mesh, 0.3);
@@ -280,7 +266,6 @@ TEST(ExtractQuads, FoldAtTheBoundaryKeepsTheBoundaryOnQuadEdges) {
     EXPECT_TRUE(found) << "corner " << corner.transpose();
   }
 }
-
 
 TEST(ExtractQuads, FoldedPatchOnTheCubeGivesAClosedValidMesh) {
   auto loaded = loadMeshFromFile(test::examplesDir() + "/cube.obj");

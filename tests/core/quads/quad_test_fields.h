@@ -1,4 +1,5 @@
-// Fields shared by the quads suites (quads_test, parameterize_test, extract_quads_test).
+// Meshes and fields shared by the quads suites (quads_test, parameterize_test, extract_quads_test,
+// cut_graph_test).
 #pragma once
 #include <cmath>
 #include <vector>
@@ -8,6 +9,23 @@
 #include "core/mesh/mesh.h"
 
 namespace mf::test {
+
+// An n×n grid of squares over [0, size]² in the plane z = 0, each split in two triangles, the
+// diagonal alternating so the triangulation does not line up with the grid.
+inline Mesh flatGrid(int n, double size) {
+  Mesh mesh;
+  std::vector<Mesh::VertexHandle> v;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) v.push_back(mesh.add_vertex(Mesh::Point(size * i / n, size * j / n, 0)));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      auto a = v[j * (n + 1) + i], b = v[j * (n + 1) + i + 1], c = v[(j + 1) * (n + 1) + i + 1],
+           d = v[(j + 1) * (n + 1) + i];
+      if ((i + j) % 2) mesh.add_face(a, b, c), mesh.add_face(a, c, d);
+      else mesh.add_face(a, b, d), mesh.add_face(b, c, d);
+    }
+  return mesh;
+}
 
 // A cross field aligned with the world axes on an axis-aligned box: each face's frame is the two
 // world axes that lie in its plane (in B̄_t coordinates), ordered so the frame is positively oriented.

@@ -18,23 +18,6 @@
 namespace mf {
 namespace {
 
-
-Mesh flatGrid(int n, double size) {
-  Mesh mesh;
-  std::vector<Mesh::VertexHandle> v;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) v.push_back(mesh.add_vertex(Mesh::Point(size * i / n, size * j / n, 0)));
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      auto a = v[j * (n + 1) + i], b = v[j * (n + 1) + i + 1], c = v[(j + 1) * (n + 1) + i + 1],
-           d = v[(j + 1) * (n + 1) + i];
-      // Alternate the diagonal so the triangulation does not line up with the grid.
-      if ((i + j) % 2) mesh.add_face(a, b, c), mesh.add_face(a, c, d);
-      else mesh.add_face(a, b, d), mesh.add_face(b, c, d);
-    }
-  return mesh;
-}
-
 TEST(Quads, CubeGivesExactly6kSquaredQuads) {
   auto loaded = loadMeshFromFile(test::examplesDir() + "/cube.obj");
   ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
@@ -59,7 +42,7 @@ TEST(Quads, CubeGivesExactly6kSquaredQuads) {
 }
 
 TEST(Quads, FlatSquareWithConstantFrameIsARegularGrid) {
-  Mesh mesh = flatGrid(7, 1.0);
+  Mesh mesh = test::flatGrid(7, 1.0);
   auto geo = computeGeometry(mesh);
   ASSERT_TRUE(geo.status.ok());
   FrameField field = test::axisAlignedField(mesh, geo.geometry);
@@ -78,7 +61,7 @@ TEST(Quads, FlatSquareWithConstantFrameIsARegularGrid) {
 
 TEST(Quads, AnisotropicFrameGivesItsAspectRatio) {
   // Frame lengths 1 and 3 (times h): quads three times longer in y than in x.
-  Mesh mesh = flatGrid(9, 3.0);
+  Mesh mesh = test::flatGrid(9, 3.0);
   auto geo = computeGeometry(mesh);
   ASSERT_TRUE(geo.status.ok());
   FrameField field = test::axisAlignedField(mesh, geo.geometry);
@@ -187,7 +170,7 @@ TEST(Quads, AnisotropicDesignOnPlateWithHolesGivesAspectRatio3) {
     mesh = loaded.mesh;
     name = "flat_plate_holes";
   } else {
-    mesh = flatGrid(12, 3.0);
+    mesh = test::flatGrid(12, 3.0);
   }
   SCOPED_TRACE(name);
   auto geo = computeGeometry(mesh);
