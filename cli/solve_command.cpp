@@ -1,9 +1,12 @@
 // `metricframe solve MESH [--design D.json] [--auto curvature,features,boundary] [--symmetry N]
 //  [--out-field F.json] [--report R.json] [--quads] [--target-quads N] [--quad-size H]
-//  [--out-quads Q.obj] [--out-uv UV.obj]`:
+//  [--out-quads Q.obj] [--out-uv UV.obj] [--progress | --quiet]`:
 // load MESH, read the design, run the pipeline (core/pipeline/run_pipeline.h), write the field
 // (docs/field-format.md) and the report (docs/report-format.md), print a one-line summary.
 // Exit 0 ok; 2 bad input with one line on stderr ("metricframe: <file>: <reason>"); 3 internal.
+// Progress of the stages goes to stderr: rewritten in place on a terminal, one line per update with
+// --progress (for logs), never with --quiet; a refusal is still one line when stderr is not a terminal.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +15,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "cli/commands.h"
 #include "core/common/timer.h"
@@ -36,6 +41,9 @@ void printUsage(std::FILE* out) {
                "  --quad-size H         or: grid spacing in world units for a unit frame\n"
                "  --out-quads Q.obj     write the quad mesh (implies --quads)\n"
                "  --out-uv UV.obj       write the input mesh with per-corner UVs (implies --quads)\n"
+               "  --progress            print each stage's progress on stderr, a line per update (default:\n"
+               "                        only when stderr is a terminal, rewritten in place)\n"
+               "  --quiet               no progress, even on a terminal\n"
                "prints one line: faces, singularities, index sum (= Euler characteristic), time\n");
 }
 
@@ -56,12 +64,51 @@ bool writeFile(const std::string& path, const std::string& text) {
   return static_cast<bool>(out);
 }
 
+// Prints the pipeline's progress on stderr: the first report of each stage and then at most one
+// per `kInterval` seconds, each with the time since the start. On a terminal the line is rewritten
+// in place (\r, cleared at the end); otherwise each update is its own line.
+class ProgressPrinter {
+public:
+  explicit ProgressPrinter(bool inPlace) : inPlace_(inPlace) {}
+  mf::ProgressAction operator()(const mf::Progress& p) {
+    const double now = clock_.seconds();
+    if (p.stage == stage_ && now - last_ < kInterval) return mf::ProgressAction::Continue;
+    stage_ = p.stage;
+    last_ = now;
+    char line[200];
+    std::snprintf(line, sizeof line, "metricframe: [%6.1f s] %-16s %3.0f%%  %s", now, p.stage.c_str(),
+                  100.0 * std::clamp(p.fraction, 0.0, 1.0), p.message.substr(0, 100).c_str());
+    if (inPlace_) {
+      std::fprintf(stderr, "\r%-*s", static_cast<int>(width_), line);
+      width_ = std::max(width_, std::strlen(line));
+    } else {
+      std::fprintf(stderr, "%s\n", line);
+    }
+    std::fflush(stderr);
+    return mf::ProgressAction::Continue;
+  }
+  // Clears the in-place line, so what follows starts on a clean line.
+  void finish() {
+    if (inPlace_ && width_ > 0) std::fprintf(stderr, "\r%*s\r", static_cast<int>(width_), "");
+    width_ = 0;
+  }
+
+private:
+  static constexpr double kInterval = 0.5;
+  bool inPlace_;
+  mf::Timer clock_;
+  std::string stage_;
+  double last_ = -1;
+  std::size_t width_ = 0;
+};
+
 }  // namespace
 
 int runSolveCommand(int argc, char** argv) {
   std::string meshPath, designPath, autoList, outField, outReport, symmetryText, outQuads, outUv, targetText, sizeText;
   bool quads = false;
   bool haveSymmetry = false;
+  bool progressLines = false, quiet = false;
   auto value = [&](int& i, std::string& into) {
     if (i + 1 >= argc) return false;
     into = argv[++i];
@@ -85,6 +132,10 @@ int runSolveCommand(int argc, char** argv) {
       if (!value(i, outReport)) return bad("--report", "needs a file name");
     } else if (a == "--quads") {
       quads = true;
+    } else if (a == "--progress") {
+      progressLines = true;
+    } else if (a == "--quiet") {
+      quiet = true;
     } else if (a == "--out-quads") {
       if (!value(i, outQuads)) return bad("--out-quads", "needs a file name");
       quads = true;
@@ -160,7 +211,12 @@ int runSolveCommand(int argc, char** argv) {
   mf::PipelineOptions options;
   options.quads = quads;
   options.metric = true;
-  mf::PipelineResult result = mf::runPipeline(loaded.mesh, design, options);
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  ProgressPrinter printer(/*inPlace=*/terminal && !progressLines);
+  mf::ProgressCallback progress;
+  if (!quiet && (progressLines || terminal)) progress = [&printer](const mf::Progress& p) { return printer(p); };
+  mf::PipelineResult result = mf::runPipeline(loaded.mesh, design, options, progress);
+  printer.finish();
   // A stage's refusal may concern the mesh or the design (e.g. a constraint the metric cannot meet):
   // name both files.
   if (!result.status.ok()) return fromStatus(designPath.empty() ? meshPath : meshPath + " with " + designPath, result.status);
