@@ -7,13 +7,6 @@ namespace mf {
 
 namespace {
 
-// Direction of halfedge h in B̄_t coordinates of t = face(h).
-Vec2 halfedgeInFace(const Mesh& mesh, const Geometry& geometry, Mesh::HalfedgeHandle h, int t) {
-  const auto d = mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h));
-  const Vec3 v(d[0], d[1], d[2]);
-  return Vec2(v.dot(geometry.e1[t]), v.dot(geometry.e2[t]));
-}
-
 double argOf(const Vec2& v) { return std::atan2(v.y(), v.x()); }
 
 }  // namespace

@@ -31,12 +31,6 @@ constexpr double kEigenShift = 1e-10;
 // Lanczos vectors kept before a restart (each is one complex vector of the faces).
 constexpr int kLanczosBasis = 20;
 
-Vec2 halfedgeInFace(const Mesh& mesh, const Geometry& geometry, Mesh::HalfedgeHandle h, int t) {
-  const auto d = mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h));
-  const Vec3 v(d[0], d[1], d[2]);
-  return Vec2(v.dot(geometry.e1[t]), v.dot(geometry.e2[t]));
-}
-
 bool finite(const Mat2& m) { return m.allFinite(); }
 
 // w_e = ℓ_e / ℓ*_e, clamped (see kMinEdgeWeight).
@@ -462,6 +456,19 @@ FieldResult solveField(const Mesh& mesh, const Geometry& geometry, const Connect
       return r;
     }
     field.index = std::move(idx.index);
+    // Period jumps, in the connection (not the Euclidean transport of the frames: where the metric
+    // turns the connection away from θ̄ by tens of degrees across one edge, e.g. at the border of a
+    // scale region, the two disagree, and the Euclidean one adds singularity pairs the field has not).
+    field.matching.assign(E, 0);
+    for (int e = 0; e < E; ++e) {
+      const auto eh = mesh.edge_handle(e);
+      if (mesh.is_boundary(eh)) continue;
+      const int f0 = mesh.face_handle(mesh.halfedge_handle(eh, 0)).idx();
+      const int f1 = mesh.face_handle(mesh.halfedge_handle(eh, 1)).idx();
+      const double x = N * (field.angle[f1] - field.angle[f0] - connection.angle[e]);
+      const long k = std::lround((wrapAngle(x) - x) / (2 * kPi));
+      field.matching[e] = static_cast<int>(((k % N) + N) % N);
+    }
     field.singularities = std::move(idx.singularities);
     field.indexSum = idx.indexSum;
     reportProgress(progress, "field", 1.0, std::to_string(field.singularities.size()) + " singularities");

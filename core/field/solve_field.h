@@ -62,6 +62,12 @@ struct FrameField {
   FaceData<std::array<Vec2, 2>> frame;  // F_t columns in B̄_t coordinates: toBasis⁻¹·Rot(α_t)·e1, toBasis⁻¹·Rot(α_t + 2π/N)·e1
   std::vector<Singularity> singularities;
   VertexData<int> index;            // per vertex, units of 1/N (0 at regular vertices)
+  // Per interior edge (f0 = face(h(e,0)) → f1), the period jump r_e ∈ {0..N−1} in the connection the
+  // field was solved in: vector k of f0, transported by the connection, is (nearest to) vector k − r_e
+  // of f1, i.e. r_e = (d_e − N(α_f1 − α_f0 − angle_e)) / 2π with d_e field_indices.h's wrapped jump,
+  // so Σ ±r_e around a vertex ≡ its index (mod N). 0 on boundary edges. Empty for a field built by
+  // hand (then quads match frames by their Euclidean transport, cut_graph.h).
+  EdgeData<int> matching;
   long indexSum = 0;                // Σ index, units of 1/N: equals N·χ (Poincaré–Hopf)
 };
 

@@ -157,6 +157,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           {"repaired_quads", q.repairedQuads},
           {"repairs", repairs},
           {"density_retries", result.quads.densityRetries},
+          {"dropped_iso_lines", result.quads.droppedIsoLines},
       };
     }
     return finish(Status::success());

@@ -173,6 +173,30 @@ CutGraphResult computeCutGraph(const Mesh& mesh, const Geometry& geometry, const
     }
   }
   auto rbar = [&](int e) { return rotation(geometry.thetaBar[e]); };
+  // Matching of the raw (uncombed) frames across every interior edge: the field's own period jumps
+  // when it has them (in the connection it was solved in), else the Euclidean transport's best fit.
+  // Both readings are tried when the field has its own, and the one with fewer singular vertices
+  // is kept (ties: the field's): each edge where they disagree adds an opposite pair to one of them,
+  // and the pairs the parameterization does not have to honour are the better reading of the frames.
+  EdgeData<int> raw(nE, 0);
+  for (int e = 0; e < nE; ++e) {
+    Mesh::EdgeHandle eh(e);
+    if (mesh.is_boundary(eh)) continue;
+    int f0 = mesh.face_handle(mesh.halfedge_handle(eh, 0)).idx();
+    int f1 = mesh.face_handle(mesh.halfedge_handle(eh, 1)).idx();
+    raw[e] = bestMatching(cg.frame[f0], cg.frame[f1], rbar(e));
+  }
+  if (static_cast<int>(field.matching.size()) == nE) {
+    EdgeData<int> own(nE, 0);
+    for (int e = 0; e < nE; ++e)
+      if (!mesh.is_boundary(Mesh::EdgeHandle(e))) own[e] = mod4(field.matching[e]);
+    auto singularCount = [&](const EdgeData<int>& m) {
+      int n = 0;
+      for (int s : singularityIndices(mesh, m)) n += s != 0;
+      return n;
+    };
+    if (singularCount(own) <= singularCount(raw)) raw = std::move(own);
+  }
 
   // Combing along a breadth-first dual spanning tree, one tree per connected component.
   std::vector<int> comb(nF, -1);
@@ -191,12 +215,10 @@ CutGraphResult computeCutGraph(const Mesh& mesh, const Geometry& geometry, const
         if (comb[s] >= 0) continue;
         int e = mesh.edge_handle(fh).idx();
         treeEdge[e] = true;
-        // Choose c_s so that the matching between the combed frames of t and s is 0.
+        // Choose c_s so that the matching between the combed frames of t and s is 0: with
+        // F'_t = F_t Rot(c_t), F_f1 ≈ R̄ F_f0 Rot(−m) becomes F'_f1 ≈ R̄ F'_f0 Rot(−(c_f0 + m − c_f1)).
         int f0 = mesh.face_handle(mesh.halfedge_handle(Mesh::EdgeHandle(e), 0)).idx();
-        Mat2 Ft = cg.frame[t] * quarterTurnMatrix(comb[t]);
-        int r = (f0 == t) ? bestMatching(Ft, cg.frame[s], rbar(e)) : bestMatching(cg.frame[s], Ft, rbar(e));
-        // f0 == t: F_s ≈ R̄ F_t Rot(−r) → combed F_s Rot(r) matches. Otherwise F_t ≈ R̄ F_s Rot(−r).
-        comb[s] = (f0 == t) ? mod4(r) : mod4(-r);
+        comb[s] = (f0 == t) ? mod4(comb[t] + raw[e]) : mod4(comb[t] - raw[e]);
         queue.push_back(s);
       }
     }
@@ -210,7 +232,7 @@ CutGraphResult computeCutGraph(const Mesh& mesh, const Geometry& geometry, const
     if (mesh.is_boundary(eh)) continue;
     int f0 = mesh.face_handle(mesh.halfedge_handle(eh, 0)).idx();
     int f1 = mesh.face_handle(mesh.halfedge_handle(eh, 1)).idx();
-    cg.rotation[e] = treeEdge[e] ? 0 : bestMatching(cg.frame[f0], cg.frame[f1], rbar(e));
+    cg.rotation[e] = treeEdge[e] ? 0 : mod4(comb[f0] + raw[e] - comb[f1]);
     cg.cut[e] = !treeEdge[e];
   }
 

@@ -5,7 +5,14 @@
 //     F_f1 ≈ R̄_e · F_f0 · Rot(−r_e·90°)       (R̄_e = rotation(thetaBar[e]), F_t = frame columns)
 // i.e. the parameterization's Jacobians J_t = F_t⁻¹ satisfy J_f1 R̄_e = Rot(r_e·90°) J_f0: exactly the
 // differential of SeamlessMap's transition. r_e is chosen to minimise ‖F_f1⁻¹ R̄_e F_f0 Rot(−r) − I‖_F,
-// which is invariant to the frames' size, so it works for frames of a customized metric.
+// which is invariant to the frames' size. When the field carries its own period jumps
+// (FrameField::matching, from the connection it was solved in), those are used instead if they
+// give no more singular vertices: across an edge where a customized metric turns its connection far
+// from R̄ (tens of degrees at the border of a scale region), the Euclidean fit can pick a different r
+// than the field's and add a ±1/4 pair the field has not (Fig. 8's design on fandisk: 2 edges, two
+// pairs on feature curves: 34 singular vertices against the field's 30); the other way round, on
+// camelhead's curvature design the field's own reading has 101 against the fit's 77, and the map
+// (Euclidean, Eq. 9) fares better with the fewer cones.
 // Combing: frames are re-indexed (F_t ← F_t Rot(c_t·90°)) along a dual spanning tree so that every
 // tree edge has r_e = 0. Cut graph: the primal edges the tree does not cross, with dangling branches
 // pruned; it passes through every singular vertex and cuts every handle, and reaches the boundary.

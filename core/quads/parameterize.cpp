@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/common/timer.h"
 #include "core/linalg/supernodal_cholesky.h"
@@ -29,6 +30,13 @@ constexpr double kZero = 1e-12;
 constexpr double kIntegral = 1e-6;
 // Trial integers on each side of a rounded unknown when the nearest ones fold faces.
 constexpr int kMaxRoundingReach = 2;
+// Feature edges this many vertex rings around a face folded in the continuous map lose their
+// iso-line constraint (ParameterizeOptions::iso_relaxation_rounds): the fold's own ring, and one
+// more so that the freed curve piece can turn away from the field's incompatible stretch.
+constexpr int kRelaxRings = 1;
+// After rounding the folds sit around the singular points and curve iso-lines rounding moved: the
+// curve is freed a ring further out, or the next rounding folds its neighbours instead.
+constexpr int kRelaxRingsAfterRounding = 2;
 
 int cornerOf(const Mesh& mesh, Mesh::HalfedgeHandle h) {
   auto f = mesh.face_handle(h);
@@ -322,6 +330,8 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     for (int e = 0; e < nE; ++e) {
       Mesh::EdgeHandle eh(e);
       if (!geometry.boundary[e] && !geometry.feature[e]) continue;
+      if (!geometry.boundary[e] && e < static_cast<int>(options.free_feature_edges.size()) && options.free_feature_edges[e])
+        continue;
       auto he = mesh.halfedge_handle(eh, 0);
       if (mesh.is_boundary(he)) he = mesh.opposite_halfedge_handle(he);
       IsoEdge ie;
@@ -587,6 +597,56 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   }
   if (!solveFull()) return failed("continuous solve");
   result.foldsBeforeRounding = static_cast<int>(foldedFaces(P * y).size());
+  // Relaxation (ParameterizeOptions::iso_relaxation_rounds): the feature edges within kRelaxRings
+  // vertex rings of `folded` faces lose their iso-line; the options for solving again, or nothing
+  // when no such edge is left. A frame field of a customized metric need not be integrable (the
+  // paper's Sec. 6, Myles & Zorin 2013): where the free map would turn away from a curve, pinning
+  // it there folds the map widely, and where singularities crowd a curve the rounding of its
+  // iso-line folds their neighbourhood. Boundaries always stay iso-lines.
+  auto relaxedOptions = [&](const std::vector<int>& folded, int rings, bool afterRounding) -> std::optional<ParameterizeOptions> {
+    const int rounds = afterRounding ? options.rounding_relaxation_rounds : options.iso_relaxation_rounds;
+    if (!options.align_features || rounds <= 0 || folded.empty()) return std::nullopt;
+    std::vector<char> near(mesh.n_vertices(), 0);
+    for (int t : folded)
+      for (auto v : mesh.fv_range(Mesh::FaceHandle(t))) near[v.idx()] = 1;
+    for (int ring = 0; ring < rings; ++ring) {
+      std::vector<char> grown = near;
+      for (auto vh : mesh.vertices())
+        if (near[vh.idx()])
+          for (auto w : mesh.vv_range(vh)) grown[w.idx()] = 1;
+      near = std::move(grown);
+    }
+    ParameterizeOptions relaxed = options;
+    relaxed.free_feature_edges.resize(nE, 0);
+    int freed = 0;
+    for (auto eh : mesh.edges()) {
+      const int e = eh.idx();
+      if (!geometry.feature[e] || geometry.boundary[e] || relaxed.free_feature_edges[e]) continue;
+      auto hh = mesh.halfedge_handle(eh, 0);
+      if (near[mesh.from_vertex_handle(hh).idx()] || near[mesh.to_vertex_handle(hh).idx()]) {
+        relaxed.free_feature_edges[e] = 1;
+        ++freed;
+      }
+    }
+    if (freed == 0) return std::nullopt;
+    (afterRounding ? relaxed.rounding_relaxation_rounds : relaxed.iso_relaxation_rounds) = rounds - 1;
+    relaxed.quad_size = h;  // the same grid
+    relaxed.target_quads.reset();
+    return relaxed;
+  };
+  auto freedCount = [&](const ParameterizeOptions& o) {
+    int n = 0;
+    for (char c : o.free_feature_edges) n += c != 0;
+    return n;
+  };
+  if (auto relaxed = relaxedOptions(foldedFaces(P * y), kRelaxRings, false)) {
+    // The continuous map already folds next to a curve: no rounding will mend that.
+    const double before = timer.seconds();
+    ParameterizeResult again = parameterize(mesh, geometry, inputCut, *relaxed, progress);
+    again.relaxedIsoLines = std::max(again.relaxedIsoLines, freedCount(*relaxed));
+    again.seconds += before;
+    return again;
+  }
   int folds = stiffen(options.stiffening_rounds);
   if (folds < 0) return failed("stiffening");
 
@@ -604,7 +664,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   Eigen::VectorXd xw = P * y;
   std::vector<char> open(nY, 0);
   for (int j : intY) open[j] = 1;
-  int openCount = static_cast<int>(intY.size());
+  int openCount = options.round_integers ? static_cast<int>(intY.size()) : 0;
   int rounded = 0, foldingRoundings = 0, trials = 0;
   const int refactorEvery = std::max(1, options.refactor_every);
   const int minBatch = options.min_batch > 0 ? std::max(2, options.min_batch) : std::numeric_limits<int>::max();
@@ -771,7 +831,18 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     energy += geometry.area[t] * (J - cut.frame[t].inverse() / h).squaredNorm();
   }
   result.energy = energy / std::max(geometry.totalArea, 1e-300) * h * h;
+  result.relaxedIsoLines = freedCount(options);
   result.seconds = timer.seconds();
+  if (auto relaxed = relaxedOptions(map.flippedFaces, kRelaxRingsAfterRounding, true)) {
+    // Rounding folded faces next to a curve: free the curve there and round again; kept only if
+    // it folds fewer faces.
+    ParameterizeResult again = parameterize(mesh, geometry, inputCut, *relaxed, progress);
+    if (!again.status.ok()) return again;
+    again.relaxedIsoLines = std::max(again.relaxedIsoLines, freedCount(*relaxed));
+    again.seconds += result.seconds;
+    if (again.map.flippedFaces.size() < result.map.flippedFaces.size()) return again;
+    result.seconds = again.seconds;
+  }
   return result;
 }
 

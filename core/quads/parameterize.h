@@ -4,6 +4,14 @@
 // Quadrangulation") and greedy rounding of the integer unknowns: singular vertices' uv, seam
 // translations, and the constant coordinate of every feature / boundary edge (integer iso-lines).
 //
+// Feature curves whose iso-line folds the continuous map are freed (iso_relaxation_rounds): a frame
+// field of a customized metric need not be integrable (the metric is not flat away from the
+// singularities — the paper's Sec. 6, after Myles & Zorin 2013), and where the free map would turn
+// away from a curve, pinning it there folds the map widely (Fig. 8's design on fandisk: 876 faces of
+// the continuous map folded with every feature an iso-line, 6 with none). The feature edges within
+// a ring of the folded faces lose their iso-line and the map is solved again, at most that many
+// times; boundaries always stay iso-lines. relaxedIsoLines counts the freed edges.
+//
 // Opposite singularity pairs closer than a grid cell are cancelled first (cancelSingularityPairs in
 // cut_graph.h): rounding would put both on one integer point and collapse the faces between them.
 //
@@ -43,6 +51,12 @@ struct ParameterizeOptions {
   long default_faces_per_quad = 5;    // neither given: #quads ≈ #faces / this (the paper's Table 1 ratio) ...
   long default_min_quads = 100;       // ... but at least this many (a 48-triangle cube still gets a grid)
   bool align_features = true;         // feature and boundary edges become integer iso-lines
+  int iso_relaxation_rounds = 3;      // continuous map folded next to a feature curve: free those feature edges
+                                      // from their iso-line and re-solve, at most this many times (0: off)
+  int rounding_relaxation_rounds = 2; // the rounded map folds next to a feature curve: free those edges (2 rings) and
+                                      // solve and round again, kept when it folds fewer faces; at most this many times
+  std::vector<char> free_feature_edges;  // #E (or empty): feature edges never made iso-lines (boundaries always are)
+  bool round_integers = true;         // false: the continuous seamless map only (no integer-grid map; diagnostics)
   int stiffening_rounds = 6;          // re-solves with folded faces stiffened (before and after rounding)
   int max_fold_aware_solves = 1 << 30;  // fold-checked trial roundings; past it, rounding is plain greedy
   int refactor_every = 32;            // roundings between two factorizations of the reduced system (≥ 1)
@@ -62,6 +76,7 @@ struct ParameterizeResult {
   int unroundable = 0;          // integer conditions that could not be met (left continuous)
   int foldingRoundings = 0;     // roundings kept although both neighbouring integers fold faces
   int droppedIsoLines = 0;      // feature / boundary edges not made iso-lines (they would collapse a face)
+  int relaxedIsoLines = 0;      // feature edges freed from their iso-line because the continuous map folded there
   int solves = 0;               // numeric factorizations of the reduced system (the expensive solves)
   int backSolves = 0;           // triangular solve pairs with a factorization (one per single rounding)
   int batches = 0;              // batch roundings tried (each one factorization)

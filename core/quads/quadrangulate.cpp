@@ -71,7 +71,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
       r.integerVariables = param.integerVariables;
       r.unroundable = param.unroundable;
       r.foldingRoundings = param.foldingRoundings;
-      r.droppedIsoLines = param.droppedIsoLines;
+      r.droppedIsoLines = param.droppedIsoLines + param.relaxedIsoLines;
       r.foldsBeforeRounding = param.foldsBeforeRounding;
       r.maxIntegerResidual = param.maxIntegerResidual;
       r.quads = std::move(ex.quads);

@@ -30,7 +30,8 @@ struct QuadrangulateResult {
   int integerVariables = 0;          // integer conditions met (ParameterizeResult)
   int unroundable = 0;               // integer conditions left continuous
   int foldingRoundings = 0;          // roundings kept although they fold faces
-  int droppedIsoLines = 0;           // feature / boundary edges left off the grid (would collapse a face)
+  int droppedIsoLines = 0;           // feature / boundary edges left off the grid (would collapse a face, or freed
+                                     // because the continuous map folded there: ParameterizeResult::relaxedIsoLines)
   int solves = 0;                    // linear solves of the parameterization
   int foldsBeforeRounding = 0;       // folded faces of the continuous map
   double maxIntegerResidual = 0;     // worst integer condition after rounding

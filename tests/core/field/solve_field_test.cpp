@@ -448,3 +448,46 @@ TEST(SolveField, AssembledSystemIsTheDocumentedEnergy) {
 
 }  // namespace
 }  // namespace mf
+
+namespace mf {
+namespace {
+
+// Property: FrameField::matching is the field's period jump in its own connection, so around every
+// interior vertex Σ ±r_e ≡ index (mod N) (the cut graph's sum, CCW: +r_e when the fan leaves f0
+// across e). Exact integers, so compared exactly; in the Euclidean and a strongly perturbed
+// connection (random SPD bases, ±0.2 rad per edge), N = 4 and 6, on every small closed mesh.
+TEST(SolveField, MatchingSumsToTheIndexAroundEveryVertex) {
+  auto paths = smallMeshes(MeshSet::Closed);
+  ASSERT_FALSE(paths.empty());
+  for (const auto& path : paths) {
+    SCOPED_TRACE(path);
+    Loaded l = load(path);
+    for (int N : {4, 6}) {
+      for (int perturbed = 0; perturbed < 2; ++perturbed) {
+        SCOPED_TRACE("N=" + std::to_string(N) + (perturbed ? " perturbed" : " euclidean"));
+        FieldOptions o;
+        o.symmetry = N;
+        const Connection c = perturbed ? perturbedConnection(l.mesh, l.geometry, 11) : euclideanConnection(l.geometry);
+        FieldResult r = solveField(l.mesh, l.geometry, c, {}, o);
+        ASSERT_TRUE(r.status.ok()) << r.status.message;
+        ASSERT_EQ(r.field.matching.size(), l.mesh.n_edges());
+        int wrong = 0;
+        for (auto vh : l.mesh.vertices()) {
+          if (l.mesh.is_boundary(vh)) continue;
+          int sum = 0;
+          for (auto oh : l.mesh.voh_range(vh)) {
+            const auto crossed = l.mesh.prev_halfedge_handle(oh);
+            const int e = l.mesh.edge_handle(crossed).idx();
+            const int f0 = l.mesh.face_handle(l.mesh.halfedge_handle(l.mesh.edge_handle(e), 0)).idx();
+            sum += l.mesh.face_handle(oh).idx() == f0 ? r.field.matching[e] : -r.field.matching[e];
+          }
+          if (((sum - r.field.index[vh.idx()]) % N + N) % N != 0) ++wrong;
+        }
+        EXPECT_EQ(wrong, 0);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mf

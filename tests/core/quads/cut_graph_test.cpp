@@ -5,7 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
 #include <vector>
+
+#include "core/field/connection.h"
+#include "core/field/solve_field.h"
+#include "core/mesh/load_mesh.h"
+#include "test_meshes.h"
 
 #include "core/geometry/geometry.h"
 #include "core/quads/cut_graph.h"
@@ -129,6 +137,62 @@ TEST(Parameterize, CancelledPairGivesTheExactGridAndAKeptPairDoesNot) {
   EXPECT_GT(b.energy, 1e-3);
   std::printf("[cut_graph] planted pair: cancelled energy %.3g, %zu folds; kept energy %.3g, %zu folds\n", a.energy,
               a.map.flippedFaces.size(), b.energy, b.map.flippedFaces.size());
+}
+
+// Regression (Fig. 8 design on fandisk): the cut graph reads the field's own period jumps. A field
+// solved in a connection that turns away from R̄ (as a customized metric's does: up to 28° on one
+// edge at the border of a scale region) with bases far from orthonormal has frames whose Euclidean
+// best fit picks another quarter turn on some edges (18, 674 and 14 on cube, spot and bob_small
+// here). computeCutGraph keeps whichever reading has fewer singular vertices: so its count is at
+// most the field's, and equal to the field's indices vertex by vertex when it took the field's.
+// (The old code matched by the Euclidean fit only, and differed from the field at those edges.)
+TEST(CutGraph, ReadsTheFieldsPeriodJumpsWhenTheyGiveFewerSingularities) {
+  int meshes = 0;
+  for (const std::string& path : test::testMeshes(test::MeshSet::Small)) {
+    auto loaded = loadMeshFromFile(path);
+    ASSERT_TRUE(loaded.status.ok()) << path;
+    if (loaded.mesh.n_faces() > 8000) continue;  // keep the suite fast
+    SCOPED_TRACE(path);
+    auto geo = computeGeometry(loaded.mesh);
+    ASSERT_TRUE(geo.status.ok());
+    // A metric-like connection: SPD bases of anisotropy up to e^1.2 at random orientations, and
+    // angles turned by up to ±0.5 rad per edge.
+    Connection c = euclideanConnection(geo.geometry);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (auto& G : c.toBasis) {
+      const Mat2 R = rotation(3 * u(rng));
+      G = R * Eigen::Vector2d(std::exp(0.6 * u(rng)), std::exp(0.6 * u(rng))).asDiagonal() * R.transpose();
+    }
+    for (int e = 0; e < static_cast<int>(loaded.mesh.n_edges()); ++e)
+      if (!loaded.mesh.is_boundary(loaded.mesh.edge_handle(e))) c.angle[e] += 0.5 * u(rng);
+    FieldResult field = solveField(loaded.mesh, geo.geometry, c, {}, FieldOptions{});
+    ASSERT_TRUE(field.status.ok()) << field.status.message;
+    CutGraphResult cut = computeCutGraph(loaded.mesh, geo.geometry, field.field);
+    ASSERT_TRUE(cut.status.ok()) << cut.status.message;
+    int differ = 0, cutSingular = 0, fieldSingular = 0;
+    for (auto vh : loaded.mesh.vertices()) {
+      if (loaded.mesh.is_boundary(vh)) continue;
+      const int i = ((field.field.index[vh.idx()] % 4) + 4) % 4;
+      differ += cut.cut.singularity[vh.idx()] != (i == 3 ? -1 : i);
+      cutSingular += cut.cut.singularity[vh.idx()] != 0;
+      fieldSingular += i != 0;
+    }
+    EXPECT_LE(cutSingular, fieldSingular);
+    // Without the field's jumps (the old reading) the cut graph differs from the field's indices.
+    FrameField euclidean = field.field;
+    euclidean.matching.clear();
+    CutGraphResult fit = computeCutGraph(loaded.mesh, geo.geometry, euclidean);
+    ASSERT_TRUE(fit.status.ok());
+    int fitSingular = 0;
+    for (int s : fit.cut.singularity) fitSingular += s != 0;
+    EXPECT_LE(cutSingular, fitSingular);
+    if (cutSingular == fieldSingular && fieldSingular < fitSingular) EXPECT_EQ(differ, 0);
+    std::printf("%s: singular vertices field %d, Euclidean fit %d, cut graph %d (%d differ from the field)\n",
+                path.c_str(), fieldSingular, fitSingular, cutSingular, differ);
+    ++meshes;
+  }
+  EXPECT_GT(meshes, 0);
 }
 
 }  // namespace

@@ -259,3 +259,89 @@ TEST(Parameterize, NoFoldsWhereAnExactGridExists) {
 
 }  // namespace
 }  // namespace mf
+
+namespace mf {
+namespace {
+
+// A square [0,1]² of n×n cells creased by 90° along x = ½ (the right half folded up), so the
+// crease is a feature curve, and a cross field turned by β = A·sin(πx̂)·sin(πy) away from the world
+// axes (x̂ the unfolded coordinate): aligned with the boundary and with the crease's ends, turned
+// by up to A in the middle of the crease. Not integrable (β varies along the crease), so a map that
+// keeps the crease an iso-line has to shear a band beside it.
+struct Creased {
+  Mesh mesh;
+  Geometry geometry;
+  FrameField field;
+};
+
+Creased creasedSquare(int n, double A) {
+  Creased c;
+  c.mesh = test::flatGrid(n, 1.0);
+  std::vector<Vec2> flat(c.mesh.n_vertices());
+  for (auto vh : c.mesh.vertices()) {
+    auto p = c.mesh.point(vh);
+    flat[vh.idx()] = Vec2(p[0], p[1]);
+    if (p[0] > 0.5) c.mesh.set_point(vh, Mesh::Point(0.5, p[1], p[0] - 0.5));
+  }
+  GeometryOptions go;
+  go.feature_angle_deg = 30;
+  auto geo = computeGeometry(c.mesh, go);
+  EXPECT_TRUE(geo.status.ok());
+  c.geometry = geo.geometry;
+  c.field = test::axisAlignedField(c.mesh, c.geometry);
+  for (auto f : c.mesh.faces()) {
+    Vec2 centre(0, 0);
+    for (auto v : c.mesh.fv_range(f)) centre += flat[v.idx()] / 3;
+    const double beta = A * std::sin(kPi * centre.x()) * std::sin(kPi * centre.y());
+    const Mat2 R = rotation(beta);
+    // Turn the frame within the face plane: F ← F Rot(β) keeps it positively oriented.
+    Mat2 F;
+    F.col(0) = c.field.frame[f.idx()][0];
+    F.col(1) = c.field.frame[f.idx()][1];
+    F = F * R;
+    c.field.frame[f.idx()] = {F.col(0), F.col(1)};
+  }
+  return c;
+}
+
+// Regression (Fig. 8 design on fandisk): with every feature edge an iso-line, a field that turns
+// away from the curve folds the continuous map beside it; the relaxation frees those feature edges
+// (boundaries stay) and the map then folds (far) fewer faces. Asserted: the relaxed map has fewer
+// folds than the pinned one, the relaxation freed some feature edges and no boundary edge, and it
+// does nothing on the untwisted field (exact grid, no fold).
+TEST(Parameterize, FeatureIsoLinesThatFoldTheMapAreFreed) {
+  Creased c = creasedSquare(24, 0.9);
+  int features = 0;
+  for (bool f : c.geometry.feature) features += f;
+  ASSERT_GT(features, 0);
+  auto cut = computeCutGraph(c.mesh, c.geometry, c.field);
+  ASSERT_TRUE(cut.status.ok()) << cut.status.message;
+  ParameterizeOptions pinned;
+  pinned.target_quads = 64;
+  pinned.iso_relaxation_rounds = pinned.rounding_relaxation_rounds = 0;
+  ParameterizeOptions relaxed = pinned;
+  relaxed.iso_relaxation_rounds = 3;
+  relaxed.rounding_relaxation_rounds = 2;
+  auto a = parameterize(c.mesh, c.geometry, cut.cut, pinned);
+  auto b = parameterize(c.mesh, c.geometry, cut.cut, relaxed);
+  ASSERT_TRUE(a.status.ok()) << a.status.message;
+  ASSERT_TRUE(b.status.ok()) << b.status.message;
+  std::printf("creased square: pinned %d folds before rounding, %zu after; relaxed %d / %zu, %d feature edges freed\n",
+              a.foldsBeforeRounding, a.map.flippedFaces.size(), b.foldsBeforeRounding, b.map.flippedFaces.size(),
+              b.relaxedIsoLines);
+  EXPECT_GT(a.foldsBeforeRounding, 0);
+  EXPECT_LT(b.map.flippedFaces.size(), a.map.flippedFaces.size());
+  EXPECT_GT(b.relaxedIsoLines, 0);
+  EXPECT_LE(b.relaxedIsoLines, features);
+
+  Creased straight = creasedSquare(24, 0.0);
+  auto cs = computeCutGraph(straight.mesh, straight.geometry, straight.field);
+  ASSERT_TRUE(cs.status.ok());
+  auto s = parameterize(straight.mesh, straight.geometry, cs.cut, relaxed);
+  ASSERT_TRUE(s.status.ok());
+  EXPECT_EQ(s.relaxedIsoLines, 0);
+  EXPECT_TRUE(s.map.flippedFaces.empty());
+}
+
+}  // namespace
+}  // namespace mf
