@@ -38,6 +38,7 @@ if(EMSCRIPTEN)
   target_include_directories(OpenMeshCore SYSTEM PUBLIC "${OPENMESH_SOURCE_DIR}/src")
   target_compile_definitions(OpenMeshCore PUBLIC OM_STATIC_BUILD _USE_MATH_DEFINES)
   target_compile_options(OpenMeshCore PRIVATE -w -fexceptions)
+  set_target_properties(OpenMeshCore PROPERTIES UNITY_BUILD OFF)   # third-party: compiled file by file
   set(MF_OPENMESH OpenMeshCore)
 else()
   find_package(OpenMesh REQUIRED)
@@ -125,6 +126,7 @@ if(MF_TESTS)
     set(GTEST_SRC /usr/src/googletest/googletest)
     add_library(gtest_wasm STATIC ${GTEST_SRC}/src/gtest-all.cc ${GTEST_SRC}/src/gtest_main.cc)
     target_include_directories(gtest_wasm SYSTEM PUBLIC ${GTEST_SRC}/include ${GTEST_SRC})
+    set_target_properties(gtest_wasm PROPERTIES UNITY_BUILD OFF)
     set(MF_GTEST gtest_wasm)
   else()
     find_package(GTest REQUIRED)
@@ -134,6 +136,12 @@ if(MF_TESTS)
   # The suites that also run compiled to wasm under node (the numerical core: native and wasm must
   # agree). The loaders, parsers and extraction are exercised in wasm by tests/wasm through the module.
   set(MF_WASM_TEST_MODULES linalg geometry metric connection field CACHE STRING "test suites compiled to wasm")
+  # Which meshes the suites run over (tests/core/test_meshes.h): compiled once for every suite.
+  add_library(mf_test_meshes STATIC "${CMAKE_SOURCE_DIR}/tests/core/test_meshes.cpp")
+  target_include_directories(mf_test_meshes PUBLIC "${CMAKE_SOURCE_DIR}/tests/core")
+  target_compile_definitions(mf_test_meshes PRIVATE
+    MF_EXAMPLES_DIR="${CMAKE_SOURCE_DIR}/examples/meshes"
+    MF_SHARED_MESHES_DIR="${MF_SHARED_MESHES}")
   file(GLOB test_dirs LIST_DIRECTORIES true "${CMAKE_SOURCE_DIR}/tests/core/*")
   foreach(dir ${test_dirs})
     if(IS_DIRECTORY ${dir})
@@ -147,8 +155,8 @@ if(MF_TESTS)
         set(build_it FALSE)
       endif()
       if(build_it)
-        add_executable(test_${module} ${tsrcs} "${CMAKE_SOURCE_DIR}/tests/core/test_meshes.cpp")
-        target_link_libraries(test_${module} PRIVATE mf_${module} ${MF_GTEST})
+        add_executable(test_${module} ${tsrcs})
+        target_link_libraries(test_${module} PRIVATE mf_${module} mf_test_meshes ${MF_GTEST})
         target_include_directories(test_${module} PRIVATE "${CMAKE_SOURCE_DIR}/tests/core")
         target_compile_definitions(test_${module} PRIVATE
           MF_EXAMPLES_DIR="${CMAKE_SOURCE_DIR}/examples/meshes"

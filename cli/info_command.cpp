@@ -11,7 +11,7 @@
 
 namespace {
 
-void printUsage(std::FILE* out) {
+void printInfoUsage(std::FILE* out) {
   std::fprintf(out,
                "usage: metricframe info MESH [--json]\n"
                "  loads MESH (OBJ, OFF, PLY ascii/binary, STL ascii/binary), validates it and prints\n"
@@ -32,7 +32,7 @@ int runInfoCommand(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--json")) {
       json = true;
     } else if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
-      printUsage(stdout);
+      printInfoUsage(stdout);
       return mf::cli::kExitOk;
     } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
       std::fprintf(stderr, "metricframe info: unknown option '%s'\n", argv[i]);
@@ -45,7 +45,7 @@ int runInfoCommand(int argc, char** argv) {
     }
   }
   if (path.empty()) {
-    printUsage(stderr);
+    printInfoUsage(stderr);
     return mf::cli::kExitBadInput;
   }
 

@@ -27,7 +27,7 @@
 
 namespace {
 
-void printUsage(std::FILE* out) {
+void printSolveUsage(std::FILE* out) {
   std::fprintf(out,
                "usage: metricframe solve MESH [options]\n"
                "  --design D.json       design file (format metricframe-design, version 1)\n"
@@ -117,7 +117,7 @@ int runSolveCommand(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      printUsage(stdout);
+      printSolveUsage(stdout);
       return mf::cli::kExitOk;
     } else if (a == "--design") {
       if (!value(i, designPath)) return bad("--design", "needs a file name");

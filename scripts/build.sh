@@ -10,16 +10,21 @@ die() { echo "[build] FAILED: $*" >&2; exit 1; }
 what=${1:-all}
 JOBS=${MF_JOBS:-$(nproc)}
 export NODE_PATH=/usr/share/nodejs   # Debian's emscripten 3.1.6 needs it for -O2 links
+# Unity builds: the sources of each library and test suite are compiled in batches of up to 8 per
+# translation unit, so Eigen, OpenMesh, JSON and GoogleTest headers are parsed once per batch, not
+# once per file. A tree configured by hand (cmake -S . -B build/x) compiles file by file; both must
+# build, so file-local helpers need names unique within their module.
+UNITY=-DCMAKE_UNITY_BUILD=ON
 
 if [ "$what" = all ] || [ "$what" = native ]; then
   say "native (Release) in build/native"
-  [ -f build/native/CMakeCache.txt ] || cmake -S . -B build/native -DCMAKE_BUILD_TYPE=Release >/dev/null \
+  [ -f build/native/CMakeCache.txt ] || cmake -S . -B build/native -DCMAKE_BUILD_TYPE=Release $UNITY >/dev/null \
     || die "cmake configure (native) failed; run scripts/setup.sh"
   cmake --build build/native -j"$JOBS" || die "native build failed (compiler errors above)"
 fi
 if [ "$what" = all ] || [ "$what" = wasm ]; then
   say "wasm in build/wasm"
-  [ -f build/wasm/CMakeCache.txt ] || emcmake cmake -S . -B build/wasm -DCMAKE_BUILD_TYPE=Release \
+  [ -f build/wasm/CMakeCache.txt ] || emcmake cmake -S . -B build/wasm -DCMAKE_BUILD_TYPE=Release $UNITY \
       -DOPENMESH_SOURCE_DIR="$PWD/build/deps/openmesh-9.0" -DCMAKE_CROSSCOMPILING_EMULATOR=/usr/bin/node \
       -DMF_WASM_DIST="$PWD/build/wasm-dist" >/dev/null \
     || die "cmake configure (wasm) failed; run scripts/setup.sh"

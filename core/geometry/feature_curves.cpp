@@ -10,11 +10,6 @@ namespace mf {
 
 namespace {
 
-Vec3 point(const Mesh& mesh, Mesh::VertexHandle v) {
-  const auto& p = mesh.point(v);
-  return {p[0], p[1], p[2]};
-}
-
 // π − Σ corner angles at v = to(hIn) of the faces swept counter-clockwise from hOut to
 // opposite(hIn): the curve's turning on its left side (the side of face(hIn) and face(hOut)).
 // NaN when the sweep meets a hole (cannot happen for the interior side of a boundary curve or
@@ -68,9 +63,9 @@ FeatureCurvesResult computeFeatureCurves(const Mesh& mesh, const Geometry& geome
         r.corner[v.idx()] = true;
         continue;
       }
-      const Vec3 p = point(mesh, v);
-      const Vec3 ua = point(mesh, mesh.to_vertex_handle(out[0])) - p;
-      const Vec3 ub = point(mesh, mesh.to_vertex_handle(out[1])) - p;
+      const Vec3 p = vertexPosition(mesh, v);
+      const Vec3 ua = vertexPosition(mesh, mesh.to_vertex_handle(out[0])) - p;
+      const Vec3 ub = vertexPosition(mesh, mesh.to_vertex_handle(out[1])) - p;
       const double turn = kPi - std::atan2(ua.cross(ub).norm(), ua.dot(ub));
       if (turn > cornerAngle) r.corner[v.idx()] = true;
     }

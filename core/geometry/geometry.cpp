@@ -14,11 +14,6 @@ namespace mf {
 
 namespace {
 
-Vec3 point(const Mesh& mesh, Mesh::VertexHandle v) {
-  const auto& p = mesh.point(v);
-  return {p[0], p[1], p[2]};
-}
-
 // Unsigned angle between a and b in [0, π].
 double angleBetween(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
@@ -82,9 +77,9 @@ GeometryResult computeGeometry(const Mesh& mesh, const GeometryOptions& options)
       auto h0 = mesh.halfedge_handle(f);
       auto h1 = mesh.next_halfedge_handle(h0);
       auto h2 = mesh.next_halfedge_handle(h1);
-      const Vec3 p0 = point(mesh, mesh.from_vertex_handle(h0));
-      const Vec3 p1 = point(mesh, mesh.to_vertex_handle(h0));
-      const Vec3 p2 = point(mesh, mesh.to_vertex_handle(h1));
+      const Vec3 p0 = vertexPosition(mesh, mesh.from_vertex_handle(h0));
+      const Vec3 p1 = vertexPosition(mesh, mesh.to_vertex_handle(h0));
+      const Vec3 p2 = vertexPosition(mesh, mesh.to_vertex_handle(h1));
       const Vec3 a = p1 - p0, b = p2 - p1, c = p0 - p2;  // edge vectors of h0, h1, h2
       // Twice the area vector from the two shortest edges (least cancellation).
       const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
@@ -125,8 +120,8 @@ GeometryResult computeGeometry(const Mesh& mesh, const GeometryOptions& options)
     for (auto e : mesh.edges()) {
       const int i = e.idx();
       auto h0 = mesh.halfedge_handle(e, 0);
-      const Vec3 pa = point(mesh, mesh.from_vertex_handle(h0));
-      const Vec3 pb = point(mesh, mesh.to_vertex_handle(h0));
+      const Vec3 pa = vertexPosition(mesh, mesh.from_vertex_handle(h0));
+      const Vec3 pb = vertexPosition(mesh, mesh.to_vertex_handle(h0));
       const Vec3 d = pb - pa;
       g.length[i] = d.norm();
       lengthSum += g.length[i];
@@ -160,7 +155,7 @@ GeometryResult computeGeometry(const Mesh& mesh, const GeometryOptions& options)
       g.boundaryVertex[i] = !isolated && mesh.is_boundary(v);
       g.angleDefect[i] = (g.boundaryVertex[i] ? kPi : 2 * kPi) - angleSum[i];
       g.angleDefectSum += g.angleDefect[i];
-      const Vec3 p = point(mesh, v);
+      const Vec3 p = vertexPosition(mesh, v);
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }

@@ -97,6 +97,18 @@ struct GeometryResult {
 
 GeometryResult computeGeometry(const Mesh& mesh, const GeometryOptions& options = {});
 
+// The position of vertex v as an Eigen vector.
+inline Vec3 vertexPosition(const Mesh& mesh, Mesh::VertexHandle v) {
+  const auto& p = mesh.point(v);
+  return {p[0], p[1], p[2]};
+}
+
+// Halfedge h as a vector in the B̄_t coordinates (e1, e2) of face t (normally t = face(h)).
+inline Vec2 halfedgeInFace(const Mesh& mesh, const Geometry& geometry, Mesh::HalfedgeHandle h, int t) {
+  const Vec3 v = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, mesh.from_vertex_handle(h));
+  return Vec2(v.dot(geometry.e1[t]), v.dot(geometry.e2[t]));
+}
+
 // Rotation matrix by angle a (counter-clockwise).
 inline Mat2 rotation(double a) {
   Mat2 r;

@@ -10,16 +10,13 @@
 #include "core/metric/metric.h"
 #include "core/metric/metric_constraints.h"
 #include "core/metric/optimize_metric.h"
+#include "metric_test_checks.h"
 #include "metric_test_meshes.h"
 
 namespace mf {
 namespace {
 
-Geometry geometryOf(const Mesh& mesh) {
-  GeometryResult g = computeGeometry(mesh);
-  EXPECT_TRUE(g.status.ok()) << g.status.message;
-  return g.geometry;
-}
+using test::geometryOf;
 
 TEST(FaceDeviation, ConsistentConstraintsGiveZeroOnTheirFacesAndNaNElsewhere) {
   // A constant world metric g_w meets every constraint and has zero smoothness energy, so it is the

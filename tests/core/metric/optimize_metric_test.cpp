@@ -14,17 +14,15 @@
 #include "core/metric/metric_constraints.h"
 #include "core/metric/optimize_metric.h"
 #include "core/metric/sym2.h"
+#include "metric_test_checks.h"
 #include "metric_test_meshes.h"
 #include "test_meshes.h"
 
 namespace mf {
 namespace {
 
-Geometry geometryOf(const Mesh& mesh) {
-  GeometryResult g = computeGeometry(mesh);
-  EXPECT_TRUE(g.status.ok()) << g.status.message;
-  return g.geometry;
-}
+using test::geometryOf;
+using test::expectNonIncreasing;
 
 struct Solved {
   MetricConstraintsResult constraints;
@@ -37,11 +35,6 @@ Solved solve(const Mesh& mesh, const Geometry& geo, const Design& design, const 
   EXPECT_TRUE(s.constraints.status.ok()) << s.constraints.status.message;
   if (s.constraints.status.ok()) s.metric = optimizeMetric(mesh, geo, s.constraints.constraints, opt);
   return s;
-}
-
-void expectNonIncreasing(const std::vector<double>& h) {
-  ASSERT_FALSE(h.empty());
-  for (size_t i = 1; i < h.size(); ++i) EXPECT_LE(h[i], h[i - 1]) << "energy rose at iteration " << i;
 }
 
 // World tensor (in the z = 0 plane) → B̄_t coordinates of face t.

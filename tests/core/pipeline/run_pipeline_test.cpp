@@ -10,16 +10,13 @@
 #include "core/pipeline/design_field_constraints.h"
 #include "core/pipeline/run_pipeline.h"
 #include "field/field_test_meshes.h"
+#include "pipeline/pipeline_test_meshes.h"
 #include "test_meshes.h"
 
 namespace mf {
 namespace {
 
-Mesh loadExample(const std::string& name) {
-  LoadMeshResult r = loadMeshFromFile(test::examplesDir() + "/" + name);
-  EXPECT_TRUE(r.status.ok()) << name << ": " << r.status.message;
-  return r.mesh;
-}
+using test::loadExample;
 
 TEST(RunPipeline, ReportHasTheDesignKeys) {
   for (const std::string name : {"spot.obj", "bob_small.obj", "cube.obj"}) {

@@ -23,16 +23,13 @@
 #include "core/metric/optimize_metric.h"
 #include "core/pipeline/run_pipeline.h"
 #include "field/field_test_meshes.h"
+#include "pipeline/pipeline_test_meshes.h"
 #include "test_meshes.h"
 
 namespace mf {
 namespace {
 
-Mesh loadExample(const std::string& name) {
-  LoadMeshResult r = loadMeshFromFile(test::examplesDir() + "/" + name);
-  EXPECT_TRUE(r.status.ok()) << name << ": " << r.status.message;
-  return r.mesh;
-}
+using test::loadExample;
 
 Mesh loadText(const std::string& text, const std::string& name) {
   LoadMeshResult r = loadMeshFromBuffer(reinterpret_cast<const std::uint8_t*>(text.data()), text.size(), name);

@@ -20,11 +20,6 @@
 namespace mf {
 namespace {
 
-Vec3 P(const Mesh& m, Mesh::VertexHandle v) {
-  auto p = m.point(v);
-  return Vec3(p[0], p[1], p[2]);
-}
-
 // Closest point on triangle abc (by projecting to the plane and clamping to the edges: exact, if
 // slow; the meshes here are small).
 Vec3 closest(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -89,8 +84,8 @@ Check checkQuadMesh(const Mesh& mesh, const QuadMesh& q) {
     double best = 1e300;
     for (auto fh : mesh.faces()) {
       auto h = mesh.halfedge_handle(fh);
-      Vec3 a = P(mesh, mesh.from_vertex_handle(h)), b = P(mesh, mesh.to_vertex_handle(h)),
-           cc = P(mesh, mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+      Vec3 a = vertexPosition(mesh, mesh.from_vertex_handle(h)), b = vertexPosition(mesh, mesh.to_vertex_handle(h)),
+           cc = vertexPosition(mesh, mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
       double d = (closest(p, a, b, cc) - p).norm();
       if (d < best) best = d, *normal = (b - a).cross(cc - a).normalized();
     }
@@ -130,7 +125,7 @@ SeamlessMap planarMap(const Mesh& mesh, double h) {
   for (auto f : mesh.faces()) {
     auto c = faceCorners(mesh, f);
     for (int k = 0; k < 3; ++k) {
-      Vec3 p = P(mesh, Mesh::VertexHandle(c[k]));
+      Vec3 p = vertexPosition(mesh, Mesh::VertexHandle(c[k]));
       m.uv[f.idx()][k] = Vec2(p.x() / h, p.y() / h);
     }
   }
@@ -160,7 +155,7 @@ std::vector<int> foldAt(const Mesh& mesh, SeamlessMap& m, int v, const Vec2& shi
 int nearestVertex(const Mesh& mesh, const Vec3& p) {
   int best = 0;
   for (auto v : mesh.vertices())
-    if ((P(mesh, v) - p).norm() < (P(mesh, Mesh::VertexHandle(best)) - p).norm()) best = v.idx();
+    if ((vertexPosition(mesh, v) - p).norm() < (vertexPosition(mesh, Mesh::VertexHandle(best)) - p).norm()) best = v.idx();
   return best;
 }
 
@@ -286,7 +281,7 @@ TEST(ExtractQuads, FoldedPatchOnTheCubeGivesAClosedValidMesh) {
     bool free = !mesh.is_boundary(vh);
     for (auto e : mesh.ve_range(vh)) free &= !map.cut[e.idx()] && map.rotation[e.idx()] == 0 && map.translation[e.idx()].isZero();
     // a side's centre (normal along one axis at every face around it)
-    Vec3 p = P(mesh, vh);
+    Vec3 p = vertexPosition(mesh, vh);
     int far = 0;
     for (int k = 0; k < 3; ++k) far += std::abs(std::abs(p[k]) - 1) < 1e-9;
     if (free && far == 1) { v = vh.idx(); break; }

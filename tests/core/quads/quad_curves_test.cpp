@@ -25,11 +25,6 @@
 namespace mf {
 namespace {
 
-Vec3 P(const Mesh& m, Mesh::VertexHandle v) {
-  auto p = m.point(v);
-  return Vec3(p[0], p[1], p[2]);
-}
-
 struct MeshCheck {
   bool manifold = true;     // no directed edge twice, one fan per vertex
   std::size_t openEdges = 0;
@@ -85,7 +80,7 @@ MeshCheck check(const Mesh& mesh, const Geometry& g, const QuadMesh& q) {
   // to the edge is round-off, ~1e-12 of the size; 1e-7 of the bbox diagonal is far above it and far
   // below any quad edge length.
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (auto v : mesh.vertices()) lo = lo.cwiseMin(P(mesh, v)), hi = hi.cwiseMax(P(mesh, v));
+  for (auto v : mesh.vertices()) lo = lo.cwiseMin(vertexPosition(mesh, v)), hi = hi.cwiseMax(vertexPosition(mesh, v));
   const double tol = 1e-7 * (hi - lo).norm();
   std::map<int, std::vector<std::pair<double, int>>> onEdge;  // curve edge → (t along halfedge(e, 0), quad vertex)
   std::set<int> used;
@@ -99,7 +94,7 @@ MeshCheck check(const Mesh& mesh, const Geometry& g, const QuadMesh& q) {
       }
     for (int e : candidates) {
       auto h = mesh.halfedge_handle(Mesh::EdgeHandle(e), 0);
-      Vec3 a = P(mesh, mesh.from_vertex_handle(h)), b = P(mesh, mesh.to_vertex_handle(h));
+      Vec3 a = vertexPosition(mesh, mesh.from_vertex_handle(h)), b = vertexPosition(mesh, mesh.to_vertex_handle(h));
       double t = std::clamp((q.positions[v] - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
       if ((a + t * (b - a) - q.positions[v]).norm() < tol) onEdge[e].push_back({t, v});
     }
@@ -211,7 +206,7 @@ TEST(QuadCurves, NeverAHoleWithoutSayingSo) {
   for (auto f : mesh.faces()) {
     auto c = faceCorners(mesh, f);
     for (int k = 0; k < 3; ++k) {
-      Vec3 p = P(mesh, Mesh::VertexHandle(c[k]));
+      Vec3 p = vertexPosition(mesh, Mesh::VertexHandle(c[k]));
       clean.uv[f.idx()][k] = Vec2(p.x() / h, p.y() / h);
     }
   }
