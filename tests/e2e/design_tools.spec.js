@@ -78,6 +78,73 @@ test('tools: direction+length, frame, scale brush, curve; edit, delete, undo; pa
   expect(s.design.scales).toHaveLength(1);
   expect(s.design.curves).toHaveLength(1);
 
+  // Every constraint is visible: one drawable per item, of its kind, in its palette colour; the
+  // "Colours" legend names each kind drawn (palette.js), and the selected one (the curve, just drawn).
+  const drawables = () => page.evaluate(() => window.__metricframe.constraintDrawables());
+  const palette = { direction: 0xc2187a, frameSecond: 0x6741d9, selected: 0xf783ac, scaleUp: 0xf08c00, curve: 0x2b8a3e };
+  let drawn = await drawables();
+  expect(drawn.map((d) => d.kind).sort()).toEqual(['curve', 'direction', 'frame', 'scale']);
+  const colorsOf = (kind) => drawn.find((d) => d.kind === kind).colors.sort();
+  expect(drawn.find((d) => d.selected).kind).toBe('curve');
+  expect(colorsOf('curve')).toEqual([palette.selected]);
+  expect(colorsOf('direction')).toEqual([palette.direction]);
+  expect(colorsOf('frame')).toEqual([palette.direction, palette.frameSecond].sort());
+  expect(colorsOf('scale')).toEqual([palette.scaleUp]);
+  const legendLabels = await page.locator('#layer-legend-items li').allInnerTexts();
+  for (const l of ['direction / frame d₁', 'frame d₂', 'scale region, s ≥ 1', 'curve', 'selected']) expect(legendLabels).toContain(l);
+
+  // Each kind is selectable by a click on its face (orbit tool) and editable through its numbers;
+  // each edit is one undoable step. Direction: its length, then none (direction only).
+  await page.keyboard.press('o');
+  await page.mouse.click(c.x, c.y);
+  expect((await state(page)).selected).toBe(s.constraints.find((x) => x.kind === 'direction').id);
+  drawn = await drawables();
+  expect(drawn.find((d) => d.kind === 'direction').colors).toEqual([palette.selected]);   // shown selected
+  await page.fill('#edit-length', String(6 * h));
+  await page.dispatchEvent('#edit-length', 'change');
+  expect((await state(page)).constraints.find((x) => x.kind === 'direction').length).toBe(6 * h);
+  await page.fill('#edit-length', '');
+  await page.dispatchEvent('#edit-length', 'change');
+  expect((await state(page)).constraints.find((x) => x.kind === 'direction').length).toBeUndefined();
+  // Frame: l₁, l₂ and the angle d₁→d₂ (d₂ turns in the face plane; d₁ stays).
+  await page.mouse.click(f.x, f.y);
+  expect((await state(page)).selected).toBe(frame.id);
+  await expect(page.locator('#edit-angle')).toHaveValue('60');
+  await page.fill('#edit-l1', String(3 * h));
+  await page.dispatchEvent('#edit-l1', 'change');
+  await page.fill('#edit-angle', '100');
+  await page.dispatchEvent('#edit-angle', 'change');
+  let fr = (await state(page)).constraints.find((x) => x.kind === 'frame');
+  expect(fr.l1).toBe(3 * h);
+  expect(fr.d1).toEqual(frame.d1);
+  expect(fr.d1.reduce((t, x, i) => t + x * fr.d2[i], 0)).toBeCloseTo(Math.cos(100 * Math.PI / 180), 5);
+  expect(Math.hypot(...fr.d2)).toBeCloseTo(1, 9);
+  await page.fill('#edit-angle', '200');                  // refused, with its range
+  await page.dispatchEvent('#edit-angle', 'change');
+  expect((await state(page)).error).toMatch(/Angle d₁→d₂ \(°\) must be a number in \[5, 175\]/);
+  await page.click('#undo');
+  await page.click('#undo');
+  fr = (await state(page)).constraints.find((x) => x.kind === 'frame');
+  expect(fr).toMatchObject({ l1: 2 * h, d2: frame.d2 });
+  // Curve: its rate, a number instead of κ.
+  await page.locator('#constraint-list li[data-kind="curve"]').click();
+  await page.fill('#edit-rate', '0.25');
+  await page.dispatchEvent('#edit-rate', 'change');
+  expect((await state(page)).constraints.find((x) => x.kind === 'curve').rate).toBe(0.25);
+  expect((await state(page)).design.curves[0].rate).toBe(0.25);
+  // Scale region: a click on one of its faces selects it.
+  await page.mouse.click(b.x, b.y);
+  expect((await state(page)).selected).toBe(scale.id);
+  // Each kind deletes (Delete key, or the button) and comes back with undo.
+  for (const kind of ['direction', 'frame', 'scale']) {
+    await page.locator(`#constraint-list li[data-kind="${kind}"]`).click();
+    if (kind === 'frame') await page.click('#delete-constraint'); else await page.keyboard.press('Delete');
+    expect((await state(page)).constraints.some((x) => x.kind === kind), `${kind} deleted`).toBe(false);
+    expect((await drawables()).some((d) => d.kind === kind), `${kind} no longer drawn`).toBe(false);
+    await page.keyboard.press('Control+z');
+    expect((await state(page)).constraints.some((x) => x.kind === kind), `${kind} back`).toBe(true);
+  }
+
   // Select the scale region from the list and edit its size; select the curve and delete it; undo.
   await page.locator('#constraint-list li[data-kind="scale"]').click();
   await page.fill('#edit-s', '0.5');
@@ -91,7 +158,11 @@ test('tools: direction+length, frame, scale brush, curve; edit, delete, undo; pa
   expect((await state(page)).constraints.some((x) => x.kind === 'curve')).toBe(true);
 
   // Parameters: paper defaults shown; an edit is undoable; out of range is refused with its range.
-  expect(s.params).toMatchObject({ lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, symmetry: 4 });
+  expect(s.params).toMatchObject({ lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, w_a: 1000, symmetry: 4, target_quads: null });
+  for (const [id, v] of [['#p-lambda_star', '0.95'], ['#p-omega_c', '0'], ['#p-w_s', '0.01'], ['#p-w_d', '0.01'], ['#p-w_c', '0.01'], ['#p-w_a', '1000'], ['#p-target_quads', '']]) {
+    await expect(page.locator(id)).toHaveValue(v);
+  }
+  await expect(page.locator('#symmetry')).toHaveValue('4');
   await page.fill('#p-lambda_star', '0.8');
   await page.dispatchEvent('#p-lambda_star', 'change');
   expect((await state(page)).design.parameters.lambda_star).toBe(0.8);
@@ -102,6 +173,27 @@ test('tools: direction+length, frame, scale brush, curve; edit, delete, undo; pa
   expect(s.params.w_s).toBe(0.01);
   await page.click('#undo');                      // (Ctrl+Z inside a number field is the field's own undo)
   expect((await state(page)).params.lambda_star).toBe(0.95);
+  // Every other parameter, then "Paper defaults" puts them all back in one step.
+  for (const [key, v] of [['omega_c', '50'], ['w_s', '0.1'], ['w_d', '0.2'], ['w_c', '0.3'], ['w_a', '10'], ['target_quads', '300']]) {
+    await page.fill(`#p-${key}`, v);
+    await page.dispatchEvent(`#p-${key}`, 'change');
+    expect((await state(page)).design.parameters[key], key).toBe(Number(v));
+  }
+  await page.selectOption('#symmetry', '6');
+  expect((await state(page)).design.parameters.symmetry).toBe(6);
+  await page.click('#reset-params');
+  s = await state(page);
+  expect(s.params).toMatchObject({ lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, w_a: 1000, symmetry: 4, target_quads: null });
+  await page.click('#undo');
+  expect((await state(page)).params).toMatchObject({ w_a: 10, symmetry: 6, target_quads: 300 });
+  await page.click('#reset-params');
+  // The automatic constraints' toggles write the design's auto block.
+  for (const [id, key] of [['#auto-curvature', 'curvature'], ['#auto-boundary', 'boundary'], ['#auto-features', 'features']]) {
+    await page.check(id);
+    expect((await state(page)).design.auto[key], key).toBe(true);
+    await page.uncheck(id);
+    expect((await state(page)).design.auto[key] ?? false, key).toBe(false);
+  }
   await page.check('#auto-sizing');
   await page.fill('#auto-smax', String(h));
   await page.dispatchEvent('#auto-smax', 'change');

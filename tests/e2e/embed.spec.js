@@ -19,6 +19,10 @@ test('the embed page: three viewers on one page, interactive and read-only', asy
   expect(field).toMatchObject({ view: 'field', faces: 5856, index_sum: 2 });   // spot: χ = 2
   expect(metric).toMatchObject({ view: 'metric', faces: 500, index_sum: 0 });  // bob: χ = 0
   expect(quads.quads).toBeGreaterThan(0);
+  // The design attribute: both bob viewers solved bob-scales.json's two regions.
+  expect(metric.scales).toBe(2);
+  expect(quads.scales).toBe(2);
+  expect(field.scales).toBe(0);
   // Read-only viewers have no tools; the interactive one has.
   await expect(page.locator('#viewer-metric button')).toHaveCount(0);
   await expect(page.locator('#viewer-field button')).toHaveCount(3);

@@ -85,9 +85,9 @@ if (have('igea.obj')) {
 }
 
 // The paper's Fig. 8 on fandisk, by hand: everything through the page's controls with the mouse and
-// keyboard, as a user would do it, then solved to quads (about 30 s in the page on 2 cores, 2026-12-13:
-// metric 16 s, quad extraction 11 s). Cancelling a running solve is field.spec.js's.
-const kFandiskQuads = 400;            // coarse: a quick solve, and the two regions' sizes stay visible
+// keyboard, as a user would do it, then solved to quads (about 22 s in the page on 2 cores, 2026-12-13:
+// metric 17 s, parameterization 2.3 s, extraction 0.3 s; 738 quads). Cancelling a running solve is field.spec.js's.
+const kFandiskQuads = 800;            // coarse enough that the two regions' sizes stay visible
 const kFandiskTimeoutMs = 10 * 60_000;
 if (have('fandisk.off')) {
   test('Fig. 8 by hand on fandisk: feature curves, directions, two scale regions, quads', async ({ page }) => {
@@ -97,10 +97,16 @@ if (have('fandisk.off')) {
     const { state: s0 } = await loadShared(page, 'fandisk.off');
     expect(s0.mesh.faces).toBe(14454);
 
+    // As a new user finds them: every control below is reached by its visible label or name (a control
+    // without one would fail here), and the help overlay has the steps.
+    await page.getByRole('button', { name: 'Help' }).click();
+    await expect(page.locator('#help')).toContainText('Feature curves');
+    await expect(page.locator('#help')).toContainText('fallback');
+    await page.keyboard.press('Escape');
     // Feature curves: show them, drag the dihedral slider's thumb from 45° down to about 30°, turn them on.
-    await page.locator('#show-features').click();
+    await page.getByLabel('Show detected features').click();
     await page.waitForFunction(() => window.__metricframe.state.features?.angle === 45);
-    const slider = await page.locator('#feature-angle').boundingBox();
+    const slider = await page.getByLabel('Dihedral ≥').boundingBox();
     const at = (deg) => slider.x + 8 + (slider.width - 16) * (deg - 5) / (90 - 5);   // thumb centre at a value (8 px thumb half-width)
     await page.mouse.move(at(45), slider.y + slider.height / 2);
     await page.mouse.down();
@@ -110,7 +116,7 @@ if (have('fandisk.off')) {
     let s = await state(page);
     expect(s.features.angle).toBeGreaterThanOrEqual(25);
     expect(s.features.edges, 'fandisk has sharp edges').toBeGreaterThan(100);
-    await page.locator('#auto-features').click();
+    await page.getByLabel('Feature curves').click();
     expect((await state(page)).design.auto.features).toBe(true);
 
     // Visible faces spread over the screen (from the app's own picking).
@@ -131,7 +137,7 @@ if (have('fandisk.off')) {
     // A few directions (D, then drags); the last two probes are for the scale regions.
     const dirSpots = usable.slice(0, Math.min(3, usable.length - 2));
     const brushSpots = usable.slice(-2);
-    await page.keyboard.press('d');
+    await page.getByRole('radio', { name: 'Direction' }).check();
     for (const p of dirSpots) {
       await page.mouse.move(p.x, p.y);
       await page.mouse.down();
@@ -142,11 +148,11 @@ if (have('fandisk.off')) {
     expect(s.constraints.filter((c) => c.kind === 'direction').length).toBe(dirSpots.length);
 
     // Two scale regions with the brush: larger quads (s = 2) and smaller ones (s = 0.5).
-    await page.keyboard.press('b');
-    await page.locator('#opt-radius').fill('7');
-    await page.locator('#opt-radius').press('Tab');
+    await page.getByRole('radio', { name: 'Scale brush' }).check();
+    await page.getByLabel('Radius (% of size)').fill('7');
+    await page.getByLabel('Radius (% of size)').press('Tab');
     for (const [p, size] of [[brushSpots[0], '2'], [brushSpots[1], '0.5']]) {
-      await page.locator('#opt-scale').fill(size);
+      await page.locator('.tool-options[data-tool="brush"]').getByLabel('Size s').fill(size);
       await page.mouse.move(p.x, p.y);
       await page.mouse.down();
       for (let i = 1; i <= 5; i++) await page.mouse.move(p.x + 4 * i, p.y + 2 * i);
@@ -158,13 +164,13 @@ if (have('fandisk.off')) {
     for (const c of scales) expect(c.faces.length).toBeGreaterThan(5);
 
     // Coarse quads, then solve (Ctrl+Enter).
-    await page.locator('#p-target_quads').fill(String(kFandiskQuads));
-    await page.locator('#p-target_quads').press('Tab');
-    await page.locator('#solve-quads').click();
+    await page.getByLabel('Quads ≈').fill(String(kFandiskQuads));
+    await page.getByLabel('Quads ≈').press('Tab');
+    await page.getByLabel('Quads (parameterize + extract)').click();
     expect((await state(page)).design.parameters.target_quads).toBe(kFandiskQuads);
     await page.keyboard.press('o');
     const t0 = Date.now();
-    await page.locator('#solve').click();
+    await page.getByRole('button', { name: 'Solve', exact: true }).click();
     await page.waitForFunction(() => { const x = window.__metricframe.state; return x.busy === null && (x.result || x.error); },
       null, { timeout: kFandiskTimeoutMs, polling: 2000 });
     s = await state(page);
@@ -173,8 +179,22 @@ if (have('fandisk.off')) {
     const q = s.result.report.quads;
     expect(s.result.quad_count).toBeGreaterThan(0);
     const shown = await page.locator('#result-stats').innerText();
+    const status = await page.locator('#quad-status').innerText();
     report('fandisk Fig. 8', `${seconds.toFixed(1)} s solve (page); ${s.result.quad_count} quads; ` +
-      `timings ${JSON.stringify(s.result.timings)}; quality shown: ${shown.replace(/\s*\n\s*/g, ' | ')}`);
+      `timings ${JSON.stringify(s.result.timings)}; quad status: ${status.replace(/\s*\n\s*/g, ' | ')}; quality shown: ${shown.replace(/\s*\n\s*/g, ' | ')}`);
+    // The page says what the quads are; when they are the fallback (or holes remain) it offers a finer
+    // density beyond the ones the solver tried (quad_status.js), as a button.
+    const remeshed = q.repairs.some((x) => x.kind === 'remeshed_component');
+    const level = q.problems.length || !q.pure_quad ? 'holes' : remeshed ? 'fallback' : q.repairs.length ? 'repaired' : 'ok';
+    await expect(page.locator('#quad-status')).toHaveAttribute('data-level', level);
+    if (level === 'fallback' || level === 'holes') {
+      const tried = Math.round(kFandiskQuads * 1.5 ** (q.density_retries || 0));
+      await expect(page.locator('#quad-status')).toContainText(`tried up to ${tried} quads`);
+      const suggest = Number((await page.locator('#quad-suggest').innerText()).match(/≈ (\d+)/)[1]);
+      expect(suggest).toBeGreaterThan(tried);
+    } else {
+      await expect(page.locator('#quad-suggest')).toHaveCount(0);
+    }
     // The design made by hand and the report, for reproducing the run with the CLI (metricframe solve
     // fandisk.off --design fandisk-fig8-design.json --quads).
     fs.mkdirSync('build/e2e-results', { recursive: true });
@@ -182,6 +202,12 @@ if (have('fandisk.off')) {
     fs.writeFileSync('build/e2e-results/fandisk-fig8-report.json', JSON.stringify(s.result.report, null, 1));
     expect(q.count).toBe(s.result.quad_count);
     expect(q.manifold, 'the quad mesh is manifold (holes, if any, are reported)').toBe(true);
+    // The design's quads are the field's grid: pure, closed like fandisk, no component remeshed, and
+    // repair patches are local — at most a tenth of the quads (a patch replaces the grid there).
+    expect(level, `field-aligned quads, not the fallback: ${status}`).toMatch(/^(ok|repaired)$/);
+    expect(q.pure_quad).toBe(true);
+    expect(q.closed).toBe(true);
+    expect(q.repaired_quads).toBeLessThanOrEqual(0.1 * q.count);
     // The design is intact after the solve: features, directions, both regions, the density.
     expect(s.design.auto.features).toBe(true);
     expect(s.design.directions).toHaveLength(dirSpots.length);

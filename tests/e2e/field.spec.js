@@ -91,7 +91,7 @@ test('constraint edits: select, delete, undo and redo', async ({ page }) => {
   expect(errors).toEqual([]);
 });
 
-test('Cancel stops a running solve; the next solve still works', async ({ page }) => {
+test('Cancel stops a running solve (at once, and mid-stage with Escape); the next solve still works', async ({ page }) => {
   const errors = collectErrors(page);
   await openApp(page, '?mesh=spot');
   // Solve, then Cancel in the same task: the cancel lands while the worker is busy, deterministically.
@@ -106,5 +106,30 @@ test('Cancel stops a running solve; the next solve still works', async ({ page }
   // The client replaced its worker and reloaded spot into it: solving works and is spot's field.
   s = await solveAndWait(page);
   expect(s.result.index_sum).toBeCloseTo(2, 9);
+  const first = s.result;
+
+  // Mid-solve: with quads (a longer solve), the progress bar shows the stage the worker reports; Escape
+  // cancels once a stage past the start is running. The previous result stays, and so does the design.
+  await page.check('#solve-quads');
+  await page.click('#solve');
+  await page.waitForFunction(() => { const p = window.__metricframe.state.progress; return p && p.stage !== 'start'; }, null, { polling: 50 });
+  s = await state(page);
+  expect(s.busy).toBe('solving');
+  await expect(page.locator('#progress')).toBeVisible();
+  // The bar's text and the stage reported, read in one task (the stage moves on meanwhile).
+  const shown = await page.evaluate(() => ({ text: document.getElementById('progress-text').textContent, p: window.__metricframe.state.progress }));
+  expect(shown.text.startsWith(shown.p.stage), `the bar names the stage: ${shown.text}`).toBe(true);
+  await expect(page.locator('#cancel')).toBeEnabled();
+  console.log(`[field] cancelled at stage ${s.progress.stage} (${(100 * s.progress.fraction).toFixed(0)} %: ${s.progress.message})`);
+  await page.keyboard.press('Escape');
+  await page.waitForFunction(() => window.__metricframe.state.busy === null);
+  s = await state(page);
+  expect(s.message).toBe('Solve cancelled.');
+  expect(s.error).toBeNull();
+  expect(s.solves).toBe(1);
+  expect(s.result.quad_count).toBeNull();                 // the result shown is still the first one
+  expect(s.result.index_sum).toBe(first.index_sum);
+  await expect(page.locator('#progress')).toBeHidden();
+  await expect(page.locator('#cancel')).toBeDisabled();
   expect(errors).toEqual([]);
 });

@@ -57,15 +57,36 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   expect(r.quad_count).toBe(r.report.quads.count);
   expect(r.has_uv).toBe(true);
   // The quad report's repaired regions and remaining problems are drawn on the input faces they name
-  // (amber, red), and listed in the result panel.
+  // (lime, charcoal: palette.js), and listed in the result panel.
   const facesOf = (list) => (list || []).flatMap((p) => p.faces);
   expect(s.quadIssues).toEqual({ repaired: facesOf(r.report.quads.repairs).length, problems: facesOf(r.report.quads.problems).length });
-  if (r.report.quads.repaired_regions) await expect(page.locator('#result-stats')).toContainText('repaired (amber)');
+  if (r.report.quads.repaired_regions) await expect(page.locator('#result-stats')).toContainText('repaired (lime)');
   for (const p of r.report.quads.problems) await expect(page.locator('#result-stats')).toContainText(p.kind);
+  // The result panel says what the quads are, in words: repaired patches here (bob's two), else clean.
+  const level = r.report.quads.problems.length ? 'holes'
+    : r.report.quads.repairs.some((x) => x.kind === 'remeshed_component') ? 'fallback' : r.report.quads.repairs.length ? 'repaired' : 'ok';
+  await expect(page.locator('#quad-status')).toBeVisible();
+  await expect(page.locator('#quad-status')).toHaveAttribute('data-level', level);
+  await expect(page.locator('#quad-status')).toContainText(level === 'ok' || level === 'repaired' ? 'field-aligned' : 'not');
+  expect(s.quadStatus.level).toBe(level);
+  // The "Colours" legend names each palette colour drawn: the scale regions, the glyphs, the repairs.
+  const legendOf = async () => (await state(page)).layerLegend;
+  let legend = await legendOf();
+  expect(legend.some((x) => x.label === 'quad repair patch' && x.color === '#94d82d')).toBe(s.quadIssues.repaired > 0);
+  expect(legend.some((x) => x.label === 'quad problem')).toBe(s.quadIssues.problems > 0);
+  expect(legend.filter((x) => x.layer === 'glyphs').map((x) => x.color)).toEqual(['#1f2d3a', '#2f7a52']);
+  const kinds = new Set(file.scales.map((x) => (x.s >= 1 ? 'scale region, s ≥ 1' : 'scale region, s < 1')));
+  for (const k of kinds) expect(legend.some((x) => x.label === k)).toBe(true);
+  await expect(page.locator('#layer-legend-items li')).toHaveCount(legend.length);
+  // The singularity legend: one row per index present, counts summing to the singularities found.
+  const singRows = await page.locator('#legend-items li').allInnerTexts();
+  expect(singRows.length).toBe(Object.keys(r.singularities_by_index).length);
+  expect(singRows.reduce((t, x) => t + Number(x.split('×')[1]), 0)).toBe(r.singularity_count);
   console.log(`[views] quads: ${r.quad_count}, repaired regions ${r.report.quads.repaired_regions} (${s.quadIssues.repaired} faces), problems ${r.report.quads.problems.length} (${s.quadIssues.problems} faces)`);
   // Gauss–Newton never increases the energy (it line-searches); the plot has one point per iteration + 1.
   expect(r.energy_history.length).toBe(r.report.metric.iterations + 1);
   for (let i = 1; i < r.energy_history.length; i++) expect(r.energy_history[i]).toBeLessThanOrEqual(r.energy_history[i - 1] * (1 + 1e-12));
+  expect(s.convergencePoints, 'the plot draws every iteration').toBe(r.energy_history.length);
   for (const k of ['metric', 'field', 'parameterization', 'quads', 'total']) expect(r.timings[k]).toBeGreaterThanOrEqual(0);
   await expect(page.locator('#timings dt')).toHaveCount(Object.keys(r.timings).length);
   await expect(page.locator('#timings')).toContainText('parameterization');
@@ -80,6 +101,9 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   await expect(page.locator('#heat-legend')).toBeVisible();
   await expect(page.locator('#heat-legend-title')).toHaveText(/Metric size/);
   await expect(page.locator('#heat-legend-items li')).toHaveCount(5);
+  legend = await legendOf();
+  expect(legend.some((x) => x.label === 'metric unit ellipses' && x.color === '#7b2cbf')).toBe(true);
+  expect(legend.some((x) => x.layer === 'glyphs')).toBe(false);             // hidden layers leave the legend
   await shot(page, 'views-metric.png');
 
   // Per-face size error |l_g − l| / l of the metric against the two scale regions: exactly their faces
@@ -119,6 +143,7 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   await shot(page, 'views-streamlines.png');
   await page.uncheck('#view-streamlines');
   await page.check('#view-quads');
+  expect((await legendOf()).some((x) => x.label === 'quad edges')).toBe(true);
   await shot(page, 'views-quads.png');
   await page.check('#view-quad-only');
   expect((await state(page)).views.quadOnly).toBe(true);
@@ -144,5 +169,17 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   expect(field.vectors).toHaveLength(F);
   expect(field.metric).toHaveLength(F);
   expect(field.index_sum).toBeCloseTo(0, 9);    // bob is a torus: χ = 0
+
+  // Warm start: solving the same design again starts Gauss–Newton from the last metric, so its first
+  // energy is the last solve's final one (to rounding: the same metric evaluated again), not the
+  // first solve's start, and it needs no more iterations.
+  await page.uncheck('#solve-quads');
+  const again = (await solveAndWait(page)).result.report.metric;
+  const m0 = r.report.metric;
+  console.log(`[views] warm start: energy ${m0.energy_initial} → ${m0.energy_final} in ${m0.iterations} its, then from ${again.energy_initial} in ${again.iterations} its`);
+  expect(again.energy_initial).toBeLessThanOrEqual(m0.energy_final * (1 + 1e-6));
+  expect(again.energy_initial).toBeLessThan(m0.energy_initial);
+  expect(again.iterations).toBeLessThanOrEqual(m0.iterations);
+  await expect(page.locator('#quad-status')).toBeHidden();               // no quads in this solve
   expect(errors).toEqual([]);
 });

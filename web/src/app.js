@@ -14,14 +14,20 @@ import { drawConvergence, timingRows } from './plots.js';
 import { quadObj, uvObj, download, baseName } from './exports.js';
 import { saveSession, loadSession, clearSession } from './persistence.js';
 import { checkFetchUrl, intParam, fileNameOf } from './safe_url.js';
+import { layerLegend } from './palette.js';
+import { quadStatus } from './quad_status.js';
 
 const kSymmetries = [1, 2, 4, 6];
 const kTools = ['orbit', 'direction', 'frame', 'brush', 'curve'];
 const kToolKeys = { o: 'orbit', d: 'direction', f: 'frame', b: 'brush', c: 'curve' };
-const kAutoSolveMaxFaces = 30000;   // "automatically when cheap": spot-sized meshes re-solve in well under a second
+// "Re-solve automatically when cheap, on demand when not": an edit re-solves by itself when the mesh has
+// at most kAutoSolveMaxFaces faces and the last solve of this kind (with or without quads) took at most
+// kCheapSolveSeconds in this page; otherwise the result is marked stale and the page asks for Solve.
+const kAutoSolveMaxFaces = 30000;   // spot-sized meshes re-solve in well under a second
+const kCheapSolveSeconds = 3;       // longer than this per edit and the page would lag behind the user
 const kAutoSolveDelayMs = 250;
 const kToolHelp = {
-  orbit: 'Drag to orbit · right-drag to pan · wheel to zoom · click a constraint to select it',
+  orbit: 'Drag to orbit · right-drag to pan · wheel to zoom · click a constraint to select it · ? for help',
   direction: 'Press on a face and drag along the surface · a click selects',
   frame: 'Drag the first direction d₁; d₂ follows at the angle set below, lengths l₁, l₂',
   brush: 'Paint the faces that get size s; release to add the region',
@@ -51,6 +57,8 @@ export class App {
     this.solveQuads = false;
     this.autoSolve = false;
     this.autoSolveTimer = null;
+    this.cheapSolveSeconds = kCheapSolveSeconds;
+    this.lastSolveSeconds = { plain: null, quads: null };   // wall time of the last solve in this page, per kind
     this.surfaceMode = 'plain';
     this.features = null;     // {angle, polylines} of the last geometry() call
     this.showFeatures = false;
@@ -172,17 +180,22 @@ export class App {
   addDirection(face, d) {
     if (this.tool === 'frame') {
       const l1 = this.numberOption('opt-l1', 0.05), l2 = this.numberOption('opt-l2', 0.1);
-      const angle = Math.max(5, Math.min(175, this.numberOption('opt-angle', 90))) * Math.PI / 180;
-      // d₂ = d₁ turned by the angle about the face normal (in the face plane).
-      const n = [0, 1, 2].map((k) => this.mesh.info.normals[3 * face + k]);
-      const b = cross(n, d);
-      const d2 = projectOntoFace(this.mesh.info, face, d.map((x, k) => Math.cos(angle) * x + Math.sin(angle) * b[k]));
-      const l = norm(d2);
-      this.model.addFrame(face, d, d2.map((x) => x / l), l1, l2);
+      const angle = Math.max(5, Math.min(175, this.numberOption('opt-angle', 90)));
+      this.model.addFrame(face, d, this.frameSecondDirection(face, d, angle), l1, l2);
     } else {
       const c = this.model.addDirection(face, d, this.optionalNumber('opt-length'));
       if (!c) this.showError('That face has a frame: it fixes the face’s metric, so a direction there would repeat or contradict it. Delete the frame first.');
     }
+  }
+
+  // d₂ = d₁ turned by `angleDeg` about face f's normal (a unit vector in the face plane).
+  frameSecondDirection(face, d1, angleDeg) {
+    const angle = angleDeg * Math.PI / 180;
+    const n = [0, 1, 2].map((k) => this.mesh.info.normals[3 * face + k]);
+    const b = cross(n, d1);
+    const d2 = projectOntoFace(this.mesh.info, face, d1.map((x, k) => Math.cos(angle) * x + Math.sin(angle) * b[k]));
+    const l = norm(d2);
+    return d2.map((x) => x / l);
   }
 
   // The constraints drawn, with the handles of the selected curve's points (the tools grab those).
@@ -198,15 +211,29 @@ export class App {
     this.drawConstraints();
     this.markStale();
     this.autosave();
-    if (this.autoSolve && this.mesh && this.mesh.info.faceCount <= kAutoSolveMaxFaces && (!this.result || this.result.stale)) {
+    if (this.autoSolve && this.mesh && (!this.result || this.result.stale)) {
       clearTimeout(this.autoSolveTimer);
-      this.autoSolveTimer = setTimeout(() => this.autoSolveNow(), kAutoSolveDelayMs);
+      if (this.solveIsCheap()) this.autoSolveTimer = setTimeout(() => this.autoSolveNow(), kAutoSolveDelayMs);
+      else this.showMessage(`Design changed. ${this.whyNotAuto()}: press Solve (Ctrl+Enter).`);
     }
+  }
+
+  // Cheap enough to re-solve after every edit (see kCheapSolveSeconds).
+  solveIsCheap() {
+    if (!this.mesh || this.mesh.info.faceCount > kAutoSolveMaxFaces) return false;
+    const last = this.lastSolveSeconds[this.solveQuads ? 'quads' : 'plain'];
+    return last === null || last <= this.cheapSolveSeconds;
+  }
+
+  whyNotAuto() {
+    if (this.mesh && this.mesh.info.faceCount > kAutoSolveMaxFaces) return `Auto re-solve waits on meshes over ${kAutoSolveMaxFaces / 1000}k faces`;
+    const last = this.lastSolveSeconds[this.solveQuads ? 'quads' : 'plain'];
+    return `The last solve took ${last.toFixed(1)} s, too long to re-run on every edit`;
   }
 
   // Auto re-solve: now if idle, else once the running solve ends (solve() calls back here).
   autoSolveNow() {
-    if (!this.autoSolve || !this.mesh || (this.result && !this.result.stale)) return;
+    if (!this.autoSolve || !this.mesh || (this.result && !this.result.stale) || !this.solveIsCheap()) return;
     if (this.busy) { this.autoSolvePending = true; return; }
     this.solve();
   }
@@ -305,6 +332,7 @@ export class App {
     const designKey = JSON.stringify(design);
     const items = this.model.snapshotItems();
     const quads = this.solveQuads;
+    const startedAt = performance.now();
     try {
       const answer = await this.client.solve(design, { quads, warm_start: true }, {
         onProgress: (stage, fraction, message) => {
@@ -352,11 +380,13 @@ export class App {
       this.applySurfaceMode();
       lap('surface');
       this.drawTimes = { ...times, answer_at: Math.round(answerAt), done_at: Math.round(performance.now()) };
+      this.lastSolveSeconds[quads ? 'quads' : 'plain'] = (performance.now() - startedAt) / 1000;
       this.solves++;
       this.setBusy(null);
       const s = this.result.summary;
       const q = this.result.quads ? `, ${this.result.quads.indices.length / 4} quads` : '';
-      this.showMessage(`Solved: ${s.singularity_count} singularities, index sum ${fmt(s.index_sum)}${q}.`);
+      const qs = this.result.quads ? quadStatus(report.quads, this.mesh.info.faceCount, design.parameters?.target_quads ?? null) : null;
+      this.showMessage(`Solved: ${s.singularity_count} singularities, index sum ${fmt(s.index_sum)}${q}.${qs && qs.level !== 'ok' ? ` Quads: ${qs.title}.` : ''}`);
     } catch (e) {
       this.setBusy(null);
       if (this.cancelRequested) this.showMessage('Solve cancelled.');
@@ -558,7 +588,7 @@ export class App {
       this.render();
     });
     $('solve-quads').addEventListener('change', (ev) => { this.solveQuads = ev.target.checked; this.render(); });
-    $('auto-solve').addEventListener('change', (ev) => { this.autoSolve = ev.target.checked; if (this.autoSolve) this.autoSolveNow(); });
+    $('auto-solve').addEventListener('change', (ev) => { this.autoSolve = ev.target.checked; this.render(); if (this.autoSolve) this.autoSolveNow(); });
     $('solve').addEventListener('click', () => this.solve());
     $('cancel').addEventListener('click', () => this.cancel());
     for (const el of this.doc.querySelectorAll('input[data-view]')) {
@@ -698,11 +728,14 @@ export class App {
       this.readoutsFor = readoutKey;
       this.readoutsStale = !!this.result?.stale;
       fillStats($('result-stats'), this.result ? resultStats(this.result) : []);
+      this.renderQuadStatus();
       fillStats($('timings'), this.result ? timingRows(this.result.timings) : []);
-      drawConvergence($('convergence'), this.result ? this.result.energyHistory : []);
+      this.convergencePoints = drawConvergence($('convergence'), this.result ? this.result.energyHistory : []).points;
     }
     this.renderLegend();
     this.renderHeatLegend();
+    this.renderLayerLegend();
+    $('auto-solve-note').textContent = this.autoSolve && this.mesh && !this.solveIsCheap() ? `${this.whyNotAuto()}: edits mark the result stale; press Solve.` : '';
     const status = $('status');
     status.textContent = this.error || this.message;
     status.className = `status ${this.error ? 'error' : 'info'}`;
@@ -738,14 +771,18 @@ export class App {
       l.append(`${label} `);
       const input = this.doc.createElement('input');
       input.type = 'number'; input.step = 'any'; input.id = `edit-${key}`;
-      input.value = sel[key] ?? '';
+      const current = key === 'angle' ? frameAngleDeg(sel) : sel[key];
+      input.value = current ?? '';
       input.placeholder = optional ? 'none' : '';
       input.addEventListener('change', () => {
         const t = input.value.trim();
         const v = Number(t);
-        if (!t && optional) m.updateItem(sel.id, { [key]: null });
+        if (key === 'angle') {
+          if (Number.isFinite(v) && v >= 5 && v <= 175) { if (Math.abs(v - current) > 1e-6) m.updateItem(sel.id, { d2: this.frameSecondDirection(sel.face, sel.d1, v) }); }
+          else { this.showError(`${label} must be a number in [5, 175].`); input.value = current; }
+        } else if (!t && optional) m.updateItem(sel.id, { [key]: null });
         else if (Number.isFinite(v) && (key === 'rate' || v > 0)) m.updateItem(sel.id, { [key]: v });
-        else { this.showError(`${label} must be ${key === 'rate' ? 'a number' : 'a positive number'}.`); input.value = sel[key] ?? ''; }
+        else { this.showError(`${label} must be ${key === 'rate' ? 'a number' : 'a positive number'}.`); input.value = current ?? ''; }
       });
       l.append(input);
       return l;
@@ -806,6 +843,66 @@ export class App {
       sw.style.background = singularityColor(k);
       const label = this.doc.createElement('span');
       label.textContent = `${formatIndex(k, N)}  × ${byIndex[k]}`;
+      li.append(sw, label);
+      return li;
+    }));
+  }
+
+  // The quads' state in words: a clean field-aligned grid, repaired, a fallback remesh, or holes left —
+  // with what to try next (a finer density, as a button) when it is not the field's grid.
+  renderQuadStatus() {
+    const box = this.$('quad-status');
+    const q = this.result && this.result.quads && this.result.report.quads;
+    box.hidden = !q;
+    this.quadStatus = null;
+    if (!q) { box.replaceChildren(); return; }
+    const st = quadStatus(q, this.mesh.info.faceCount, this.result.design.parameters?.target_quads ?? null);
+    this.quadStatus = st;
+    box.className = `quad-status ${st.level}`;
+    box.dataset.level = st.level;
+    const title = this.doc.createElement('div');
+    title.className = 'quad-status-title';
+    title.textContent = `Quads: ${st.title}`;
+    const detail = this.doc.createElement('div');
+    detail.textContent = st.detail;
+    box.replaceChildren(title, detail);
+    if (st.suggestQuads) {
+      const b = this.doc.createElement('button');
+      b.type = 'button'; b.id = 'quad-suggest';
+      b.textContent = `Solve with Quads ≈ ${st.suggestQuads}`;
+      b.title = 'Sets the quad density in Parameters and solves again';
+      b.disabled = !!this.busy;
+      b.addEventListener('click', () => { this.model.setParams({ target_quads: st.suggestQuads }); this.solveQuads = true; this.$('solve-quads').checked = true; this.solve(); });
+      box.append(b);
+    }
+  }
+
+  // The colours of the layers drawn (palette.js), for what is there and shown.
+  renderLayerLegend() {
+    const kinds = new Set();
+    for (const c of this.model.items) kinds.add(c.kind === 'scale' ? (c.s >= 1 ? 'scaleUp' : 'scaleDown') : c.kind);
+    const issues = this.viewer.quadIssueCounts;
+    const r = this.result;
+    const rows = layerLegend({
+      kinds, selected: this.model.selectedId !== null, field: !!r, symmetry: r ? r.field.symmetry : 4,
+      ellipses: !!r?.metricAxes, quads: !!r?.quads, features: !!(this.features && this.features.count && this.showFeatures),
+      repaired: issues.repaired > 0, problems: issues.problems > 0,
+    }, this.viewer.visibility);
+    this.layerLegendRows = rows;
+    const box = this.$('layer-legend');
+    box.hidden = !rows.length;
+    const key = JSON.stringify(rows);
+    if (key === this.layerLegendKey) return;
+    this.layerLegendKey = key;
+    this.$('layer-legend-items').replaceChildren(...rows.map((row) => {
+      const li = this.doc.createElement('li');
+      li.dataset.layer = row.layer;
+      li.dataset.color = row.color;
+      const sw = this.doc.createElement('span');
+      sw.className = 'swatch square';
+      sw.style.background = row.color;
+      const label = this.doc.createElement('span');
+      label.textContent = row.label;
       li.append(sw, label);
       return li;
     }));
@@ -872,6 +969,11 @@ export class App {
       frameLog: this.viewer.frameLog.slice(-60),
       standInFaces: this.viewer.standInFaces,
       quadIssues: this.viewer.quadIssueCounts,
+      quadStatus: this.quadStatus ? { ...this.quadStatus } : null,
+      layerLegend: (this.layerLegendRows || []).map((x) => ({ ...x })),
+      convergencePoints: this.convergencePoints ?? 0,
+      lastSolveSeconds: { ...this.lastSolveSeconds },
+      autoSolveCheap: this.solveIsCheap(),
       loadTimes: this.loadTimes ? { ...this.loadTimes } : null,
     };
   }
@@ -888,9 +990,14 @@ function describe(c) {
   return c.kind;
 }
 
+function frameAngleDeg(c) {
+  const dot = c.d1.reduce((t, x, i) => t + x * c.d2[i], 0) / (Math.hypot(...c.d1) * Math.hypot(...c.d2));
+  return Number((Math.acos(Math.max(-1, Math.min(1, dot))) * 180 / Math.PI).toFixed(3));
+}
+
 function editableFields(c) {
   if (c.kind === 'direction') return [['length', 'Length', true]];
-  if (c.kind === 'frame') return [['l1', 'l₁', false], ['l2', 'l₂', false]];
+  if (c.kind === 'frame') return [['l1', 'l₁', false], ['l2', 'l₂', false], ['angle', 'Angle d₁→d₂ (°)', false]];
   if (c.kind === 'scale') return [['s', 'Size s', false]];
   if (c.kind === 'curve') return [['rate', 'Rate r', true]];
   return [];
@@ -949,8 +1056,10 @@ function resultStats(result) {
     rows.push(['quads', `${q.count}${q.pure_quad ? ', pure' : ', not pure'}${q.manifold ? ', manifold' : ', not manifold'}${q.closed ? ', closed' : ''}`]);
     if (typeof q.irregular_vertices === 'number') rows.push(['irregular vertices', q.irregular_vertices]);
     if (typeof q.min_scaled_jacobian === 'number') rows.push(['min scaled Jacobian', fmt(q.min_scaled_jacobian)]);
-    if (q.repaired_regions) rows.push(['repaired (amber)', `${q.repaired_regions} region${q.repaired_regions > 1 ? 's' : ''}, ${q.repaired_quads} quads`]);
-    for (const p of q.problems || []) rows.push([`problem (red): ${p.kind}`, sentence(p.message)]);
+    const remeshed = (q.repairs || []).some((x) => x.kind === 'remeshed_component');
+    if (q.repaired_regions) rows.push([remeshed ? 'remeshed / repaired (lime)' : 'repaired (lime)', `${q.repaired_regions} region${q.repaired_regions > 1 ? 's' : ''}, ${q.repaired_quads} quads`]);
+    if (q.density_retries) rows.push(['finer grids tried', q.density_retries]);
+    for (const p of q.problems || []) rows.push([`problem (charcoal): ${p.kind}`, sentence(p.message)]);
   }
   if (s.timings_s.total !== undefined) rows.push(['solve time', `${Number(s.timings_s.total).toFixed(2)} s`]);
   if (s.glyph_stride > 1) rows.push(['glyphs', `every ${s.glyph_stride}th face`]);

@@ -147,8 +147,11 @@ export class DesignModel {
     return true;
   }
 
-  // Edits the numbers of one item (length, l1, l2, s, rate); null removes an optional one.
+  // Edits the numbers of one item (length, l1, l2, s, rate, d2); null removes an optional one. An edit
+  // that changes nothing is no edit (a field's blur re-sends 'change'; undo must not stall on it).
   updateItem(id, patch) {
+    const old = this.items.find((x) => x.id === id);
+    if (!old || Object.entries(patch).every(([k, v]) => JSON.stringify(old[k] ?? null) === JSON.stringify(v ?? null))) return;
     const items = this.items.map((x) => {
       if (x.id !== id) return x;
       const y = { ...x };

@@ -1,19 +1,17 @@
 // Drawables of a solved field: N-fold glyphs (N line segments from each face centre along the field's
 // N world vectors) and singularities as spheres coloured by index (in units of 1/N).
 import * as THREE from 'three';
+import { kPalette, kIndexColors, kIndexColorsBeyond } from './palette.js';
 
 export const kMaxGlyphs = 20000;     // above this many faces, every k-th face gets a glyph (GPU and clutter)
 const kGlyphScale = 0.36;            // glyph arm length / local mean edge length: neighbours' arms do not touch
 const kSphereScale = 0.5;            // singularity radius / mean edge length: visible, inside its face ring
 const kSphereMaxRel = 0.012;         // …but at most this fraction of the bbox diagonal (coarse meshes)
 
-// Colours by index k (units 1/N): warm for positive, cool for negative, darker for |k| > 1.
-const kIndexColors = new Map([
-  [1, '#e0302a'], [2, '#f08c00'], [-1, '#2a62d8'], [-2, '#00a3b4'],
-]);
+// Colours by index k (units 1/N): palette.js.
 export function singularityColor(k) {
-  if (kIndexColors.has(k)) return kIndexColors.get(k);
-  return k > 0 ? '#8c1a6a' : '#3a2a8c';
+  if (Object.hasOwn(kIndexColors, String(k))) return kIndexColors[String(k)];
+  return k > 0 ? kIndexColorsBeyond.positive : kIndexColorsBeyond.negative;
 }
 
 export function formatIndex(k, N) {
@@ -33,7 +31,7 @@ export function buildFieldGlyphs(info, vectors, N) {
   const count = Math.ceil(F / stride);
   const pos = new Float32Array(count * N * 2 * 3);
   const col = new Float32Array(count * N * 2 * 3);
-  const colors = [new THREE.Color('#1f2d3a'), new THREE.Color('#2f7a52')];  // alternate arms (u, v of a cross)
+  const colors = [new THREE.Color(kPalette.glyphU), new THREE.Color(kPalette.glyphV)];  // alternate arms (u, v of a cross)
   // With subsampling each glyph stands for `stride` faces: grow it by √stride to cover the same area.
   const scale = kGlyphScale * Math.sqrt(stride);
   let o = 0;
@@ -47,7 +45,7 @@ export function buildFieldGlyphs(info, vectors, N) {
     for (let k = 0; k < N; k++) {
       const v = 3 * (f * N + k);
       const l = Math.hypot(vectors[v], vectors[v + 1], vectors[v + 2]) || 1;
-      const c = colors[N % 2 === 0 ? k % 2 : 0];
+      const c = colors[N === 4 ? k % 2 : 0];   // a cross: u, v, −u, −v; other N: one colour (a line's two arms alike)
       pos[o] = cx; pos[o + 1] = cy; pos[o + 2] = cz;
       pos[o + 3] = cx + h * vectors[v] / l;
       pos[o + 4] = cy + h * vectors[v + 1] / l;

@@ -12,6 +12,10 @@ Object.defineProperty(window, '__metricframe', {
     programs: () => (app.viewer.renderer.info.programs || []).map((p) => ({ name: p.name, key: p.cacheKey })),
     // The selected curve's point handles as {x, y} client positions (CSS pixels); [] without one.
     curveHandles: () => (app.tools.handles ? app.tools.handles.points.map((p) => app.viewer.worldToScreen(p)) : []),
+    // Test hook: the longest last solve (s) that auto re-solve still repeats after every edit.
+    setCheapSolveSeconds: (x) => { app.cheapSolveSeconds = Number(x); app.render(); },
+    // The number of constraint drawables per kind in the scene (what the user sees).
+    constraintDrawables: () => app.viewer.constraintDrawables(),
   }),
 });
 app.start();

@@ -9,18 +9,20 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { buildFieldGlyphs, buildSingularities } from './field_view.js';
 import { buildMetricEllipses, buildQuads, checkerTexture, buildPolylines, buildTube, buildFacePatch, buildStreamlines } from './views.js';
 import { pointAt } from './surface_tools.js';
+import { kPalette, kPatchOpacity } from './palette.js';
 
-const kSurfaceColor = 0xd9d4c7;
-const kWireColor = 0x2b2b2b;
-const kArrowColor = 0xc2187a;
-const kArrowSelectedColor = 0xff7f0e;
-const kPreviewColor = 0x8e44ad;
-const kScaleUpColor = 0xf08c00;     // regions with s > 1 (larger quads)
-const kScaleDownColor = 0x1c7ed6;   // regions with s < 1 (smaller quads)
-const kCurveColor = 0x2b8a3e;
-const kFeatureColor = 0xd9480f;
-const kRepairedColor = 0xf59f00;  // input faces under a quad patch the repair made (not the grid there)
-const kProblemColor = 0xe03131;   // input faces where the quad mesh is still wrong (reported problems)
+// Colours: palette.js (one map for every layer, and the legend of them).
+const kSurfaceColor = kPalette.surface;
+const kWireColor = kPalette.wire;
+const kArrowColor = kPalette.direction;
+const kArrowSelectedColor = kPalette.selected;
+const kPreviewColor = kPalette.preview;
+const kScaleUpColor = kPalette.scaleUp;
+const kScaleDownColor = kPalette.scaleDown;
+const kCurveColor = kPalette.curve;
+const kFeatureColor = kPalette.feature;
+const kRepairedColor = kPalette.quadRepaired;
+const kProblemColor = kPalette.quadProblem;
 
 // Layers and whether they start visible.
 export const kDefaultVisibility = Object.freeze({
@@ -194,6 +196,12 @@ export class Viewer {
       () => buildTube([[0, 0, 0], [1, 0, 0]], 0.1, 0xffffff),
     ];
     this.warmObjects = [];
+    // The per-face builders' loops also run once on a few thousand synthetic faces, in their own
+    // tasks while idle: V8 then has them optimized before the first solve's layers are built (a
+    // first, interpreted run of the ellipse loop took ~35 of the ~40 ms of a 500-face mesh's layers).
+    const many = syntheticFaces(2000);
+    setTimeout(() => { if (this.warmObjects) disposeObject(buildMetricEllipses(many, many.axes)); }, 0);
+    setTimeout(() => { if (this.warmObjects) disposeObject(buildFieldGlyphs(many, many.vectors, 4)); }, 0);
     // One program per task: creating a program blocks the main thread (~100 ms on SwiftShader).
     builders.forEach((build) => setTimeout(() => {
       if (!this.warmObjects) return;   // disposed meanwhile
@@ -335,15 +343,16 @@ export class Viewer {
     for (const c of items) {
       const selected = c.id === selectedId;
       const color = selected ? kArrowSelectedColor : kArrowColor;
+      const first = this.constraintGroup.children.length;
       if (c.kind === 'direction') {
         this.constraintGroup.add(this.makeArrow(c.face, c.direction, color, c.length ? 1.15 : 1));
       } else if (c.kind === 'frame') {
         const m = Math.max(c.l1, c.l2);
         this.constraintGroup.add(this.makeArrow(c.face, c.d1, color, 1.3 * c.l1 / m));
-        this.constraintGroup.add(this.makeArrow(c.face, c.d2, selected ? kArrowSelectedColor : 0x6741d9, 1.3 * c.l2 / m));
+        this.constraintGroup.add(this.makeArrow(c.face, c.d2, selected ? kArrowSelectedColor : kPalette.frameSecond, 1.3 * c.l2 / m));
       } else if (c.kind === 'scale') {
         const col = selected ? kArrowSelectedColor : (c.s >= 1 ? kScaleUpColor : kScaleDownColor);
-        this.constraintGroup.add(buildFacePatch(this.positions, this.indices, info.normals, c.faces, 0.04 * info.meanEdge, col, selected ? 0.55 : 0.35));
+        this.constraintGroup.add(buildFacePatch(this.positions, this.indices, info.normals, c.faces, 0.04 * info.meanEdge, col, selected ? kPatchOpacity.selected : kPatchOpacity.scale));
       } else if (c.kind === 'curve') {
         const pts = c.points.map((p) => this.surfacePoint(p.face, p.bary, 0.15 * info.meanEdge));
         const radius = Math.min(0.12 * info.meanEdge, 0.004 * info.bbox.diag);
@@ -354,9 +363,23 @@ export class Viewer {
           this.constraintGroup.add(buildHandles(pts, 2.6 * radius, selectedPoint));
         }
       }
+      for (const o of this.constraintGroup.children.slice(first)) Object.assign(o.userData, { constraintId: c.id, kind: c.kind, selected });
     }
     this.requestRender();
     return handles;
+  }
+
+  // What the constraint layer draws, for the tests: one entry per drawn constraint {id, kind, selected,
+  // colors (hex of its materials)}.
+  constraintDrawables() {
+    const byId = new Map();
+    for (const o of this.constraintGroup.children) {
+      const { constraintId, kind, selected } = o.userData;
+      if (constraintId === undefined) continue;
+      if (!byId.has(constraintId)) byId.set(constraintId, { id: constraintId, kind, selected, colors: new Set() });
+      o.traverse((x) => { if (x.material && x.name !== 'curve-handles') byId.get(constraintId).colors.add(x.material.color.getHex()); });
+    }
+    return [...byId.values()].map((d) => ({ ...d, colors: [...d.colors] }));
   }
 
   // Client position (CSS pixels) of a world point.
@@ -402,8 +425,8 @@ export class Viewer {
       const F = this.info.faceCount, lift = 0.06 * this.info.meanEdge;
       const valid = (faces) => (faces || []).filter((f) => Number.isInteger(f) && f >= 0 && f < F);
       const repaired = valid(quadIssues.repaired), problems = valid(quadIssues.problems);
-      if (repaired.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, repaired, lift, kRepairedColor, 0.45));
-      if (problems.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, problems, 1.5 * lift, kProblemColor, 0.6));
+      if (repaired.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, repaired, lift, kRepairedColor, kPatchOpacity.quadRepaired));
+      if (problems.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, problems, 1.5 * lift, kProblemColor, kPatchOpacity.quadProblem));
     }
     if (this.surfaceMode === 'checker' && !this.uv) this.setSurfaceMode('plain');
     this.applyVisibility();
@@ -650,7 +673,7 @@ function buildHandles(points, radius, selectedPoint) {
   const material = new THREE.MeshStandardMaterial({ roughness: 0.5, metalness: 0 });
   const mesh = new THREE.InstancedMesh(geometry, material, points.length);
   const m = new THREE.Matrix4();
-  const normal = new THREE.Color(0xffffff), chosen = new THREE.Color(0xd6336c);
+  const normal = new THREE.Color(kPalette.handle), chosen = new THREE.Color(kPalette.handleSelected);
   points.forEach((p, i) => {
     m.makeTranslation(p[0], p[1], p[2]);
     if (i === selectedPoint) m.scale(new THREE.Vector3(1.6, 1.6, 1.6));
@@ -659,6 +682,23 @@ function buildHandles(points, radius, selectedPoint) {
   });
   mesh.name = 'curve-handles';
   return mesh;
+}
+
+// A stand-in of F faces (unit frames on a strip) for warming the builders' loops up.
+function syntheticFaces(F) {
+  const centroids = new Float32Array(3 * F), normals = new Float32Array(3 * F), edgeLength = new Float32Array(F).fill(1);
+  const axes = new Float32Array(6 * F), vectors = new Float32Array(12 * F);
+  for (let f = 0; f < F; f++) {
+    centroids[3 * f] = f; normals[3 * f + 2] = 1;
+    axes[6 * f] = 1 + (f % 7) / 7; axes[6 * f + 4] = 0.5;
+    for (let k = 0; k < 4; k++) { vectors[12 * f + 3 * k] = Math.cos(k * Math.PI / 2); vectors[12 * f + 3 * k + 1] = Math.sin(k * Math.PI / 2); }
+  }
+  return { faceCount: F, vertexCount: 3 * F, centroids, normals, edgeLength, meanEdge: 1, axes, vectors,
+    bbox: { min: [0, 0, 0], max: [F, 1, 1], diag: F } };
+}
+
+function disposeObject(o) {
+  o.traverse((x) => { x.geometry?.dispose(); if (x.material) x.material.dispose(); });
 }
 
 function disposeChildren(group) {

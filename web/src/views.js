@@ -4,6 +4,7 @@
 // regions here). Pure builders: plain arrays in, three.js objects out; no UI, no solver.
 import * as THREE from 'three';
 import { glyphStride } from './field_view.js';
+import { kPalette } from './palette.js';
 
 const kEllipseSegments = 20;
 const kEllipseScale = 0.42;      // median major semi-axis on screen / local mean edge length
@@ -42,7 +43,7 @@ export function buildMetricEllipses(info, axes) {
   }
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-  const lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: 0x7b2cbf }));
+  const lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: kPalette.ellipse }));
   lines.name = 'metric-ellipses';
   return lines;
 }
@@ -179,13 +180,13 @@ export function buildQuads(positions, quads, lift = 0) {
   const lg = new THREE.BufferGeometry();
   lg.setAttribute('position', new THREE.BufferAttribute(lifted, 3));
   lg.setIndex(new THREE.BufferAttribute(seg, 1));
-  const lines = new THREE.LineSegments(lg, new THREE.LineBasicMaterial({ color: 0x0b3d91 }));
+  const lines = new THREE.LineSegments(lg, new THREE.LineBasicMaterial({ color: kPalette.quadLine }));
   lines.name = 'quad-lines';
   const flat = new THREE.BufferGeometry();
   flat.setAttribute('position', new THREE.BufferAttribute(solidPos, 3));
   flat.setAttribute('normal', new THREE.BufferAttribute(solidNormal, 3));
   const solid = new THREE.Mesh(flat, new THREE.MeshStandardMaterial({
-    color: 0xb9cde8, roughness: 0.8, metalness: 0, flatShading: true, side: THREE.DoubleSide,
+    color: kPalette.quadSolid, roughness: 0.8, metalness: 0, flatShading: true, side: THREE.DoubleSide,
     polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
   }));
   solid.name = 'quad-solid';
@@ -193,7 +194,7 @@ export function buildQuads(positions, quads, lift = 0) {
   const pg = new THREE.BufferGeometry();
   pg.setAttribute('position', new THREE.BufferAttribute(positions, 3));
   pg.setIndex(new THREE.BufferAttribute(seg, 1));
-  const plainLines = new THREE.LineSegments(pg, new THREE.LineBasicMaterial({ color: 0x0b3d91 }));
+  const plainLines = new THREE.LineSegments(pg, new THREE.LineBasicMaterial({ color: kPalette.quadLine }));
   plainLines.name = 'quad-lines-plain';
   return { lines, solid, plainLines };
 }
@@ -273,7 +274,7 @@ export function buildStreamlines(positions, indices, info, vectors, N) {
       }
     }
   }
-  const colors = [0x1f2d3a, 0x2f7a52];
+  const colors = [kPalette.glyphU, kPalette.glyphV];
   const group = new THREE.Group();
   lines.forEach((segs, fam) => {
     if (!segs.length) return;

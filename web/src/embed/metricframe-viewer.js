@@ -49,7 +49,7 @@ export class MetricframeViewer extends HTMLElement {
   #mesh = null;
   #design = null;
   #generation = 0;
-  #state = { status: 'idle', error: null, faces: 0, view: 'field', singularities: null, index_sum: null, quads: null, directions: 0 };
+  #state = { status: 'idle', error: null, faces: 0, view: 'field', singularities: null, index_sum: null, quads: null, directions: 0, scales: 0 };
 
   get state() { return JSON.parse(JSON.stringify(this.#state)); }
 
@@ -184,6 +184,7 @@ export class MetricframeViewer extends HTMLElement {
       this.#state.index_sum = r.report?.field?.index_sum ?? null;
       this.#state.quads = r.quadIndices ? r.quadIndices.length / 4 : null;
       this.#state.directions = (this.#design.directions || []).length;
+      this.#state.scales = (this.#design.scales || []).length;
       const what = view === 'quads' ? `${this.#state.quads} quads` : `${this.#state.singularities} singularities`;
       this.#show(`${this.#state.faces} faces · ${what}`);
       this.#state.status = 'solved';

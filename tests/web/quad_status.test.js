@@ -1,0 +1,43 @@
+// The result panel's quad status (web/src/quad_status.js): which of clean / repaired / fallback /
+// holes a quad report is, and the density it suggests after the solver's own finer grids.
+import test from 'node:test';
+import assert from 'node:assert/strict';
+import { quadStatus } from '../../web/src/quad_status.js';
+
+const base = { count: 100, pure_quad: true, manifold: true, closed: true, repairs: [], problems: [], repaired_regions: 0, repaired_quads: 0, density_retries: 0 };
+
+test('a clean grid is "ok" and suggests nothing', () => {
+  const s = quadStatus(base, 1000, 100);
+  assert.equal(s.level, 'ok');
+  assert.equal(s.suggestQuads, null);
+  assert.match(s.title, /field-aligned/);
+});
+
+test('repair patches are "repaired", still field-aligned', () => {
+  const s = quadStatus({ ...base, repairs: [{ kind: 'repaired_region', faces: [1, 2] }], repaired_regions: 1, repaired_quads: 12 }, 1000, 100);
+  assert.equal(s.level, 'repaired');
+  assert.match(s.detail, /12 quads in repair patches/);
+});
+
+test('a remeshed component is the fallback; the suggestion is one 1.5× step past the retries', () => {
+  // fandisk's Fig. 8 report: 400 asked, two retries (600, 900) → 1350, shown as 1400 (two digits).
+  const q = { ...base, count: 43362, repaired_regions: 1, repaired_quads: 43362, density_retries: 2,
+    repairs: [{ kind: 'remeshed_component', count: 14454, faces: [0], message: 'remeshed' }] };
+  const s = quadStatus(q, 14454, 400);
+  assert.equal(s.level, 'fallback');
+  assert.match(s.title, /whole mesh remeshed, not field-aligned/);
+  assert.match(s.detail, /tried up to 900 quads/);
+  assert.equal(s.suggestQuads, 1400);
+  assert.ok(s.suggestQuads > 900);
+  // Part of the mesh: says how much. Without a density: the solver's default #F / 5.
+  const part = quadStatus({ ...q, density_retries: 0, repairs: [{ kind: 'remeshed_component', count: 3000 }] }, 14454, null);
+  assert.match(part.title, /3000 of 14454 faces/);
+  assert.equal(part.suggestQuads, Math.round(14454 / 5 * 1.5 / 100) * 100);
+});
+
+test('holes or problems are "holes", with the problems quoted', () => {
+  const s = quadStatus({ ...base, pure_quad: false, problems: [{ kind: 'repair_failed', message: 'a hole of 938 edges stays open' }] }, 5355, null);
+  assert.equal(s.level, 'holes');
+  assert.match(s.detail, /a hole of 938 edges stays open\./);
+  assert.ok(s.suggestQuads > 0);
+});

@@ -1,0 +1,43 @@
+// The quad mesh's state in words, for the result panel (a pure function of the report's `quads`
+// section, DESIGN.md): a clean field-aligned grid, a grid with small repair patches, the fallback remesh
+// (triangles split into quads: valid, but not the field's grid), or holes / problems left — and for
+// the last two a finer density to try.
+
+const kAutoQuadsFacesPerQuad = 5;   // the solver's default density: #quads ≈ #faces / 5, at least 100
+const kAutoQuadsMin = 100;          //   (ParameterizeOptions default_faces_per_quad, default_min_quads)
+const kQuadRetryFactor = 1.5;       // the solver retries a failed grid with 1.5× the quads (quadrangulate.cpp)
+
+// The quad mesh's state for the result panel: {level 'ok' | 'repaired' | 'fallback' | 'holes', title,
+// detail, suggestQuads (a finer density to try, or null)}. The solver already retried finer grids
+// (×1.5 each, density_retries times) before it fell back; the suggestion goes one step past those.
+export function quadStatus(q, faceCount, targetQuads) {
+  const repairs = Array.isArray(q.repairs) ? q.repairs : [];
+  const problems = Array.isArray(q.problems) ? q.problems : [];
+  const remeshed = repairs.filter((r) => r.kind === 'remeshed_component');
+  const target = Number.isInteger(targetQuads) && targetQuads > 0 ? targetQuads : Math.max(kAutoQuadsMin, Math.round(faceCount / kAutoQuadsFacesPerQuad));
+  const retries = Number.isInteger(q.density_retries) ? q.density_retries : 0;
+  const tried = Math.round(target * kQuadRetryFactor ** retries);
+  const suggest = roundNice(target * kQuadRetryFactor ** (retries + 1));
+  const flags = `${q.pure_quad ? 'pure' : 'not pure'}, ${q.manifold ? 'manifold' : 'not manifold'}${q.closed ? ', closed' : ''}`;
+  if (problems.length || !q.pure_quad || !q.manifold) {
+    return { level: 'holes', title: 'not clean — holes or problems remain (charcoal)', suggestQuads: suggest,
+      detail: `${q.count} quads, ${flags}. ${problems.map((p) => sentence(p.message)).join(' ')} Try another density (the solver tried up to ${tried} quads), or move constraints off the feature curves.`.trim() };
+  }
+  if (remeshed.length) {
+    const faces = remeshed.reduce((t, r) => t + (r.count || 0), 0);
+    const all = faces >= faceCount;
+    return { level: 'fallback', title: `fallback — ${all ? 'the whole mesh' : `${faces} of ${faceCount} faces`} remeshed, not field-aligned`, suggestQuads: suggest,
+      detail: `The map had no valid grid quad left${all ? '' : ' there'}, so each triangle was split into 3 quads (${q.count} quads, ${flags}); ` +
+        `it does not follow the field. The solver tried up to ${tried} quads${retries ? ` (${retries} finer grid${retries > 1 ? 's' : ''})` : ''}: ` +
+        'try a finer density, or fewer or gentler constraints near the feature curves.' };
+  }
+  if (repairs.length) {
+    return { level: 'repaired', title: `field-aligned, ${q.repaired_regions || repairs.length} small repair${(q.repaired_regions || repairs.length) > 1 ? 's' : ''} (lime)`, suggestQuads: null,
+      detail: `${q.count} quads, ${flags}; ${q.repaired_quads} quads in repair patches, the rest is the field's grid.` };
+  }
+  return { level: 'ok', title: 'field-aligned grid, clean', suggestQuads: null, detail: `${q.count} quads, ${flags}.` };
+}
+// Two significant digits.
+function roundNice(x) { const p = 10 ** Math.max(0, Math.floor(Math.log10(x)) - 1); return Math.round(x / p) * p; }
+
+function sentence(text) { return /[.!?]$/.test(text) ? text : `${text}.`; }
