@@ -13,7 +13,9 @@ export NODE_PATH=/usr/share/nodejs   # Debian's emscripten 3.1.6 needs it for -O
 # Unity builds: the sources of each library and test suite are compiled in batches of up to 8 per
 # translation unit, so Eigen, OpenMesh, JSON and GoogleTest headers are parsed once per batch, not
 # once per file. A tree configured by hand (cmake -S . -B build/x) compiles file by file; both must
-# build, so file-local helpers need names unique within their module.
+# build, so file-local helpers need names unique within their module. (Not in the sanitizer tree:
+# there instrumentation, not parsing, is the cost, and two batches on two cores built slower, 141 s
+# against 113 s.)
 UNITY=-DCMAKE_UNITY_BUILD=ON
 
 if [ "$what" = all ] || [ "$what" = native ]; then

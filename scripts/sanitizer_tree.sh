@@ -7,7 +7,7 @@ configure_sanitizer_tree() {
     echo "[$1] configure $SANITIZER_TREE (clang, RelWithDebInfo, ASan + UBSan + libFuzzer coverage)"
     mkdir -p "$(dirname "$SANITIZER_TREE")"
     CC=clang CXX=clang++ cmake -S . -B "$SANITIZER_TREE" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMF_FUZZ=ON \
-      -DMF_TESTS=ON -DCMAKE_UNITY_BUILD=ON >"$SANITIZER_TREE-configure.log" 2>&1 || { cat "$SANITIZER_TREE-configure.log"; return 1; }
+      -DMF_TESTS=ON >"$SANITIZER_TREE-configure.log" 2>&1 || { cat "$SANITIZER_TREE-configure.log"; return 1; }
   else
     cmake "$SANITIZER_TREE" >/dev/null || return 1
   fi
