@@ -836,16 +836,8 @@ export class App {
     const N = field.symmetry;
     const byIndex = this.result.summary.singularities_by_index;
     const keys = Object.keys(byIndex).map(Number).sort((a, b) => b - a);
-    this.$('legend-items').replaceChildren(...keys.map((k) => {
-      const li = this.doc.createElement('li');
-      const sw = this.doc.createElement('span');
-      sw.className = 'swatch';
-      sw.style.background = singularityColor(k);
-      const label = this.doc.createElement('span');
-      label.textContent = `${formatIndex(k, N)}  × ${byIndex[k]}`;
-      li.append(sw, label);
-      return li;
-    }));
+    this.$('legend-items').replaceChildren(...keys.map((k) =>
+      this.legendItem(singularityColor(k), `${formatIndex(k, N)}  × ${byIndex[k]}`, 'swatch')));
   }
 
   // The quads' state in words: a clean field-aligned grid, repaired, a fallback remesh, or holes left —
@@ -895,17 +887,23 @@ export class App {
     if (key === this.layerLegendKey) return;
     this.layerLegendKey = key;
     this.$('layer-legend-items').replaceChildren(...rows.map((row) => {
-      const li = this.doc.createElement('li');
+      const li = this.legendItem(row.color, row.label);
       li.dataset.layer = row.layer;
       li.dataset.color = row.color;
-      const sw = this.doc.createElement('span');
-      sw.className = 'swatch square';
-      sw.style.background = row.color;
-      const label = this.doc.createElement('span');
-      label.textContent = row.label;
-      li.append(sw, label);
       return li;
     }));
+  }
+
+  // A legend row: a colour swatch (round for the singularity spheres, square for surfaces) and its label.
+  legendItem(color, text, swatchClass = 'swatch square') {
+    const li = this.doc.createElement('li');
+    const sw = this.doc.createElement('span');
+    sw.className = swatchClass;
+    sw.style.background = color;
+    const label = this.doc.createElement('span');
+    label.textContent = text;
+    li.append(sw, label);
+    return li;
   }
 
   renderHeatLegend() {
@@ -914,16 +912,7 @@ export class App {
     box.hidden = !l;
     if (!l) return;
     this.$('heat-legend-title').textContent = l.title;
-    this.$('heat-legend-items').replaceChildren(...l.stops.map((s) => {
-      const li = this.doc.createElement('li');
-      const sw = this.doc.createElement('span');
-      sw.className = 'swatch square';
-      sw.style.background = s.color;
-      const label = this.doc.createElement('span');
-      label.textContent = s.label;
-      li.append(sw, label);
-      return li;
-    }));
+    this.$('heat-legend-items').replaceChildren(...l.stops.map((s) => this.legendItem(s.color, s.label)));
   }
 
   // Plain data for tests (window.__metricframe.state) — a copy, never the live objects.

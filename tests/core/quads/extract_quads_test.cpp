@@ -20,6 +20,8 @@
 namespace mf {
 namespace {
 
+using test::planarMap;
+
 // Closest point on triangle abc (by projecting to the plane and clamping to the edges: exact, if
 // slow; the meshes here are small).
 Vec3 closest(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -115,24 +117,6 @@ Check checkQuadMesh(const Mesh& mesh, const QuadMesh& q) {
     c.maxDistance = std::max(c.maxDistance, nearest(q.positions[v], &n));
   }
   return c;
-}
-
-// The map uv = (x, y) / h of a flat mesh: an integer-grid map whose iso-lines are the grid of
-// spacing h (the square's sides at integers when h divides them).
-SeamlessMap planarMap(const Mesh& mesh, double h) {
-  SeamlessMap m;
-  m.uv.resize(mesh.n_faces());
-  for (auto f : mesh.faces()) {
-    auto c = faceCorners(mesh, f);
-    for (int k = 0; k < 3; ++k) {
-      Vec3 p = vertexPosition(mesh, Mesh::VertexHandle(c[k]));
-      m.uv[f.idx()][k] = Vec2(p.x() / h, p.y() / h);
-    }
-  }
-  m.rotation.assign(mesh.n_edges(), 0);
-  m.translation.assign(mesh.n_edges(), Vec2::Zero());
-  m.cut.assign(mesh.n_edges(), false);
-  return m;
 }
 
 // Moves vertex v's uv by `shift` in every face that holds it (all charts agree where no edge is

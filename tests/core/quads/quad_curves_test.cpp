@@ -201,18 +201,7 @@ TEST(QuadCurves, NeverAHoleWithoutSayingSo) {
   auto geo = computeGeometry(mesh);
   ASSERT_TRUE(geo.status.ok());
   const Geometry& g = geo.geometry;
-  SeamlessMap clean;
-  clean.uv.resize(mesh.n_faces());
-  for (auto f : mesh.faces()) {
-    auto c = faceCorners(mesh, f);
-    for (int k = 0; k < 3; ++k) {
-      Vec3 p = vertexPosition(mesh, Mesh::VertexHandle(c[k]));
-      clean.uv[f.idx()][k] = Vec2(p.x() / h, p.y() / h);
-    }
-  }
-  clean.rotation.assign(mesh.n_edges(), 0);
-  clean.translation.assign(mesh.n_edges(), Vec2::Zero());
-  clean.cut.assign(mesh.n_edges(), false);
+  const SeamlessMap clean = test::planarMap(mesh, h);
   // On a side of the square: a coordinate at 0 or `size` (round-off of the interpolation only).
   auto onSide = [&](const Vec3& p, int axis) { return std::abs(p[axis]) < 1e-9 || std::abs(p[axis] - size) < 1e-9; };
   std::mt19937 rng(7);

@@ -7,8 +7,27 @@
 #include "core/field/solve_field.h"
 #include "core/geometry/geometry.h"
 #include "core/mesh/mesh.h"
+#include "core/quads/seamless_map.h"
 
 namespace mf::test {
+
+// The map uv = (x, y) / h of a flat mesh: an integer-grid map whose iso-lines are the grid of
+// spacing h (the square's sides at integers when h divides them).
+inline SeamlessMap planarMap(const Mesh& mesh, double h) {
+  SeamlessMap m;
+  m.uv.resize(mesh.n_faces());
+  for (auto f : mesh.faces()) {
+    auto c = faceCorners(mesh, f);
+    for (int k = 0; k < 3; ++k) {
+      Vec3 p = vertexPosition(mesh, Mesh::VertexHandle(c[k]));
+      m.uv[f.idx()][k] = Vec2(p.x() / h, p.y() / h);
+    }
+  }
+  m.rotation.assign(mesh.n_edges(), 0);
+  m.translation.assign(mesh.n_edges(), Vec2::Zero());
+  m.cut.assign(mesh.n_edges(), false);
+  return m;
+}
 
 // An n×n grid of squares over [0, size]² in the plane z = 0, each split in two triangles, the
 // diagonal alternating so the triangulation does not line up with the grid.
