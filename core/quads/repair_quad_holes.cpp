@@ -177,11 +177,31 @@ class Repairer {
       if (!found)
         for (int v : pinched)
           if (v < static_cast<int>(sourceFace_.size())) openFaces[faceComponent_[sourceFace_[v]]] += 1u << 30;
+      // The faces around a hole's loop undercount a hole that swallowed most of a component (hele_shaw,
+      // boundary design at 506 quads: 3 quads left, the loop's faces 47 % of the component), so the
+      // area the kept quads and patches still cover is the second measure: below 1 − kSplitFraction of
+      // the component's area the grid is lost there as well.
+      std::vector<double> coveredArea(componentSize_.size(), 0), componentArea(componentSize_.size(), 0);
+      for (int f = 0; f < static_cast<int>(faceComponent_.size()); ++f) componentArea[faceComponent_[f]] += geo_.area[f];
+      for (std::size_t q = 0; q < quads_.size(); ++q) {
+        if (removed_[q]) continue;
+        const auto& Q = quads_[q];
+        coveredArea[faceComponent_[sourceFace_[Q[0]]]] +=
+            0.5 * (positions_[Q[2]] - positions_[Q[0]]).cross(positions_[Q[3]] - positions_[Q[1]]).norm();
+      }
       bool split = false;
-      for (auto& [comp, count] : openFaces)
-        if (count >= kSplitFraction * componentSize_[comp]) splitComponent(comp, "the holes left after " +
-              std::to_string(fillRounds) + " rounds cover " + std::to_string(std::min<std::size_t>(count, componentSize_[comp])) +
-              " of its faces"), split = true;
+      for (auto& [comp, count] : openFaces) {
+        const bool manyFaces = count >= kSplitFraction * componentSize_[comp];
+        const bool littleArea = coveredArea[comp] < (1 - kSplitFraction) * componentArea[comp];
+        if (!manyFaces && !littleArea) continue;
+        const std::string why = manyFaces
+            ? "the holes left after " + std::to_string(fillRounds) + " rounds cover " +
+                  std::to_string(std::min<std::size_t>(count, componentSize_[comp])) + " of its faces"
+            : "the quads left after " + std::to_string(fillRounds) + " rounds cover " +
+                  std::to_string(static_cast<int>(std::lround(100 * coveredArea[comp] / componentArea[comp]))) + " % of its area";
+        splitComponent(comp, why);
+        split = true;
+      }
       if (split) {
         for (int guard = 0; guard < 400 && (removeIslands() || removeNonManifold()); ++guard) {}
         holes.clear();

@@ -29,9 +29,10 @@
 //     each hole that does not is grown by one ring of quads (merging with neighbouring holes when
 //     they meet) and tried again, up to `max_rounds`. Holes left after that stay open and are
 //     reported one by one ("repair_failed", with faces and why), the rest of the mesh is kept. A
-//     component whose open holes cover at least a tenth of it, or that has no valid quad left (a
-//     map folded almost everywhere), is remeshed as the last resort: each triangle split into 3
-//     quads (valid, closed where the input is, curves on quad edges; reported as a region).
+//     component whose open holes touch at least half of its faces, whose kept quads cover less
+//     than half of its area, or that has no valid quad left (a map folded almost everywhere), is
+//     remeshed as the last resort: each triangle split into 3 quads (valid, closed where the input
+//     is, curves on quad edges; reported as a region).
 // Every repaired region is reported (its input faces, why, how many quads were removed and
 // filled): the output there is a valid quad patch, not the field-aligned grid.
 // Known limit: a sharp feature curve crossing a hole is not rebuilt inside the patch (seeds grow

@@ -8,7 +8,7 @@
 // the screen; three blends in linear light, which moves these numbers by a few units, well inside 25).
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { kPalette, kPatchOpacity, kIndexColors, layerLegend, cssHex } from '../../web/src/palette.js';
+import { kPalette, kPatchOpacity, kIndexColors, kIndexColorsBeyond, layerLegend, cssHex } from '../../web/src/palette.js';
 import { divergingColor, sequentialColor, cssColor, deviationHeatmap } from '../../web/src/views.js';
 
 const kMinDeltaE = 25;
@@ -87,6 +87,29 @@ test('…also as the translucent patches look on the surface (repairs vs the sca
   }
   // The old amber fails this very check (so the bound means something).
   assert.ok(deltaE(over(0xf59f00, 0.45), regions.scaleUp) < kMinDeltaE);
+});
+
+test('singularity spheres differ from each other and from the patches they sit on', () => {
+  const spheres = { ...Object.fromEntries(Object.entries(kIndexColors).map(([k, v]) => [`index ${k}`, v])),
+    'index > 2': kIndexColorsBeyond.positive, 'index < -2': kIndexColorsBeyond.negative };
+  const under = {
+    surface: kPalette.surface, scaleUp: kPalette.scaleUp, scaleDown: kPalette.scaleDown,
+    'scaleUp on the surface': over(kPalette.scaleUp, kPatchOpacity.scale), 'scaleDown on the surface': over(kPalette.scaleDown, kPatchOpacity.scale),
+    'repair on the surface': over(kPalette.quadRepaired, kPatchOpacity.quadRepaired), quadSolid: kPalette.quadSolid,
+  };
+  const names = Object.keys(spheres);
+  for (let i = 0; i < names.length; i++) {
+    for (const [other, d] of Object.entries(under)) {
+      const e = deltaE(spheres[names[i]], d);
+      assert.ok(e >= kMinDeltaE, `${names[i]} ${spheres[names[i]]} vs ${other} ${cssHex(hex(d))}: ΔE ${e.toFixed(1)}`);
+    }
+    for (let j = i + 1; j < names.length; j++) {
+      const e = deltaE(spheres[names[i]], spheres[names[j]]);
+      assert.ok(e >= kMinDeltaE, `${names[i]} vs ${names[j]}: ΔE ${e.toFixed(1)}`);
+    }
+  }
+  // The old +1/2 colour was the brush's orange itself.
+  assert.equal(deltaE('#f08c00', kPalette.scaleUp), 0);
 });
 
 test('the layer legend lists each drawn colour once, only for visible layers', () => {

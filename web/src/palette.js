@@ -35,7 +35,9 @@ export const kPalette = Object.freeze({
 export const kPatchOpacity = Object.freeze({ scale: 0.35, selected: 0.55, quadRepaired: 0.6, quadProblem: 0.7 });
 
 // Singularities by index k (units 1/N): warm for positive, cool for negative, darker for |k| > 2.
-export const kIndexColors = Object.freeze({ 1: '#e0302a', 2: '#f08c00', '-1': '#2a62d8', '-2': '#00a3b4' });
+// k = 2 was the brush's orange (#f08c00, ΔE 0 from scaleUp): a +1/2 sphere on an s ≥ 1 region vanished;
+// k = −1 was #2a62d8, ΔE 24.6 from the s < 1 region's blue. palette.test.js checks them against the patches.
+export const kIndexColors = Object.freeze({ 1: '#e0302a', 2: '#ffe066', '-1': '#4c6ef5', '-2': '#00a3b4' });
 export const kIndexColorsBeyond = Object.freeze({ positive: '#8c1a6a', negative: '#3a2a8c' });
 
 export const cssHex = (c) => `#${c.toString(16).padStart(6, '0')}`;

@@ -286,6 +286,42 @@ TEST(ExtractQuads, FoldedPatchOnTheCubeGivesAClosedValidMesh) {
   EXPECT_LT(c.maxDistance, 1e-9);
 }
 
+// A map folded over most of a square (every interior vertex right of x = 0.6 thrown about by up to 10
+// grid cells, 5 vertex spacings): the hole's loop is too long to fill, and the few grid quads left
+// lie in a strip. The output must still cover the square — the component remeshed — never 18 quads
+// beside one hole that swallowed the rest (the old rule counted only the faces along the hole's loop,
+// under half of the square's). The covered area is exact either way (a planar square, quads with
+// their vertices on it), so it is compared to 9 up to rounding.
+TEST(ExtractQuads, AMapFoldedOverMostOfTheSurfaceIsRemeshedNotLeftAsAHole) {
+  Mesh mesh = test::flatGrid(30, 3.0);
+  auto geo = computeGeometry(mesh);
+  ASSERT_TRUE(geo.status.ok());
+  SeamlessMap map = planarMap(mesh, 0.03);
+  unsigned seed = 12345;
+  auto next = [&] { seed = seed * 1103515245u + 12345u; return (seed >> 8) % 1000 / 1000.0; };
+  std::size_t thrown = 0;
+  for (auto v : mesh.vertices()) {
+    if (mesh.is_boundary(v) || vertexPosition(mesh, v).x() < 0.6) continue;
+    foldAt(mesh, map, v.idx(), Vec2(20 * (next() - 0.5), 20 * (next() - 0.5)));
+    ++thrown;
+  }
+  ASSERT_GT(thrown, 600u);
+  auto r = extractQuads(mesh, geo.geometry, map);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  for (const auto& p : r.problems) ADD_FAILURE() << p.kind << ": " << p.message;
+  double area = 0;
+  for (const auto& f : r.quads.quads) {
+    const auto& P = r.quads.positions;
+    area += 0.5 * (P[f[2]] - P[f[0]]).cross(P[f[3]] - P[f[1]]).norm();
+  }
+  EXPECT_NEAR(area, 9.0, 1e-9);
+  // Edge-manifold and consistently oriented (checkQuadMesh's distance test is quadratic: too slow for
+  // these 5k quads; every vertex is on the plane z = 0 by construction of both outputs).
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& f : r.quads.quads)
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(++directed[std::make_pair(f[k], f[(k + 1) % 4])], 1);
+}
+
 // Real maps: the smoothest boundary- and feature-aligned cross field of the small meshes, whose
 // maps still fold in places: the output must be valid everywhere, with the repairs reported.
 TEST(ExtractQuads, RealMapsGiveValidMeshes) {
