@@ -1,5 +1,5 @@
 // bench_metric: Table-1-style rows for the metric stage (paper Sec. 5, Table 1).
-//   bench_metric [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg]
+//   bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg]
 //                [--json] [--history] MESH...
 // --json prints one JSON object per mesh (with the closest row of the paper's Table 1 of the same
 // kind of design beside it: curvature, features + sizing, or curves);
@@ -11,13 +11,17 @@
 #include <cstdio>
 #include <ctime>
 #include <cctype>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "core/common/timer.h"
+#include "core/design/parse_design.h"
 #include "core/geometry/geometry.h"
 #include "core/mesh/load_mesh.h"
 #include "core/metric/metric_constraints.h"
@@ -87,13 +91,24 @@ int main(int argc, char** argv) {
   bool history = false, json = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--auto" && i + 1 < argc) {
+    if (a == "--design" && i + 1 < argc) {
+      std::ifstream in(argv[++i], std::ios::binary);
+      std::stringstream text;
+      text << in.rdbuf();
+      mf::DesignResult parsed = mf::parseDesign(text.str());
+      if (!in || !parsed.status.ok()) {
+        std::fprintf(stderr, "bench_metric: bad design %s: %s\n", argv[i], parsed.status.message.c_str());
+        return 2;
+      }
+      design = parsed.design;
+      autoList = "design";
+    } else if (a == "--auto" && i + 1 < argc) {
       const std::string list = argv[++i];
       autoList = list;
-      design.autos.curvature = list.find("curvature") != std::string::npos;
-      design.autos.features = list.find("features") != std::string::npos;
-      design.autos.boundary = list.find("boundary") != std::string::npos;
-      design.autos.feature_sizing = list.find("sizing") != std::string::npos;
+      design.autos.curvature = design.autos.curvature || list.find("curvature") != std::string::npos;
+      design.autos.features = design.autos.features || list.find("features") != std::string::npos;
+      design.autos.boundary = design.autos.boundary || list.find("boundary") != std::string::npos;
+      design.autos.feature_sizing = design.autos.feature_sizing || list.find("sizing") != std::string::npos;
     } else if (a == "--max-iter" && i + 1 < argc) {
       mopt.max_iterations = std::atoi(argv[++i]);
     } else if (a == "--json") {
@@ -106,7 +121,7 @@ int main(int argc, char** argv) {
                            : v == "direct" ? mf::MetricLinearSolver::Direct
                                            : mf::MetricLinearSolver::Auto;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_metric [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--json] [--history] MESH...\n");
+      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--json] [--history] MESH...\n");
       return 0;
     } else {
       paths.push_back(a);
@@ -126,7 +141,14 @@ int main(int argc, char** argv) {
       std::printf("%-22s load failed: %s\n", path.c_str(), lm.status.message.c_str());
       continue;
     }
-    mf::GeometryResult gr = mf::computeGeometry(lm.mesh);
+    // The geometry options the pipeline derives from the design (run_pipeline.cpp), so the
+    // constraints are the CLI's.
+    mf::GeometryOptions gopt;
+    gopt.feature_angle_deg = design.params.feature_angle_deg;
+    gopt.feature_min_length_rel = design.params.feature_min_length_rel;
+    gopt.curvature_tensor = design.autos.curvature;
+    gopt.curvature_radius_rel = design.autos.curvature_radius_rel;
+    mf::GeometryResult gr = mf::computeGeometry(lm.mesh, gopt);
     if (!gr.status.ok()) {
       std::printf("%-22s geometry failed: %s\n", path.c_str(), gr.status.message.c_str());
       continue;
@@ -173,6 +195,7 @@ int main(int argc, char** argv) {
       j["cg_iterations"] = r.cg_iterations;
       j["start_from_linearized"] = r.start_from_linearized;
       j["factorizations"] = r.factorizations;
+      j["cg_iterations_discarded"] = r.cg_iterations_discarded;
       j["profile_cpu_s"] = {{"build", r.time_build_s}, {"assembly", r.time_assembly_s}, {"factor", r.time_factor_s},
                             {"solve", r.time_solve_s}, {"energy", r.time_energy_s}};
       j["paper"] = {{"model", p.model}, {"faces", p.faces}, {"time_s", p.time_s}, {"size_deviation_pct", p.size_dev_pct},
@@ -204,6 +227,7 @@ int main(int argc, char** argv) {
     std::printf("%-22s   cpu %.3f s; profile: build %.3f assembly %.3f factor %.3f (%d) solve %.3f energy %.3f cg %d\n", "", cpuMetric,
                 r.time_build_s, r.time_assembly_s, r.time_factor_s, r.factorizations, r.time_solve_s, r.time_energy_s,
                 r.cg_iterations);
+    std::printf("%-22s   cg iterations discarded (earlier factorization reached the cap): %d\n", "", r.cg_iterations_discarded);
     if (history) {
       std::printf("%-22s   energy history:", "");
       for (double e : r.energy_history) std::printf(" %.6g", e);

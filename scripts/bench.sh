@@ -10,13 +10,15 @@ if [ -d "$M" ]; then
   LOAD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
   FIELD_MESHES=("$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
   METRIC_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj")
-  # skull and igea are left out of the quads bench: with features on, their metric is nonlinear and the
-  # full pipeline takes minutes (skull 257 s); run bench_quads on them by hand.
   QUAD_MESHES=("$M/fandisk.off" "$M/camelhead.off" "$M/bunny.off")
+  # The scans with their Table-1 design (dense curvature, no feature curves: with features igea's metric
+  # is nonlinear on 108 strip terms and takes minutes; see the issue notes).
+  SCAN_QUAD_MESHES=("$M/skull.obj" "$M/igea.obj")
 else
   echo "(../shared/meshes absent: benchmarking the shipped examples only)"
   LOAD_MESHES=(examples/meshes/spot.obj examples/meshes/bob_small.obj)
   FIELD_MESHES=("${LOAD_MESHES[@]}"); METRIC_MESHES=("${LOAD_MESHES[@]}"); QUAD_MESHES=(examples/meshes/bob_small.obj)
+  SCAN_QUAD_MESHES=()
 fi
 B=build/native
 run() { if [ -x "$1" ]; then "$@"; else echo "($1 not built)"; fi; }
@@ -39,6 +41,10 @@ echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESH
 echo "== quadrangulation, full pipeline: native and wasm (node) side by side"
 run $B/bench_quads --targets 5000,20000 "${QUAD_MESHES[@]}" > build/bench/quads_native.jsonl || true
 node --no-experimental-fetch bench/wasm_bench_quads.mjs --targets 5000,20000 "${QUAD_MESHES[@]}" > build/bench/quads_wasm.jsonl || true
+if [ ${#SCAN_QUAD_MESHES[@]} -gt 0 ]; then
+  run $B/bench_quads --targets 5000,20000 --auto curvature,boundary "${SCAN_QUAD_MESHES[@]}" >> build/bench/quads_native.jsonl || true
+  node --no-experimental-fetch bench/wasm_bench_quads.mjs --targets 5000,20000 --auto curvature,boundary "${SCAN_QUAD_MESHES[@]}" >> build/bench/quads_wasm.jsonl || true
+fi
 node bench/compare_quads.mjs build/bench/quads_native.jsonl build/bench/quads_wasm.jsonl
 echo "== field factorisation: Eigen SimplicialLDLT vs our SupernodalCholesky (native, side by side)"
 run $B/bench_cholesky --runs 3 "${FIELD_MESHES[@]}"

@@ -20,6 +20,7 @@ struct DesignParameters {
   double w_a = 1e3;            // field alignment weight (Sec. 4.3)
   int symmetry = 4;            // N of the N-RoSy / N-vector field
   double feature_angle_deg = 45;  // dihedral threshold for feature edges
+  double feature_min_length_rel = 0.05;  // drop feature chains shorter than this × bbox diagonal (0: keep all); = GeometryOptions'
   std::optional<long> target_quads;  // quad density: number of quads, or
   std::optional<double> quad_size;   // target edge length (world units)
 };
@@ -27,6 +28,8 @@ struct DesignParameters {
 struct AutoConstraints {
   bool curvature = false;      // principal-curvature double constraints on every face
   double curvature_ratio_max = 5;   // clamp of |kmax|/|kmin|-derived length ratio
+  double curvature_radius_rel = 0.02;  // curvature tensor over a geodesic ball of this × bbox diagonal (0: one ring; curvature_tensor.h)
+  double curvature_ratio_min = 1.5;    // length ratios up to this are noise, soft-thresholded to 1 (1: keep all; metric_constraints.h)
   bool features = false;       // align to feature curves (A_c with r = κ) and size them (Eq. 4)
   bool boundary = false;       // same for boundary curves
   bool feature_sizing = false; // Eq. 4 lengths along features / boundaries
@@ -84,11 +87,13 @@ struct Design {
 inline bool operator==(const DesignParameters& a, const DesignParameters& b) {
   return a.lambda_star == b.lambda_star && a.omega_c == b.omega_c && a.w_s == b.w_s && a.w_d == b.w_d &&
          a.w_c == b.w_c && a.w_a == b.w_a && a.symmetry == b.symmetry &&
-         a.feature_angle_deg == b.feature_angle_deg && a.target_quads == b.target_quads &&
+         a.feature_angle_deg == b.feature_angle_deg && a.feature_min_length_rel == b.feature_min_length_rel &&
+         a.target_quads == b.target_quads &&
          a.quad_size == b.quad_size;
 }
 inline bool operator==(const AutoConstraints& a, const AutoConstraints& b) {
   return a.curvature == b.curvature && a.curvature_ratio_max == b.curvature_ratio_max &&
+         a.curvature_radius_rel == b.curvature_radius_rel && a.curvature_ratio_min == b.curvature_ratio_min &&
          a.features == b.features && a.boundary == b.boundary && a.feature_sizing == b.feature_sizing &&
          a.epsilon_rel == b.epsilon_rel && a.s_min == b.s_min && a.s_max == b.s_max;
 }

@@ -239,7 +239,7 @@ const json& require(const json& obj, const std::string& path, const char* key) {
 DesignParameters readParameters(const json& v, const std::string& path) {
   expectObject(v, path,
                {"lambda_star", "omega_c", "w_s", "w_d", "w_c", "w_a", "symmetry", "feature_angle_deg",
-                "target_quads", "quad_size"});
+                "feature_min_length_rel", "target_quads", "quad_size"});
   DesignParameters p;
   if (auto* x = find(v, "lambda_star")) p.lambda_star = inRange(*x, join(path, "lambda_star"), 0, false, 1, false);
   if (auto* x = find(v, "omega_c")) p.omega_c = inRange(*x, join(path, "omega_c"), 0, false, 100, true);
@@ -254,6 +254,8 @@ DesignParameters readParameters(const json& v, const std::string& path) {
   }
   if (auto* x = find(v, "feature_angle_deg"))
     p.feature_angle_deg = inRange(*x, join(path, "feature_angle_deg"), 0, true, 180, true);
+  if (auto* x = find(v, "feature_min_length_rel"))
+    p.feature_min_length_rel = inRange(*x, join(path, "feature_min_length_rel"), 0, false, 1, false);
   if (auto* x = find(v, "target_quads")) {
     long n = integer(*x, join(path, "target_quads"));
     if (n <= 0) fail(join(path, "target_quads"), "must be > 0, got " + std::to_string(n));
@@ -267,8 +269,8 @@ DesignParameters readParameters(const json& v, const std::string& path) {
 
 AutoConstraints readAuto(const json& v, const std::string& path) {
   expectObject(v, path,
-               {"curvature", "curvature_ratio_max", "features", "boundary", "feature_sizing", "epsilon_rel",
-                "s_min", "s_max"});
+               {"curvature", "curvature_ratio_max", "curvature_ratio_min", "curvature_radius_rel", "features", "boundary",
+                "feature_sizing", "epsilon_rel", "s_min", "s_max"});
   AutoConstraints a;
   if (auto* x = find(v, "curvature")) a.curvature = boolean(*x, join(path, "curvature"));
   if (auto* x = find(v, "curvature_ratio_max")) {
@@ -276,6 +278,13 @@ AutoConstraints readAuto(const json& v, const std::string& path) {
     if (!(a.curvature_ratio_max >= 1))
       fail(join(path, "curvature_ratio_max"), "must be >= 1, got " + num(a.curvature_ratio_max));
   }
+  if (auto* x = find(v, "curvature_ratio_min")) {
+    a.curvature_ratio_min = number(*x, join(path, "curvature_ratio_min"));
+    if (!(a.curvature_ratio_min >= 1))
+      fail(join(path, "curvature_ratio_min"), "must be >= 1, got " + num(a.curvature_ratio_min));
+  }
+  if (auto* x = find(v, "curvature_radius_rel"))
+    a.curvature_radius_rel = inRange(*x, join(path, "curvature_radius_rel"), 0, false, 1, false);
   if (auto* x = find(v, "features")) a.features = boolean(*x, join(path, "features"));
   if (auto* x = find(v, "boundary")) a.boundary = boolean(*x, join(path, "boundary"));
   if (auto* x = find(v, "feature_sizing")) a.feature_sizing = boolean(*x, join(path, "feature_sizing"));
@@ -576,11 +585,14 @@ std::string designToJson(const Design& d) {
   p["w_a"] = d.params.w_a;
   p["symmetry"] = d.params.symmetry;
   p["feature_angle_deg"] = d.params.feature_angle_deg;
+  p["feature_min_length_rel"] = d.params.feature_min_length_rel;
   if (d.params.target_quads) p["target_quads"] = *d.params.target_quads;
   if (d.params.quad_size) p["quad_size"] = *d.params.quad_size;
   json& a = root["auto"];
   a["curvature"] = d.autos.curvature;
   a["curvature_ratio_max"] = d.autos.curvature_ratio_max;
+  a["curvature_radius_rel"] = d.autos.curvature_radius_rel;
+  a["curvature_ratio_min"] = d.autos.curvature_ratio_min;
   a["features"] = d.autos.features;
   a["boundary"] = d.autos.boundary;
   a["feature_sizing"] = d.autos.feature_sizing;

@@ -2,6 +2,8 @@
 #include "core/geometry/curvature_tensor.h"
 
 #include <Eigen/Eigenvalues>
+#include <array>
+#include <cmath>
 #include <exception>
 #include <string>
 #include <vector>
@@ -14,7 +16,8 @@ CurvatureTensorResult computeCurvatureTensor(const Mesh& mesh, const Geometry& g
   CurvatureTensorResult r;
   try {
     const std::size_t nF = mesh.n_faces(), nE = mesh.n_edges(), nV = mesh.n_vertices();
-    if (geometry.normal.size() != nF || geometry.area.size() != nF || geometry.dihedral.size() != nE ||
+    if (geometry.normal.size() != nF || geometry.area.size() != nF || geometry.centroid.size() != nF ||
+        geometry.dihedral.size() != nE ||
         geometry.boundary.size() != nE) {
       r.status = Status::internal("computeCurvatureTensor: geometry does not match the mesh");
       return r;
@@ -23,6 +26,11 @@ CurvatureTensorResult computeCurvatureTensor(const Mesh& mesh, const Geometry& g
       r.status = Status::invalid("computeCurvatureTensor: rings must be >= 1");
       return r;
     }
+    if (!(options.radius >= 0) || !std::isfinite(options.radius)) {
+      r.status = Status::invalid("computeCurvatureTensor: radius must be finite and >= 0");
+      return r;
+    }
+    const double radius2 = options.radius * options.radius;
 
     // Per face: M_f = ½ Σ_{interior e ⊂ f} β(e)|e| ē ēᵀ.
     std::vector<Mat3> M(nF, Mat3::Zero());
@@ -42,33 +50,72 @@ CurvatureTensorResult computeCurvatureTensor(const Mesh& mesh, const Geometry& g
     }
 
     r.curvature.assign(nF, PrincipalCurvature{});
+    // Flat adjacency (faces' vertices, vertices' faces as CSR): the neighbourhood walks below visit
+    // every face of every ball, so they avoid the circulators.
+    std::vector<std::array<int, 3>> faceVertices(nF);
+    std::vector<int> vfStart(nV + 1, 0), vfFaces;
+    for (auto f : mesh.faces()) {
+      int k = 0;
+      for (auto v : mesh.fv_range(f)) {
+        if (k < 3) faceVertices[f.idx()][k] = v.idx();
+        ++k;
+        ++vfStart[v.idx() + 1];
+      }
+    }
+    for (std::size_t v = 0; v < nV; ++v) vfStart[v + 1] += vfStart[v];
+    vfFaces.resize(vfStart[nV]);
+    {
+      std::vector<int> fill(vfStart.begin(), vfStart.end() - 1);
+      for (std::size_t t = 0; t < nF; ++t)
+        for (int v : faceVertices[t]) vfFaces[fill[v]++] = static_cast<int>(t);
+    }
     std::vector<int> faceStamp(nF, -1), vertexStamp(nV, -1);
     std::vector<int> ring, nextRing, faces;
-    for (auto f : mesh.faces()) {
-      const int t = f.idx();
+    for (std::size_t tt = 0; tt < nF; ++tt) {
+      const int t = static_cast<int>(tt);
       // B: faces within `rings` vertex rings.
       ring.clear();
       faces.clear();
-      for (auto v : mesh.fv_range(f)) {
-        vertexStamp[v.idx()] = t;
-        ring.push_back(v.idx());
+      for (int v : faceVertices[t]) {
+        vertexStamp[v] = t;
+        ring.push_back(v);
       }
       for (int k = 0; k < options.rings; ++k) {
         nextRing.clear();
         for (int vi : ring) {
-          for (auto g : mesh.vf_range(mesh.vertex_handle(vi))) {
-            if (faceStamp[g.idx()] == t) continue;
-            faceStamp[g.idx()] = t;
-            faces.push_back(g.idx());
+          for (int j = vfStart[vi]; j < vfStart[vi + 1]; ++j) {
+            const int g = vfFaces[j];
+            if (faceStamp[g] == t) continue;
+            faceStamp[g] = t;
+            faces.push_back(g);
             if (k + 1 < options.rings)
-              for (auto w : mesh.fv_range(g))
-                if (vertexStamp[w.idx()] != t) {
-                  vertexStamp[w.idx()] = t;
-                  nextRing.push_back(w.idx());
+              for (int w : faceVertices[g])
+                if (vertexStamp[w] != t) {
+                  vertexStamp[w] = t;
+                  nextRing.push_back(w);
                 }
           }
         }
         ring.swap(nextRing);
+      }
+      // The geodesic ball: from every face of B so far, faces sharing a vertex whose centroid is
+      // within `radius` of t's (B stays connected, so it does not jump across a thin gap).
+      if (radius2 > 0) {
+        const Vec3 c = geometry.centroid[t];
+        const int ballStamp = t + static_cast<int>(nF);  // vertices whose faces were tried for this ball
+        for (std::size_t i = 0; i < faces.size(); ++i) {
+          for (int w : faceVertices[faces[i]]) {
+            if (vertexStamp[w] == ballStamp) continue;
+            vertexStamp[w] = ballStamp;
+            for (int j = vfStart[w]; j < vfStart[w + 1]; ++j) {
+              const int g = vfFaces[j];
+              if (faceStamp[g] == t) continue;
+              if ((geometry.centroid[g] - c).squaredNorm() > radius2) continue;
+              faceStamp[g] = t;
+              faces.push_back(g);
+            }
+          }
+        }
       }
       Mat3 T = Mat3::Zero();
       double areaB = 0;

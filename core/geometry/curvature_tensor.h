@@ -6,7 +6,15 @@
 //
 // over the edges e of the mesh, β(e) the signed dihedral angle (Geometry::dihedral, > 0 convex),
 // ē the unit edge direction, B a neighbourhood of the face. We take B = the faces within
-// options.rings vertex rings of face t (rings = 1: the faces sharing a vertex with t) and measure
+// options.rings vertex rings of face t (rings = 1: the faces sharing a vertex with t), grown by
+// every face whose centroid lies within options.radius of t's centroid and that is reached from t
+// through such faces (sharing vertices): a discrete geodesic ball, the neighbourhood the estimator
+// is defined on (Cohen-Steiner & Morvan: B a ball of radius r, error O(r) + O(h/r) for a mesh of
+// edge length h; Alliez et al. 2003 average it over a geodesic disk "of the order of the local
+// sampling" for the same reason). A larger B averages the dihedral noise of a scan: independent
+// per-edge errors σ_β on the ~(r/h)² edges in B leave a tensor error ~σ_β h/r next to the O(r)
+// bias, so the radius trades resolution of the curvature against noise. radius = 0 keeps the
+// fixed ring count (the project's behaviour before the radius existed). We measure
 // |e ∩ B| by splitting each edge's measure half to each of its two faces: face f carries
 // M_f = ½ Σ_{e ⊂ f, interior} β(e)|e| ē ēᵀ, so edges inside B count fully and edges on the rim of B
 // count half; |B| = Σ_{f∈B} |f|. At the boundary the estimate uses what is there: boundary edges
@@ -30,7 +38,8 @@
 namespace mf {
 
 struct CurvatureTensorOptions {
-  int rings = 1;  // neighbourhood B: faces within this many vertex rings of the face (>= 1)
+  int rings = 1;      // neighbourhood B: at least the faces within this many vertex rings of the face (>= 1)
+  double radius = 0;  // and the faces reached through faces whose centroids lie within this distance (world units; 0: rings only)
 };
 
 struct CurvatureTensorResult {
@@ -38,7 +47,7 @@ struct CurvatureTensorResult {
   FaceData<PrincipalCurvature> curvature;  // #F
 };
 
-// `geometry` must hold normal, e1, e2, area, dihedral and boundary for `mesh`.
+// `geometry` must hold normal, e1, e2, area, centroid, dihedral and boundary for `mesh`.
 CurvatureTensorResult computeCurvatureTensor(const Mesh& mesh, const Geometry& geometry,
                                              const CurvatureTensorOptions& options = {});
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <exception>
 #include <limits>
+#include <numeric>
 #include <string>
 
 namespace mf {
@@ -39,6 +40,11 @@ FeatureCurvesResult computeFeatureCurves(const Mesh& mesh, const Geometry& geome
       r.status = Status::internal("computeFeatureCurves: geometry does not match the mesh");
       return r;
     }
+    if (!(options.feature_min_length_rel >= 0 && options.feature_min_length_rel <= 1)) {
+      r.status = Status::invalid("computeFeatureCurves: feature_min_length_rel must be in [0, 1], got " +
+                                 std::to_string(options.feature_min_length_rel));
+      return r;
+    }
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double featureAngle = options.feature_angle_deg * kPi / 180;
     const double cornerAngle = options.corner_angle_deg * kPi / 180;
@@ -49,6 +55,33 @@ FeatureCurvesResult computeFeatureCurves(const Mesh& mesh, const Geometry& geome
       const int i = e.idx();
       if (!geometry.boundary[i] && options.detect_features && std::abs(geometry.dihedral[i]) > featureAngle)
         r.feature[i] = true;
+    }
+
+    // Short chains: a connected set of feature edges (sharing vertices; boundary edges take no part)
+    // whose total length is below feature_min_length_rel · bboxDiagonal is not a feature.
+    if (options.feature_min_length_rel > 0) {
+      const double minLength = options.feature_min_length_rel * geometry.bboxDiagonal;
+      std::vector<int> parent(nV);
+      std::iota(parent.begin(), parent.end(), 0);
+      auto root = [&](int v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+      };
+      for (auto e : mesh.edges())
+        if (r.feature[e.idx()]) {
+          const auto h = mesh.halfedge_handle(e, 0);
+          const int a = root(mesh.from_vertex_handle(h).idx()), b = root(mesh.to_vertex_handle(h).idx());
+          if (a != b) parent[a] = b;
+        }
+      std::vector<double> chainLength(nV, 0);
+      for (auto e : mesh.edges())
+        if (r.feature[e.idx()]) chainLength[root(mesh.from_vertex_handle(mesh.halfedge_handle(e, 0)).idx())] += geometry.length[e.idx()];
+      for (auto e : mesh.edges())
+        if (r.feature[e.idx()] && chainLength[root(mesh.from_vertex_handle(mesh.halfedge_handle(e, 0)).idx())] < minLength)
+          r.feature[e.idx()] = false;
+    }
+    for (auto e : mesh.edges()) {
+      const int i = e.idx();
       onCurve[i] = geometry.boundary[i] || r.feature[i];
     }
 

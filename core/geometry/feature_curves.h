@@ -7,7 +7,19 @@
 //
 // Discretization.
 //  * Curve edges: boundary edges, plus (options.detect_features) interior edges with
-//    |dihedral| > feature_angle_deg.
+//    |dihedral| > feature_angle_deg that belong to a long enough chain: the feature edges are
+//    grouped into connected components (edges sharing a vertex; boundary edges take no part), and
+//    a component whose total length is below feature_min_length_rel · bboxDiagonal is dropped.
+//    Why: on a scan the dihedral test fires on noise, in short isolated fragments (skull: 170
+//    components, 161 of them 1–3 edges long, the longest 3.8 % of the diagonal; igea: the longest
+//    7 %), while a real crease is a long chain (cube: one component of 12 edges, 6.9 diagonals;
+//    fandisk: one of 695 edges, 9 diagonals). The fragments would become curve constraints (A_c)
+//    and cut the smoothness energy, and pin quad iso-lines. The default 0.05 (a chain must run a
+//    twentieth of the model) keeps every feature of cube and fandisk and drops every skull
+//    fragment; 0 keeps every sharp edge (the project's behaviour before the option). The price:
+//    a real crease that the dihedral test sees only in short pieces (the softened rims of
+//    rockerarm's pins, dashes of 1–5 edges at 45°) is dropped with the noise; lower the
+//    feature angle or the option to keep it.
 //  * Corners: vertices where a number ≠ 2 of curve edges meet, or where the two curve edges turn
 //    by more than corner_angle_deg in space (turn = π − angle between the two edges at the vertex).
 //  * Curves: maximal chains of curve edges between corners; a chain without corner is a closed loop

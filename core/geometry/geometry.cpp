@@ -173,7 +173,9 @@ GeometryResult computeGeometry(const Mesh& mesh, const GeometryOptions& options)
     g.curves = std::move(fc.curves);
 
     if (options.curvature_tensor) {
-      CurvatureTensorResult ct = computeCurvatureTensor(mesh, g);
+      CurvatureTensorOptions cto;
+      cto.radius = options.curvature_radius_rel * g.bboxDiagonal;
+      CurvatureTensorResult ct = computeCurvatureTensor(mesh, g, cto);
       if (!ct.status.ok()) {
         result.status = ct.status;
         return result;

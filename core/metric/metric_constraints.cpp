@@ -401,6 +401,9 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
     // ---- automatic principal-curvature double constraints ----
     if (A.curvature) {
       if (!(A.curvature_ratio_max >= 1)) return bad("autos.curvature_ratio_max: must be >= 1");
+      if (!(A.curvature_ratio_min >= 1) || !std::isfinite(A.curvature_ratio_min))
+        return bad("autos.curvature_ratio_min: must be a finite number >= 1");
+      const double lnRatioMin = std::log(A.curvature_ratio_min);
       if (static_cast<int>(geometry.curvature.size()) != nF) return bad("autos.curvature: geometry has no curvature");
       for (int t = 0; t < nF; ++t) {
         if (full.count(t)) continue;  // user request wins
@@ -410,6 +413,17 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
         double lmin = lengthOf(pc.kmin), lmax = lengthOf(pc.kmax);  // along dmin / dmax
         const double big = std::max(lmin, lmax), small = std::min(lmin, lmax);
         if (big > A.curvature_ratio_max * small) (lmin > lmax ? lmin : lmax) = A.curvature_ratio_max * small;
+        if (lnRatioMin > 0) {
+          // Soft threshold of the anisotropy ρ = ln(l_big / l_small) at the same area (l_min·l_max kept),
+          // rescaled so that the cap ρ_max = ln curvature_ratio_max stays where it is (see the header).
+          const double rho = std::abs(std::log(lmax / lmin)), lnRatioMax = std::log(A.curvature_ratio_max);
+          const double shrunk = lnRatioMax > lnRatioMin
+                                    ? lnRatioMax * std::max(0.0, rho - lnRatioMin) / (lnRatioMax - lnRatioMin)
+                                    : 0.0;
+          const double lGeo = std::sqrt(lmin * lmax), half = 0.5 * (lmax >= lmin ? shrunk : -shrunk);
+          lmax = lGeo * std::exp(half);
+          lmin = lGeo * std::exp(-half);
+        }
         const Vec2 d1 = pc.dmin.normalized(), d2 = rot90(d1);  // orthonormal by construction
         LogTarget lt;
         const auto L = frameLogTarget(d1, lmin, d2, lmax, 0, &lt.F);

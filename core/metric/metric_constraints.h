@@ -22,7 +22,27 @@
 //   autos.curvature                         → double constraint on every face without a user one:
 //                                             F = (l_min dmin, l_max dmax), l_i = 1/|k_i| clamped
 //                                             to [s_min, s_max], then l_big/l_small ≤ curvature_ratio_max
-//                                             (the larger length is shortened)
+//                                             (the larger length is shortened), then the ratio's
+//                                             soft threshold: ρ = ln(l_big/l_small) ≤ ρ_max =
+//                                             ln curvature_ratio_max becomes
+//                                             ρ_max·max(0, ρ − ρ₀)/(ρ_max − ρ₀), ρ₀ = ln
+//                                             curvature_ratio_min, at the same area l_min·l_max
+//                                             (0 when ρ₀ ≥ ρ_max). Why: a scan's noise makes every estimated
+//                                             curvature tensor anisotropic by an amount of the
+//                                             order of the noise (a noisy sphere gives ρ ≈ 0.3–1.4
+//                                             where the truth is 0), with directions that are noise
+//                                             too; shrinking ρ toward 0 by a fixed amount (soft
+//                                             thresholding, Donoho & Johnstone 1994) turns those
+//                                             constraints into pure sizes (Eq. 2-like, no
+//                                             direction) and keeps clear anisotropy (cylinders,
+//                                             ridges at the cap ρ_max stay exactly there), with no
+//                                             jump at the threshold. Default 1.5: on a noisy
+//                                             sphere (tests/core/pipeline/auto_noise_test.cpp)
+//                                             it takes the field from 186 singularities to the 8
+//                                             a sphere needs. curvature_ratio_min = 1 keeps every
+//                                             ratio (the behaviour before it).
+//                                             The tensor itself is averaged over a geodesic ball
+//                                             (autos.curvature_radius_rel, curvature_tensor.h).
 //   CurvePrimitive (points, rate, length)   → A_c on the faces holding its points (see below)
 //
 // User curves: the points are expected one per face the curve crosses, in order (the web tool

@@ -47,7 +47,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // cap 6 → 22 factorizations + 225 CG iterations, 8.4 s CPU; 12 → 19 + 383, 10.8 s; 24 → 15 + 657,
 // 12.4 s). Fixed (not timed) so results are reproducible.
 constexpr double kInexactTol = 1e-3;
-constexpr int kFrozenCgIterations = 8;
+// kFrozenCgIterations (the header) is that cap.
+// kFrozenProbeInterval: see the header.
 // Energy at which the residuals are at rounding level of the log-metric (|r| ~ 1e-14): stop.
 constexpr double kEnergyFloor = 1e-28;
 // Step of the central differences of the analytic residual gradients giving r ∇²r of the nonlinear
@@ -206,9 +207,15 @@ class Problem {
   Evaluated evaluate(const NonlinearTerm& term, const VecX& x) const;
   Evaluated evaluateAt(const NonlinearTerm& term, const Vec3d& y0, const Vec3d& y1) const;
 
-  // Newton system of E/2 at x, rhs = Jᵀr: H = JᵀJ (Gauss–Newton) plus, with secondOrder, the
-  // nonlinear residuals' Σ r ∇²r (½ ∇²E exactly, up to the difference step). Pattern fixed.
-  void normalEquations(const VecX& x, SpMat& H, SpMat& Hproj, VecX& Jtr, bool secondOrder) const;
+  // Newton system of E/2 at x, rhs = Jᵀr: H = JᵀJ (Gauss–Newton) plus the nonlinear residuals'
+  // Σ r ∇²r (½ ∇²E exactly, up to the difference step), and Hproj, the same with each term's block
+  // projected onto the PSD cone. Both on the fixed pattern of Hlin ∪ the nonlinear blocks ∪ the
+  // diagonal (built once in build()): the first call gives H and Hproj that pattern, later calls only
+  // overwrite their values (a copy of Hlin's plus the terms' blocks added at precomputed slots; no
+  // triplet sort, no sparse sum: fandisk, features + sizing, 0.69 → 0.31 s CPU over 16 iterations).
+  void normalEquations(const VecX& x, SpMat& H, SpMat& Hproj, VecX& Jtr) const;
+  // M's values := A's values + shift on the diagonal (M, A on the fixed pattern).
+  void shiftedCopy(const SpMat& A, double shift, SpMat& M) const;
   // Jᵀr of all residuals (½ ∇E).
   void gradientHalf(const VecX& x, VecX& Jtr) const;
   // Jᵀr of the linear residuals alone (½ their gradient).
@@ -233,7 +240,15 @@ class Problem {
   VecXC bz_, AzHb_;
   SpMat Hm_;
   SpMatC Hz_;
-  SpMat Hlin_;  // the full 3#F real AᵀA (only when there are nonlinear terms)
+  // The full 3#F real AᵀA (only when there are nonlinear terms) on the union pattern with the
+  // nonlinear terms' blocks and the diagonal (explicit zeros where only a nonlinear term sits);
+  // slots_[36 k + 6 a + b]: position in its value array of entry (col(a), col(b)) of term k's block;
+  // diagSlot_[i]: position of (i, i).
+  SpMat Hpattern_;
+  std::vector<int> slots_, diagSlot_;
+  // The term's Newton block of ½r² (g gᵀ + r ∇²r, B) and its PSD projection (Bp); nv = 3 or 6.
+  void termBlocks(const NonlinearTerm& t, const VecX& x, Evaluated& ev, int& nv, Eigen::Matrix<double, 6, 6>& B,
+                  Eigen::Matrix<double, 6, 6>& Bp) const;
   // Linear residuals at x (split).
   void linearResiduals(const VecX& x, VecX& rm, VecXC& rz) const;
   std::vector<NonlinearTerm> nl_;
@@ -402,8 +417,31 @@ Status Problem::build() {
         trip.emplace_back(3 * i + 1, 3 * j + 2, -be);
       }
     }
-    Hlin_.resize(3 * nF_, 3 * nF_);
-    Hlin_.setFromTriplets(trip.begin(), trip.end());
+    // Union pattern: Hlin's entries, every nonlinear term's block (explicit zeros), the diagonal.
+    for (const auto& t : nl_) {
+      const int nv = t.faces[1] >= 0 ? 6 : 3;
+      for (int a = 0; a < nv; ++a)
+        for (int b = 0; b < nv; ++b) trip.emplace_back(3 * t.faces[a / 3] + a % 3, 3 * t.faces[b / 3] + b % 3, 0.0);
+    }
+    for (int i = 0; i < 3 * nF_; ++i) trip.emplace_back(i, i, 0.0);
+    Hpattern_.resize(3 * nF_, 3 * nF_);
+    Hpattern_.setFromTriplets(trip.begin(), trip.end());
+    Hpattern_.makeCompressed();
+    auto slot = [&](int row, int col) {
+      const int* first = Hpattern_.innerIndexPtr() + Hpattern_.outerIndexPtr()[col];
+      const int* last = Hpattern_.innerIndexPtr() + Hpattern_.outerIndexPtr()[col + 1];
+      return static_cast<int>(std::lower_bound(first, last, row) - Hpattern_.innerIndexPtr());
+    };
+    slots_.assign(36 * nl_.size(), -1);
+    for (size_t k = 0; k < nl_.size(); ++k) {
+      const NonlinearTerm& t = nl_[k];
+      const int nv = t.faces[1] >= 0 ? 6 : 3;
+      for (int a = 0; a < nv; ++a)
+        for (int b = 0; b < nv; ++b)
+          slots_[36 * k + 6 * a + b] = slot(3 * t.faces[a / 3] + a % 3, 3 * t.faces[b / 3] + b % 3);
+    }
+    diagSlot_.resize(3 * nF_);
+    for (int i = 0; i < 3 * nF_; ++i) diagSlot_[i] = slot(i, i);
   }
   return Status::success();
 }
@@ -531,60 +569,69 @@ void Problem::gradientHalf(const VecX& x, VecX& Jtr) const {
   }
 }
 
-void Problem::normalEquations(const VecX& x, SpMat& H, SpMat& Hproj, VecX& Jtr, bool secondOrder) const {
-  linearGradient(x, Jtr);
-  std::vector<Triplet> trip, tripP;
-  trip.reserve(nl_.size() * 36);
-  if (secondOrder) tripP.reserve(nl_.size() * 36);
+void Problem::termBlocks(const NonlinearTerm& t, const VecX& x, Evaluated& ev, int& nv, Eigen::Matrix<double, 6, 6>& B,
+                         Eigen::Matrix<double, 6, 6>& Bp) const {
+  ev = evaluate(t, x);
+  nv = t.faces[1] >= 0 ? 6 : 3;
   double S[6][6];
-  for (const auto& t : nl_) {
-    const Evaluated ev = evaluate(t, x);
-    const int nv = t.faces[1] >= 0 ? 6 : 3;
-    auto col = [&](int k) { return 3 * t.faces[k / 3] + k % 3; };
-    for (int k = 0; k < nv; ++k)
-      for (int l = 0; l < nv; ++l) S[k][l] = 0;
-    if (secondOrder && ev.r != 0) {
-      // r ∇²r by central differences of the analytic gradient (step kHessianStep, error O(h²)).
-      const Vec3d y0 = x.segment<3>(3 * t.faces[0]);
-      const Vec3d y1 = nv == 6 ? Vec3d(x.segment<3>(3 * t.faces[1])) : Vec3d::Zero();
-      for (int l = 0; l < nv; ++l) {
-        Vec3d a0 = y0, a1 = y1, b0 = y0, b1 = y1;
-        (l < 3 ? a0 : a1)[l % 3] += kHessianStep;
-        (l < 3 ? b0 : b1)[l % 3] -= kHessianStep;
-        const Evaluated ep = evaluateAt(t, a0, a1), em = evaluateAt(t, b0, b1);
-        for (int k = 0; k < nv; ++k) S[k][l] = ev.r * (ep.grad[k] - em.grad[k]) / (2 * kHessianStep);
-      }
+  for (int k = 0; k < nv; ++k)
+    for (int l = 0; l < nv; ++l) S[k][l] = 0;
+  if (ev.r != 0) {
+    // r ∇²r by central differences of the analytic gradient (step kHessianStep, error O(h²)).
+    const Vec3d y0 = x.segment<3>(3 * t.faces[0]);
+    const Vec3d y1 = nv == 6 ? Vec3d(x.segment<3>(3 * t.faces[1])) : Vec3d::Zero();
+    for (int l = 0; l < nv; ++l) {
+      Vec3d a0 = y0, a1 = y1, b0 = y0, b1 = y1;
+      (l < 3 ? a0 : a1)[l % 3] += kHessianStep;
+      (l < 3 ? b0 : b1)[l % 3] -= kHessianStep;
+      const Evaluated ep = evaluateAt(t, a0, a1), em = evaluateAt(t, b0, b1);
+      for (int k = 0; k < nv; ++k) S[k][l] = ev.r * (ep.grad[k] - em.grad[k]) / (2 * kHessianStep);
     }
-    // The term's Hessian of ½r², g gᵀ + r ∇²r, projected onto the positive semidefinite cone
-    // (eigenvalues clamped at 0): the sum with the positive definite linear part then is positive
-    // definite without a global damping shift (which would also damp the smooth long-range modes that
-    // carry the sizes into the interior); where every term is convex it is Newton's exact Hessian.
-    Eigen::Matrix<double, 6, 6> B;
-    for (int k = 0; k < nv; ++k)
-      for (int l = 0; l < nv; ++l) B(k, l) = ev.grad[k] * ev.grad[l] + 0.5 * (S[k][l] + S[l][k]);
-    Eigen::Matrix<double, 6, 6> Bp = B;
-    if (secondOrder) {
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(B.topLeftCorner(nv, nv));
-      if (es.info() == Eigen::Success && es.eigenvalues()[0] < 0) {
-        const Eigen::VectorXd lam = es.eigenvalues().cwiseMax(0.0);
-        Bp.topLeftCorner(nv, nv) = es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
-      }
-    }
+  }
+  // The term's Hessian of ½r², g gᵀ + r ∇²r, projected onto the positive semidefinite cone
+  // (eigenvalues clamped at 0): the sum with the positive definite linear part then is positive
+  // definite without a global damping shift (which would also damp the smooth long-range modes that
+  // carry the sizes into the interior); where every term is convex it is Newton's exact Hessian.
+  for (int k = 0; k < nv; ++k)
+    for (int l = 0; l < nv; ++l) B(k, l) = ev.grad[k] * ev.grad[l] + 0.5 * (S[k][l] + S[l][k]);
+  Bp = B;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(B.topLeftCorner(nv, nv));
+  if (es.info() == Eigen::Success && es.eigenvalues()[0] < 0) {
+    const Eigen::VectorXd lam = es.eigenvalues().cwiseMax(0.0);
+    Bp.topLeftCorner(nv, nv) = es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
+  }
+}
+
+void Problem::normalEquations(const VecX& x, SpMat& H, SpMat& Hproj, VecX& Jtr) const {
+  linearGradient(x, Jtr);
+  const Eigen::Index nnz = Hpattern_.nonZeros();
+  if (H.nonZeros() != nnz || H.rows() != Hpattern_.rows()) H = Hpattern_;
+  else std::copy(Hpattern_.valuePtr(), Hpattern_.valuePtr() + nnz, H.valuePtr());
+  if (Hproj.nonZeros() != nnz || Hproj.rows() != Hpattern_.rows()) Hproj = Hpattern_;
+  else std::copy(Hpattern_.valuePtr(), Hpattern_.valuePtr() + nnz, Hproj.valuePtr());
+  double* vH = H.valuePtr();
+  double* vP = Hproj.valuePtr();
+  Eigen::Matrix<double, 6, 6> B, Bp;
+  for (size_t i = 0; i < nl_.size(); ++i) {
+    const NonlinearTerm& t = nl_[i];
+    Evaluated ev;
+    int nv = 0;
+    termBlocks(t, x, ev, nv, B, Bp);
+    const int* sl = &slots_[36 * i];
     for (int k = 0; k < nv; ++k) {
-      Jtr[col(k)] += ev.grad[k] * ev.r;
+      Jtr[3 * t.faces[k / 3] + k % 3] += ev.grad[k] * ev.r;
       for (int l = 0; l < nv; ++l) {
-        trip.emplace_back(col(k), col(l), B(k, l));
-        if (secondOrder) tripP.emplace_back(col(k), col(l), Bp(k, l));
+        vH[sl[6 * k + l]] += B(k, l);
+        vP[sl[6 * k + l]] += Bp(k, l);
       }
     }
   }
-  SpMat Hnl(3 * nF_, 3 * nF_);
-  Hnl.setFromTriplets(trip.begin(), trip.end());  // same positions every call: fixed pattern
-  H = Hlin_ + Hnl;
-  if (secondOrder) {
-    Hnl.setFromTriplets(tripP.begin(), tripP.end());
-    Hproj = Hlin_ + Hnl;
-  }
+}
+
+void Problem::shiftedCopy(const SpMat& A, double shift, SpMat& M) const {
+  if (M.nonZeros() != A.nonZeros() || M.rows() != A.rows()) M = A;
+  else std::copy(A.valuePtr(), A.valuePtr() + A.nonZeros(), M.valuePtr());
+  for (int s : diagSlot_) M.valuePtr()[s] += shift;
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -814,8 +861,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       return res;
     }
 
-    SpMat H, Hproj, I(3 * nF, 3 * nF);
-    I.setIdentity();
+    SpMat H, Hproj, Mbuf, MpBuf;
     VecX Jtr;
     // Supernodal Cholesky of the 3#F Newton system (its 3×3 face blocks make wide supernodes); it
     // refuses a matrix that is not positive definite, which raises the damping.
@@ -1042,10 +1088,15 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
     }
 
     double mu = options.initial_damping;
+    int frozenFails = 0, frozenSkipUntil = 0;  // consecutive failed tries of an earlier factorization
     double g0 = -1, relDec = std::numeric_limits<double>::infinity();
     std::string why = "iteration limit reached";
     for (int it = 1; it <= options.max_iterations; ++it) {
-      { CpuTimer ta; pb.normalEquations(x, H, Hproj, Jtr, true); res.time_assembly_s += ta.seconds(); }
+      {
+        CpuTimer ta;
+        pb.normalEquations(x, H, Hproj, Jtr);
+        res.time_assembly_s += ta.seconds();
+      }
       const double gradNorm = 2 * Jtr.norm();  // ∇E = 2 Jᵀr
       if (!std::isfinite(gradNorm)) {
         why = "non-finite gradient";
@@ -1063,8 +1114,14 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       double En = E, pred = 0;
       VecX xn;
       for (int tries = 0; tries < 12 && !accepted; ++tries) {
-        const SpMat damp = (mu * pb.meanDiag_) * I;
-        const SpMat M = H + damp;
+        // M = H + μ·diag and Mp = Hproj + μ·diag (in place on the fixed pattern).
+        {
+          CpuTimer ta;
+          pb.shiftedCopy(H, mu * pb.meanDiag_, Mbuf);
+          pb.shiftedCopy(Hproj, mu * pb.meanDiag_, MpBuf);
+          res.time_assembly_s += ta.seconds();
+        }
+        const SpMat& M = Mbuf;
         VecX dx;
         // Newton–CG on Newton's matrix, preconditioned by the last factorization of the projected
         // matrix; a fresh one (of this iteration's projected matrix) when that does not converge
@@ -1075,9 +1132,18 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         // rockerarm and camelhead with curvature + features crept for 50 iterations on such steps),
         // while the projected step is a full descent step of a convex model.
         bool fresh = false, projected = false;
-        int outcome = ldlt.factorized() ? truncatedPcg(M, Jtr, dx, res) : 0;
+        // The earlier factorization is tried first unless it failed (reached the CG cap) at its last
+        // two tries: then only every kFrozenProbeInterval-th iteration probes it again (see there).
+        const bool probe = ldlt.factorized() && (tries > 0 || it >= frozenSkipUntil);
+        const int cgBeforeProbe = res.cg_iterations;
+        int outcome = probe ? truncatedPcg(M, Jtr, dx, res) : 0;
+        if (probe && outcome == 0) res.cg_iterations_discarded += res.cg_iterations - cgBeforeProbe;
+        if (probe && tries == 0) {
+          if (outcome != 0) frozenFails = 0;
+          else if (++frozenFails >= 2) frozenSkipUntil = it + kFrozenProbeInterval;
+        }
         if (outcome == 0) {
-          if (!factor(Hproj + damp)) {
+          if (!factor(MpBuf)) {
             mu = std::max(10 * mu, 1e-12);
             continue;
           }
@@ -1086,7 +1152,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         }
         if (outcome == 1) {
           projected = true;
-          const SpMat Mp = Hproj + damp;
+          const SpMat& Mp = MpBuf;
           // With an earlier iteration's factorization CG may reach its cap; its iterate on the positive
           // definite Mp is still a descent direction (an inexact projected step), and keeping it
           // instead of refactorizing cost fewer factorizations for a few more iterations (rockerarm,

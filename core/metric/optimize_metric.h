@@ -36,7 +36,9 @@
 //    that the smoothness keeps from being met). Each term's block of ½∇²r² is also projected onto
 //    the positive semidefinite cone; that projected matrix (always positive definite) is factorized
 //    by SupernodalCholesky and preconditions truncated CG (Steihaug) on Newton's own, possibly
-//    indefinite, matrix; the factorization is reused while CG converges within a few iterations.
+//    indefinite, matrix; the factorization is reused while CG converges within a few iterations
+//    (one that failed so at two consecutive iterations is then probed only every few iterations).
+//    H and Hproj are assembled on a pattern fixed in advance (values copied and added in place).
 //    Where CG meets negative curvature the step is the projected Newton step instead (same
 //    preconditioned CG on the projected matrix, which converges): a truncated Newton–CG iterate
 //    there made curvature + features designs creep for 50 iterations. Levenberg–Marquardt damping μ
@@ -66,6 +68,17 @@ constexpr double kGaugeWeight = 1e-12;
 // eigenvalue is the data weight), Jacobi-preconditioned CG solves them.
 constexpr int kDirectMaxFaces = 15000;
 constexpr double kConjugateGradientMinDataArea = 0.5;
+// Newton iterations: CG iterations allowed on an earlier iteration's factorization (as preconditioner)
+// before a fresh one is made (the measurements are in optimize_metric.cpp).
+constexpr int kFrozenCgIterations = 8;
+// A factorization that failed to precondition (CG reached kFrozenCgIterations) at two consecutive
+// iterations is skipped (the fresh one is made at once) and probed again only every this many
+// iterations: on fandisk (features + sizing) and Fig. 8's design the previous iteration's
+// factorization failed at almost every iteration, so each probe cost 8 wasted CG iterations (about half
+// a factorization): CG 228 → 148 and 558 → 396 there, the same iterates. Where it usually works
+// (camelhead, spot with curvature + features + boundary) nothing changes; on bunny and rockerarm it
+// engages a few times: 2 more factorizations, fewer CG iterations, a slightly lower final energy.
+constexpr int kFrozenProbeInterval = 4;
 
 enum class MetricLinearSolver {
   Auto,               // see kDirectMaxFaces
@@ -117,6 +130,9 @@ struct MetricResult {
   // diagnostics), and how many factorizations / CG iterations were done.
   double time_build_s = 0, time_assembly_s = 0, time_factor_s = 0, time_solve_s = 0, time_energy_s = 0;
   int factorizations = 0, cg_iterations = 0;
+  // CG iterations preconditioned by an earlier iteration's factorization that reached the cap and were
+  // thrown away for a fresh factorization (included in cg_iterations).
+  int cg_iterations_discarded = 0;
   bool start_from_linearized = false;  // Newton started from the split linear start (see the header)
   bool cg_fallback = false;       // CG reached cg_max_iterations and the direct solve was used
 };

@@ -47,7 +47,9 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
     Timer tGeometry;
     GeometryOptions geometryOptions;
     geometryOptions.feature_angle_deg = design.params.feature_angle_deg;
+    geometryOptions.feature_min_length_rel = design.params.feature_min_length_rel;
     geometryOptions.curvature_tensor = design.autos.curvature;   // 0.3–0.5 s on igea, read by nothing else
+    geometryOptions.curvature_radius_rel = design.autos.curvature_radius_rel;
     GeometryResult geometry = computeGeometry(mesh, geometryOptions);
     timings["geometry"] = tGeometry.seconds();
     if (!geometry.status.ok()) return finish(geometry.status);

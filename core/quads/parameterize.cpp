@@ -368,6 +368,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   }
 
   // Eliminate the seams and iso-lines: x = P y.
+  Timer tEliminate;
   Eliminator elim(integer);
   for (const Row& r : constraints) elim.add(r);
   constraints.clear();
@@ -389,6 +390,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     }
     P.setFromTriplets(pt.begin(), pt.end());
   }
+  result.eliminateSeconds = tEliminate.seconds();
   auto xValue = [&](int i, const Eigen::VectorXd& y) {
     if (yOf[i] >= 0) return y[yOf[i]];
     double v = 0;
@@ -442,6 +444,51 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   SpMat K;
   Eigen::VectorXd b;
   double meanDiag = 0;
+  // Face t's part of Eq. 9 in x: for each coordinate a, Σ_{c,d} w_t H_t[c][d] x_{c,a} x_{d,a} with
+  // H_t[c][d] = ∇φ_c·∇φ_d, and the linear term w_t Σ_c (∇φ_c · row a of the target) x_{c,a}. K = Pᵀ H P
+  // and b = Pᵀ rhs are linear in the stiffness s_t, so a change of a few faces' stiffness (the
+  // stiffening rounds) is added face by face (Pᵀ_t H_t P_t over those faces' P rows) into K's fixed
+  // pattern instead of forming the sparse triple product again (ParameterizeOptions::incremental_assembly).
+  using RowMajorSpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+  std::vector<double> assembledStiffness;  // the s_t that K and b hold
+  RowMajorSpMat Prow;                      // P by rows, for the face updates
+  auto facePart = [&](int t, Eigen::Matrix3d& Ht, std::array<Vec2, 3>& rt) {
+    const auto& grad = grads[t];
+    Mat2 target = cut.frame[t].inverse() / h;
+    for (int c = 0; c < 3; ++c) {
+      for (int d = 0; d < 3; ++d) Ht(c, d) = grad[c].dot(grad[d]);
+      for (int a = 0; a < 2; ++a) rt[c][a] = grad[c].dot(target.row(a).transpose());
+    }
+  };
+  // Adds `delta` (a change of w_t = |t| s_t) times face t's part to K and b; false when K's pattern
+  // lacks an entry (it cannot, P's rows of one face couple in PᵀHP; checked all the same).
+  auto addFace = [&](int t, double delta) -> bool {
+    Eigen::Matrix3d Ht;
+    std::array<Vec2, 3> rt;
+    facePart(t, Ht, rt);
+    const RowMajorSpMat& Pr = Prow;
+    for (int a = 0; a < 2; ++a)
+      for (int c = 0; c < 3; ++c) {
+        const int i = uvar(t, c, a);
+        for (RowMajorSpMat::InnerIterator pi(Pr, i); pi; ++pi) {
+          b[pi.col()] += delta * rt[c][a] * pi.value();
+          for (int d = 0; d < 3; ++d) {
+            const int j = uvar(t, d, a);
+            const double hcd = delta * Ht(c, d) * pi.value();
+            for (RowMajorSpMat::InnerIterator pj(Pr, j); pj; ++pj) {
+              // K(pi.col(), pj.col()) += hcd · P(j, pj.col()): look the entry up in column pj.col().
+              const int col = static_cast<int>(pj.col()), row = static_cast<int>(pi.col());
+              const int* begin = K.innerIndexPtr() + K.outerIndexPtr()[col];
+              const int* end = K.innerIndexPtr() + K.outerIndexPtr()[col + 1];
+              const int* at = std::lower_bound(begin, end, row);
+              if (at == end || *at != row) return false;
+              K.valuePtr()[at - K.innerIndexPtr()] += hcd * pj.value();
+            }
+          }
+        }
+      }
+    return true;
+  };
   auto assemble = [&]() -> bool {
     Timer tAssemble;
     struct AddTime {
@@ -449,20 +496,31 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       double& into;
       ~AddTime() { into += t.seconds(); }
     } addAssemble{tAssemble, result.assembleSeconds};
+    if (options.incremental_assembly && !assembledStiffness.empty()) {
+      bool ok = true;
+      for (int t = 0; t < nF && ok; ++t)
+        if (stiffness[t] != assembledStiffness[t])
+          ok = addFace(t, geometry.area[t] * (stiffness[t] - assembledStiffness[t]));
+      if (ok) {
+        assembledStiffness = stiffness;
+        return true;
+      }
+      assembledStiffness.clear();  // a missing entry (never seen): assemble from scratch below
+    }
     std::vector<Triplet> ht;
-    ht.reserve(static_cast<std::size_t>(36) * nF + gaugeVars.size());
+    ht.reserve(static_cast<std::size_t>(18) * nF + gaugeVars.size());
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nXw);
     for (int t = 0; t < nF; ++t) {
-      const auto& grad = grads[t];
-      Mat2 target = cut.frame[t].inverse() / h;
+      Eigen::Matrix3d Ht;
+      std::array<Vec2, 3> rt;
+      facePart(t, Ht, rt);
       double w = geometry.area[t] * stiffness[t];
       for (int a = 0; a < 2; ++a)
-        for (int bb = 0; bb < 2; ++bb)
-          for (int c = 0; c < 3; ++c) {  // residual = Σ_c grad[c][b] · u_c[a] − target(a, b)
-            int i = uvar(t, c, a);
-            rhs[i] += w * grad[c][bb] * target(a, bb);
-            for (int d = 0; d < 3; ++d) ht.emplace_back(i, uvar(t, d, a), w * grad[c][bb] * grad[d][bb]);
-          }
+        for (int c = 0; c < 3; ++c) {  // residual = Σ_c grad[c][b] · u_c[a] − target(a, b)
+          int i = uvar(t, c, a);
+          rhs[i] += w * rt[c][a];
+          for (int d = 0; d < 3; ++d) ht.emplace_back(i, uvar(t, d, a), w * Ht(c, d));
+        }
     }
     if (meanDiag == 0) {
       double s = 0;
@@ -478,6 +536,10 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     K = PtH * P;
     K.makeCompressed();
     b = P.transpose() * rhs;
+    if (options.incremental_assembly) {
+      if (Prow.rows() == 0) Prow = RowMajorSpMat(P);
+      assembledStiffness = stiffness;
+    }
     return true;
   };
   if (!assemble()) {
@@ -489,7 +551,9 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   // diagonal (values zeroed, pattern kept, so the symbolic analysis is done once).
   std::vector<char> fixed(nY, 0);
   Eigen::VectorXd y = Eigen::VectorXd::Zero(nY);
-  SupernodalCholesky<double> chol;
+  CholeskyOptions cholOptions;
+  cholOptions.threads = std::max(1, options.threads);
+  SupernodalCholesky<double> chol(cholOptions);
   std::vector<int> analyzedOuter, analyzedInner;
   // Pending roundings since the last factorization: q_j, the constrained response w_j to fixing
   // q_j (w_j = M_{j−1} e_{q_j} with M_j the inverse restricted by the j first fixings), w_j[q_j].
@@ -522,7 +586,10 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     std::vector<int> outer(A.outerIndexPtr(), A.outerIndexPtr() + nY + 1),
         inner(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
     if (!chol.factorized() || outer != analyzedOuter || inner != analyzedInner) {
+      Timer tAnalyze;
       solveStatus = chol.analyzePattern(A);
+      ++result.analyses;
+      result.analyzeSeconds += tAnalyze.seconds();
       if (!solveStatus.ok()) return false;
       analyzedOuter = std::move(outer);
       analyzedInner = std::move(inner);
@@ -558,9 +625,12 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     return !(0.5 * (a.x() * c.y() - a.y() * c.x()) > kMinAreaRatio * targetArea[t]);
   };
   auto foldedFaces = [&](const Eigen::VectorXd& xw) {
+    Timer tFold;
     std::vector<int> out;
     for (int t = 0; t < nF; ++t)
       if (isFolded(xw, t)) out.push_back(t);
+    ++result.foldChecks;
+    result.foldCheckSeconds += tFold.seconds();
     return out;
   };
   // Stiffening (Bommes et al. 2009, Sec. 5): raise the weight of folded faces and their neighbours
@@ -579,11 +649,13 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
         if (bump[t]) stiffness[t] = std::min(stiffness[t] * kStiffenFactor, kMaxStiffness);
       assemble();
       if (!solveFull()) return -1;
+      ++result.stiffeningSolves;
       std::vector<int> now = foldedFaces(P * y);
       if (now.size() > folded.size()) {  // stiffening made it worse: back to the previous weights
         stiffness = std::move(previous);
         assemble();
         if (!solveFull()) return -1;
+        ++result.stiffeningSolves;
         break;
       }
       folded = std::move(now);
@@ -645,6 +717,10 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     ParameterizeResult again = parameterize(mesh, geometry, inputCut, *relaxed, progress);
     again.relaxedIsoLines = std::max(again.relaxedIsoLines, freedCount(*relaxed));
     again.seconds += before;
+    result.solves = solves;
+    result.backSolves = backSolves;
+    addParameterizeWork(again, result);
+    ++again.restarts;
     return again;
   }
   int folds = stiffen(options.stiffening_rounds);
@@ -652,15 +728,12 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
 
   // Rounding (MIQ's greedy order: singular vertices first, then the unknown closest to an
   // integer), fold-aware (in the spirit of Bommes et al. 2013, Sec. 4), in two kinds of steps:
-  //  * a batch: every open unknown of the current class (singular / other) within batch_threshold
-  //    of an integer is rounded at once and the system refactorized — one factorization for many
-  //    roundings, since such unknowns barely move each other (the greedy order among them matters
-  //    little). The batch is kept only if it folds no more faces than the map before it; otherwise
-  //    it is undone and the next batch may hold at most half as many unknowns.
-  //  * a single rounding, when fewer than min_batch unknowns are that close: fixing y_i = n moves
-  //    the constrained minimizer by (n − y_i) w / w_i with w the constrained response to e_i, so
-  //    neighbouring integers are evaluated exactly from one back-solve; the nearest is kept unless
-  //    another folds fewer faces, and a kept rounding that adds folds is counted in foldingRoundings.
+  //  * a batch (see below): many open unknowns of the current class (singular / other) rounded at
+  //    once with one factorization; members whose neighbourhood folds more are taken back.
+  //  * a single rounding otherwise: fixing y_i = n moves the constrained minimizer by
+  //    (n − y_i) w / w_i with w the constrained response to e_i, so neighbouring integers are
+  //    evaluated exactly from one back-solve; the nearest is kept unless another folds fewer faces,
+  //    and a kept rounding that adds folds is counted in foldingRoundings.
   Eigen::VectorXd xw = P * y;
   std::vector<char> open(nY, 0);
   for (int j : intY) open[j] = 1;
@@ -668,10 +741,81 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   int rounded = 0, foldingRoundings = 0, trials = 0;
   const int refactorEvery = std::max(1, options.refactor_every);
   const int minBatch = options.min_batch > 0 ? std::max(2, options.min_batch) : std::numeric_limits<int>::max();
-  std::size_t batchCap = intY.size();
-  bool stale = false;  // the factorization is not the one of the current fixed set (a batch was undone)
   Eigen::VectorXd e = Eigen::VectorXd::Zero(nY);
   auto fracOf = [&](int j) { return std::abs(y[j] - std::round(y[j])); };
+  // Batches (min_batch > 0): the footprint of a free integer y_j is the set of faces with a corner
+  // whose uv depends on it (column j of P); its neighbourhood, the footprint grown by
+  // batch_separation_rings face rings. Members of one batch have disjoint neighbourhoods.
+  // singleOnly: taken back out of a batch (or a footprint too long to batch): rounded one at a time.
+  std::vector<char> singleOnly(nY, 0);
+  std::vector<std::vector<int>> footprint;
+  std::vector<int> region;  // face → 1 when a disjoint batch member's neighbourhood holds it (−1: none)
+  const std::size_t maxFootprint = static_cast<std::size_t>(std::max(1, options.batch_max_footprint));
+  if (minBatch < std::numeric_limits<int>::max() && openCount > 0) {
+    footprint.resize(nY);
+    // The footprint, by what the integer is: a wedge's uv (a singular vertex's) moves the faces
+    // around its vertex; a seam translation those along the cut edges whose translation depends
+    // on it (its seam). (Not P's column: the elimination expresses whole seams in terms of one wedge.)
+    std::vector<int> vertexOfWedge(wedges.count, -1);
+    for (auto fh : mesh.faces()) {
+      int c = 0;
+      for (auto v : mesh.fv_range(fh)) vertexOfWedge[wedges.ofCorner[3 * fh.idx() + c++]] = v.idx();
+    }
+    auto addEdgeFaces = [&](int e, std::vector<int>& fp) {
+      for (int k = 0; k < 2; ++k) {
+        auto hh = mesh.halfedge_handle(Mesh::EdgeHandle(e), k);
+        if (!mesh.is_boundary(hh)) fp.push_back(mesh.face_handle(hh).idx());
+      }
+    };
+    for (int e = 0; e < nE; ++e) {
+      if (!cut.cut[e]) continue;
+      for (int k = 0; k < 2; ++k) {
+        const int i = tvar(e, k);
+        if (yOf[i] >= 0) {
+          if (integer[i]) addEdgeFaces(e, footprint[yOf[i]]);
+        } else {
+          for (auto [j, c] : elim.expression(i))
+            if (integer[j] && footprint[yOf[j]].size() <= 2 * maxFootprint) addEdgeFaces(e, footprint[yOf[j]]);
+        }
+      }
+    }
+    for (int j : intY) {
+      std::vector<int>& fp = footprint[j];
+      if (xOf[j] < nXw)
+        for (auto f : mesh.vf_range(Mesh::VertexHandle(vertexOfWedge[xOf[j] / 2]))) fp.push_back(f.idx());
+      std::sort(fp.begin(), fp.end());
+      fp.erase(std::unique(fp.begin(), fp.end()), fp.end());
+      if (fp.size() > maxFootprint || fp.empty()) singleOnly[j] = 1, fp.clear();
+    }
+    region.assign(nF, -1);
+  }
+  // Grows `faces` by batch_separation_rings face rings into the next member's neighbourhood. With
+  // `disjoint`, it is refused (false) when it meets an earlier member's; else its faces are marked.
+  std::vector<std::vector<int>> neighbourhood;  // per batch member
+  std::vector<int> touchedRegion;
+  std::vector<char> inGrown(footprint.empty() ? 0 : nF, 0);
+  auto claimNeighbourhood = [&](const std::vector<int>& faces, bool disjoint) {
+    std::vector<int> grown(faces.begin(), faces.end());
+    for (int t : grown) inGrown[t] = 1;
+    std::size_t ringStart = 0;
+    for (int ring = 0; ring < options.batch_separation_rings; ++ring) {
+      const std::size_t ringEnd = grown.size();
+      for (std::size_t k = ringStart; k < ringEnd; ++k)
+        for (auto ff : mesh.ff_range(Mesh::FaceHandle(grown[k])))
+          if (!inGrown[ff.idx()]) inGrown[ff.idx()] = 1, grown.push_back(ff.idx());
+      ringStart = ringEnd;
+    }
+    bool free = true;
+    for (int t : grown) {
+      inGrown[t] = 0;
+      if (region[t] >= 0) free = false;
+    }
+    if (disjoint && !free) return false;
+    if (disjoint)
+      for (int t : grown) region[t] = 1, touchedRegion.push_back(t);
+    neighbourhood.push_back(std::move(grown));
+    return true;
+  };
   while (openCount > 0) {
     bool singularLeft = false;
     for (int j : intY)
@@ -681,41 +825,69 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     for (int j : intY)
       if (open[j] && (singularY[j] != 0) == singularLeft) candidates.push_back({fracOf(j), j});
     std::sort(candidates.begin(), candidates.end());
+    // A batch: the candidates within batch_threshold of an integer, closest first (with
+    // batch_overlap_seams off, only those whose neighbourhoods are disjoint from the members' taken
+    // before: rounding one moves the minimizer by a response that decays away from its footprint).
+    // Seam translations' footprints meet where the seams do, so by default neighbourhoods may
+    // overlap and a new fold is blamed on every member whose neighbourhood holds it. All are rounded
+    // to their nearest integer with one factorization; members in whose neighbourhood the map now
+    // folds more faces than before are taken back (one more factorization) and rounded one at a time
+    // later, fold-aware. A batch is formed only when at least min_batch members are found: below that
+    // the single roundings' back-solves cost less than the factorizations.
     std::vector<int> batch;
-    for (auto [f, j] : candidates)
-      if (f <= options.batch_threshold && batch.size() < batchCap) batch.push_back(j);
-    if (static_cast<int>(batch.size()) >= minBatch) {
-      const Eigen::VectorXd yBefore = y;
-      const int foldsBefore = folds;
+    if (!footprint.empty()) {
+      const bool disjoint = !options.batch_overlap_seams;
+      for (auto [f, j] : candidates) {
+        if (f > options.batch_threshold) break;
+        if (singleOnly[j]) continue;
+        if (claimNeighbourhood(footprint[j], disjoint)) batch.push_back(j);
+      }
+      for (int t : touchedRegion) region[t] = -1;
+      touchedRegion.clear();
+      if (static_cast<int>(batch.size()) < minBatch) {
+        batch.clear();
+        neighbourhood.clear();
+      }
+    }
+    if (!batch.empty()) {
+      std::vector<char> wasFolded(nF, 0), isFoldedNow(nF, 0);
+      for (int t : foldedFaces(xw)) wasFolded[t] = 1;
       for (int j : batch) y[j] = std::round(y[j]), fixed[j] = 1;
       if (!solveFull()) return failed("rounding");
-      stale = false;
       ++result.batches;
-      int now = static_cast<int>(foldedFaces(P * y).size());
-      if (now <= foldsBefore) {
-        for (int j : batch) open[j] = 0;
-        openCount -= static_cast<int>(batch.size());
-        rounded += static_cast<int>(batch.size());
-        result.batchedRoundings += static_cast<int>(batch.size());
-        folds = now;
-      } else {
-        for (int j : batch) fixed[j] = 0;
-        y = yBefore;
-        stale = true;
-        ++result.rejectedBatches;
-        batchCap = batch.size() / 2;
+      std::vector<int> foldedNow = foldedFaces(P * y);
+      for (int t : foldedNow) isFoldedNow[t] = 1;
+      std::vector<int> before(batch.size(), 0), after(batch.size(), 0);
+      for (std::size_t m = 0; m < batch.size(); ++m)
+        for (int t : neighbourhood[m]) before[m] += wasFolded[t], after[m] += isFoldedNow[t];
+      neighbourhood.clear();
+      int takenBack = 0;
+      for (std::size_t m = 0; m < batch.size(); ++m) {
+        const int j = batch[m];
+        if (after[m] > before[m]) {
+          fixed[j] = 0;
+          singleOnly[j] = 1;
+          ++takenBack;
+        } else {
+          open[j] = 0;
+          --openCount;
+          ++rounded;
+          ++result.batchedRoundings;
+        }
       }
+      if (takenBack > 0) {
+        ++result.rejectedBatches;
+        result.batchTakenBack += takenBack;
+        if (!solveFull()) return failed("rounding");
+        foldedNow = foldedFaces(P * y);
+      }
+      folds = static_cast<int>(foldedNow.size());
       xw = P * y;
       if (reportProgress(progress, "parameterization", double(rounded) / intY.size(), "rounding")) {
         result.status = Status::cancelled();
         return result;
       }
       continue;
-    }
-    if (stale) {
-      if (!solveFull()) return failed("rounding");
-      stale = false;
-      xw = P * y;
     }
     const int i = candidates.front().second;
     open[i] = 0;
@@ -739,9 +911,12 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       ++trials;
       Eigen::VectorXd dx = P * (w / wi);
       auto foldsAt = [&](double target) {
+        Timer tFold;
         int count = 0;
         Eigen::VectorXd trial = xw + (target - v) * dx;
         for (int t = 0; t < nF; ++t) count += isFolded(trial, t);
+        ++result.foldChecks;
+        result.foldCheckSeconds += tFold.seconds();
         return count;
       };
       // Nearest first; if it adds folds, the other neighbour, then the next integers out to
@@ -781,8 +956,6 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       }
       if (!solveFull()) return failed("rounding");
       folds = static_cast<int>(foldedFaces(P * y).size());
-      // Singles refresh the map; batches may be worth trying at full size again.
-      batchCap = intY.size();
     }
     xw = P * y;
     if (reportProgress(progress, "parameterization", double(rounded) / intY.size(), "rounding")) {
@@ -840,10 +1013,35 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     if (!again.status.ok()) return again;
     again.relaxedIsoLines = std::max(again.relaxedIsoLines, freedCount(*relaxed));
     again.seconds += result.seconds;
-    if (again.map.flippedFaces.size() < result.map.flippedFaces.size()) return again;
+    if (again.map.flippedFaces.size() < result.map.flippedFaces.size()) {
+      addParameterizeWork(again, result);
+      ++again.restarts;
+      return again;
+    }
     result.seconds = again.seconds;
+    addParameterizeWork(result, again);
+    ++result.restarts;
   }
   return result;
+}
+
+void addParameterizeWork(ParameterizeResult& into, const ParameterizeResult& from) {
+  into.solves += from.solves;
+  into.backSolves += from.backSolves;
+  into.batches += from.batches;
+  into.rejectedBatches += from.rejectedBatches;
+  into.batchTakenBack += from.batchTakenBack;
+  into.batchedRoundings += from.batchedRoundings;
+  into.analyses += from.analyses;
+  into.stiffeningSolves += from.stiffeningSolves;
+  into.restarts += from.restarts;
+  into.foldChecks += from.foldChecks;
+  into.factorizeSeconds += from.factorizeSeconds;
+  into.trialSeconds += from.trialSeconds;
+  into.assembleSeconds += from.assembleSeconds;
+  into.eliminateSeconds += from.eliminateSeconds;
+  into.analyzeSeconds += from.analyzeSeconds;
+  into.foldCheckSeconds += from.foldCheckSeconds;
 }
 
 }  // namespace mf

@@ -28,9 +28,14 @@
 // integers, and the fold check is made on both before one is kept (after Bommes, Campen, Ebke,
 // Alliez, Kobbelt 2013, "Integer-Grid Maps for Reliable Quad Meshing": a map with folded faces is no
 // integer-grid map). Singular vertices are rounded first, then the rest closest-to-integer first
-// (MIQ). Optionally (min_batch > 0), unknowns already within batch_threshold of an integer are
-// rounded together, one factorization per batch (kept only if it folds no more faces). Folded (or collapsed, uv area below 1e-3 of the target) faces are stiffened and the
-// rounded system re-solved (Bommes et al. 2009, Sec. 5); whatever folds remain is reported in
+// (MIQ). When an integer class holds many unknowns (at least min_batch found), they are rounded in
+// batches, one factorization per batch instead of one back-solve each: every member goes to its
+// nearest integer, and the members in whose neighbourhood (the faces their value moves directly,
+// grown by batch_separation_rings rings) the re-solved map folds more faces than before are taken
+// back (one more factorization) and rounded one at a time, fold-aware, later. Folded (or collapsed,
+// uv area below 1e-3 of the target) faces are stiffened and the rounded system re-solved (Bommes et
+// al. 2009, Sec. 5); K and b are linear in the stiffness, so a stiffening adds the changed faces'
+// parts into K's fixed pattern rather than forming PᵀHP again. Whatever folds remain is reported in
 // SeamlessMap::flippedFaces.
 #pragma once
 #include <optional>
@@ -62,9 +67,18 @@ struct ParameterizeOptions {
   int refactor_every = 32;            // roundings between two factorizations of the reduced system (≥ 1)
   bool stiffen_while_rounding = true; // at each of those factorizations, stiffen the faces folded so far
   double cancel_pairs_within = 1.0;   // opposite singularities closer than this many grid cells (along edges) cancel (0: off)
-  double batch_threshold = 0.2;       // open integers this close to an integer are rounded together (one factorization)
-  int min_batch = 0;                  // batch when at least this many are that close (0: off — one at a time,
-                                      // low-rank update; batching saved little and folded more on bunny/camelhead)
+  double batch_threshold = 0.5;       // open integers this close to an integer may be rounded together (one factorization)
+  int min_batch = 64;                 // batch when at least this many are found (0: off — one at a time, low-rank update,
+                                      // as before); below it the back-solves cost less than a batch's two factorizations
+                                      // (mid meshes, 100–200 integers: no gain and more take-backs at 32)
+  int batch_separation_rings = 3;     // face rings around a batch member's footprint that no other member may touch
+  bool batch_overlap_seams = true;    // seam translations (their footprints meet where seams do) batch with overlapping
+                                      // neighbourhoods; a fold is then blamed on every member whose neighbourhood holds it
+  int batch_max_footprint = 1024;     // integers moving more faces directly (a long seam's translation moves a band) are
+                                      // never batched: a fold anywhere along it would take it back
+  bool incremental_assembly = true;   // stiffening adds the changed faces into the reduced system (false: the
+                                      // sparse triple product PᵀHP again each time, as before; same system)
+  int threads = 2;                    // factorization threads (CholeskyOptions::threads; wasm always 1); same result on any
 };
 
 struct ParameterizeResult {
@@ -80,7 +94,8 @@ struct ParameterizeResult {
   int solves = 0;               // numeric factorizations of the reduced system (the expensive solves)
   int backSolves = 0;           // triangular solve pairs with a factorization (one per single rounding)
   int batches = 0;              // batch roundings tried (each one factorization)
-  int rejectedBatches = 0;      // of them, undone because they folded more faces
+  int rejectedBatches = 0;      // of them, partly undone (members whose neighbourhood folded more: one more factorization)
+  int batchTakenBack = 0;       // integers taken back out of batches (then rounded one at a time)
   int batchedRoundings = 0;     // integers rounded in kept batches (the rest: one back-solve each)
   int freeVariables = 0;        // unknowns left after eliminating the seams and iso-lines
   int freeIntegers = 0;         // of them, integer unknowns (each rounding fixes one)
@@ -92,9 +107,21 @@ struct ParameterizeResult {
   double factorizeSeconds = 0;  // of them: in the factorizations and their solves
   double trialSeconds = 0;      // in the single roundings' back-solves and fold checks
   double assembleSeconds = 0;   // in assembling the reduced system (P^T H P)
+  // Where the work went (summed over the restarts, like solves and seconds):
+  int analyses = 0;             // symbolic analyses (fill-reducing orderings) of the reduced system
+  int stiffeningSolves = 0;     // of solves: re-solves with folded faces stiffened
+  int restarts = 0;             // runs from scratch because iso-lines were freed (iso / rounding relaxation)
+  int foldChecks = 0;           // fold counts over the whole map (trial roundings, re-solves)
+  double eliminateSeconds = 0;  // in eliminating the seams and iso-lines (x = P y)
+  double analyzeSeconds = 0;    // of factorizeSeconds: in the symbolic analyses
+  double foldCheckSeconds = 0;  // of the time: in the fold counts
 };
 
 ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,
                                 const ParameterizeOptions& options, const ProgressCallback& progress = {});
+
+// Adds the work counters and timings of `from` (solves, back-solves, analyses, restarts, fold checks and
+// the *Seconds parts, not `seconds` itself) to `into`: the work of a run whose result was not kept.
+void addParameterizeWork(ParameterizeResult& into, const ParameterizeResult& from);
 
 }  // namespace mf

@@ -42,6 +42,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
   ParameterizeOptions attemptOptions = options;
   double paramSeconds = 0, extractSeconds = 0;
   int solves = 0;
+  ParameterizeResult work;  // the attempts not kept: their work counters
   std::optional<std::pair<int, std::size_t>> best;
   for (int attempt = 0; attempt <= kMaxDensityRetries; ++attempt) {
     ParameterizeResult param = parameterize(mesh, geometry, cut.cut, attemptOptions, progress);
@@ -78,6 +79,10 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
       r.problems = std::move(ex.problems);
       r.repairs = std::move(ex.repairs);
       r.mapProblems = std::move(ex.mapProblems);
+      if (attempt > 0) addParameterizeWork(work, r.parameterization);
+      r.parameterization = std::move(param);
+    } else {
+      addParameterizeWork(work, param);
     }
     if (o.first == 0) break;
     // The same map, finer: h shrinks by √kRetryQuadFactor (#quads ∝ 1/h²).
@@ -85,6 +90,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     attemptOptions.quad_size = h / std::sqrt(kRetryQuadFactor);
   }
   r.solves = solves;
+  addParameterizeWork(r.parameterization, work);
   r.extractionSeconds = extractSeconds;
   r.parameterizationSeconds = paramSeconds;
   for (int s : cut.cut.singularity) r.singularities += s != 0;

@@ -36,6 +36,8 @@ struct QuadrangulateResult {
   int foldsBeforeRounding = 0;       // folded faces of the continuous map
   double maxIntegerResidual = 0;     // worst integer condition after rounding
   int densityRetries = 0;            // finer grids tried because holes were left or a component remeshed (see quadrangulate)
+  ParameterizeResult parameterization;  // the kept attempt's diagnostics (its map moved to `map`), with the work
+                                        // (solves, back-solves, analyses, timings) of every attempt summed
 };
 
 QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, const FrameField& field,

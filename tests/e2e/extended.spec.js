@@ -219,3 +219,44 @@ if (have('fandisk.off')) {
     expect(errors).toEqual([]);
   });
 }
+
+// The quad status's "Solve with Quads ≈ N" button, on a mesh whose coarse grid cannot be the field's:
+// hele_shaw's fingers are narrower than a cell at 150 quads, so the solver's grids (150, then ×1.5 per
+// retry) fold and it falls back to the remesh. The button must set the density it names, solve again
+// with quads, and give a finer grid (a smaller spacing h: h ∝ 1/√N for the same metric).
+if (have('hele_shaw.obj')) {
+  test('a fallback offers a finer density; its button sets it and solves again', async ({ page }) => {
+    test.setTimeout(240_000);
+    const errors = collectErrors(page);
+    await openApp(page, '?mesh=cube');
+    const { state: s0 } = await loadShared(page, 'hele_shaw.obj');
+    expect(s0.mesh.faces).toBe(5355);
+    await page.getByLabel('Boundary').check();
+    await page.getByLabel('Quads ≈').fill('150');
+    await page.getByLabel('Quads ≈').press('Tab');
+    await page.getByLabel('Quads (parameterize + extract)').check();
+    const solved = () => page.waitForFunction(() => { const x = window.__metricframe.state; return x.busy === null && (x.result || x.error); },
+      null, { timeout: 120_000, polling: 500 });
+    await page.getByRole('button', { name: 'Solve', exact: true }).click();
+    await solved();
+    let s = await state(page);
+    expect(s.error, 'the solve succeeds').toBeNull();
+    const first = s.result.report.quads;
+    await expect(page.locator('#quad-status')).toHaveAttribute('data-level', /^(fallback|holes)$/);
+    const button = page.locator('#quad-suggest');
+    const suggest = Number((await button.innerText()).match(/≈ (\d+)/)[1]);
+    expect(suggest).toBeGreaterThan(Math.round(150 * 1.5 ** (first.density_retries || 0)));
+    await button.click();
+    await page.waitForFunction((g) => { const x = window.__metricframe.state; return x.busy === null && x.result?.report?.quads?.grid_spacing !== g; },
+      first.grid_spacing, { timeout: 120_000, polling: 500 });
+    s = await state(page);
+    expect(s.error).toBeNull();
+    expect(s.design.parameters.target_quads, 'the density it named').toBe(suggest);
+    const second = s.result.report.quads;
+    expect(second.grid_spacing, 'a finer grid').toBeLessThan(first.grid_spacing);
+    expect(second.pure_quad).toBe(true);
+    report('hele_shaw fallback', `150 → ${first.count} quads (${first.density_retries} retries); button ≈ ${suggest} → ${second.count} quads, ` +
+      `status ${await page.locator('#quad-status').getAttribute('data-level')}`);
+    expect(errors).toEqual([]);
+  });
+}

@@ -22,10 +22,11 @@ const kMaxHistory = 200;   // undo steps kept; snapshots share their unchanged i
 // The paper's defaults (Sec. 3.4; design.h), written out so the panel shows them.
 export const kDefaultParams = Object.freeze({
   lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, w_a: 1000, symmetry: 4,
-  feature_angle_deg: 45, target_quads: null,
+  feature_angle_deg: 45, feature_min_length_rel: 0.05, target_quads: null,
 });
 export const kDefaultAutos = Object.freeze({
   curvature: false, features: false, boundary: false, feature_sizing: false,
+  curvature_ratio_max: 5, curvature_ratio_min: 1.5, curvature_radius_rel: 0.02,
   epsilon_rel: 1e-4, s_min: null, s_max: null,
 });
 
@@ -34,6 +35,7 @@ export const kParamRanges = {
   lambda_star: [0, 1], omega_c: [0, 100, false, true], w_s: [0, Infinity], w_d: [0, Infinity],
   w_c: [0, Infinity], w_a: [0, Infinity], symmetry: [1, 12], feature_angle_deg: [0, 180, true, true],
   target_quads: [1, 1e9], epsilon_rel: [0, 1, true, true], s_min: [0, Infinity, true], s_max: [0, Infinity, true],
+  feature_min_length_rel: [0, 1], curvature_ratio_max: [1, Infinity], curvature_ratio_min: [1, Infinity], curvature_radius_rel: [0, 1],
 };
 
 export class DesignModel {
@@ -227,12 +229,13 @@ export class DesignModel {
     const p = this.params, a = this.autos;
     const parameters = {
       lambda_star: p.lambda_star, omega_c: p.omega_c, w_s: p.w_s, w_d: p.w_d, w_c: p.w_c, w_a: p.w_a,
-      symmetry: p.symmetry, feature_angle_deg: p.feature_angle_deg,
+      symmetry: p.symmetry, feature_angle_deg: p.feature_angle_deg, feature_min_length_rel: p.feature_min_length_rel,
     };
     if (p.target_quads !== null) parameters.target_quads = p.target_quads;
     const auto = {
       curvature: a.curvature, features: a.features, boundary: a.boundary, feature_sizing: a.feature_sizing,
-      epsilon_rel: a.epsilon_rel,
+      curvature_ratio_max: a.curvature_ratio_max, curvature_ratio_min: a.curvature_ratio_min,
+      curvature_radius_rel: a.curvature_radius_rel, epsilon_rel: a.epsilon_rel,
     };
     if (a.s_min !== null) auto.s_min = a.s_min;
     if (a.s_max !== null) auto.s_max = a.s_max;
@@ -309,7 +312,6 @@ export function designToState(json, faceCount, newId) {
   }
   const autos = { ...kDefaultAutos };
   for (const [k, v] of Object.entries(obj(json.auto, 'auto'))) {
-    if (k === 'curvature_ratio_max') { num(v, 'auto.curvature_ratio_max'); continue; }
     if (!(k in kDefaultAutos)) bad(`auto.${k}`, 'unknown field');
     if (typeof kDefaultAutos[k] === 'boolean') {
       if (typeof v !== 'boolean') bad(`auto.${k}`, 'must be true or false');

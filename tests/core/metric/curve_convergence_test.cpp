@@ -185,3 +185,46 @@ TEST(CurveConvergence, FeaturesWithTwoBrushScalesConvergeFastToTheLongRunMinimum
 
 }  // namespace
 }  // namespace mf
+
+namespace mf {
+namespace {
+
+// fandisk's kind of design (features + Eq. 4 sizing: single lengths P and curve terms A_c on the strip
+// faces) on spot: the Newton matrices are assembled on a fixed pattern (values copied and added in
+// place) and an earlier factorization that failed twice in a row as CG preconditioner is probed only
+// every kFrozenProbeInterval iterations. Neither may change the minimum: the result equals a long run
+// with a 1000× tighter convergence test to 1e-7 relative (the same bound and reasoning as the
+// cylinder's test above), and the descent stays monotone. Every thrown-away CG run stopped at the cap,
+// so the discarded count is a multiple of it, and it is part of cg_iterations.
+TEST(CurveConvergence, FeaturesAndSizingOnSpotReachTheLongRunMinimum) {
+  const std::string path = test::examplesDir() + "/spot.obj";
+  LoadMeshResult lm = loadMeshFromFile(path);
+  ASSERT_TRUE(lm.status.ok()) << path << ": " << lm.status.message;
+  const Geometry geo = test::geometryOf(lm.mesh);
+  Design design;
+  design.autos.features = design.autos.feature_sizing = true;
+  const MetricConstraintsResult cr = buildMetricConstraints(lm.mesh, geo, design);
+  ASSERT_TRUE(cr.status.ok()) << cr.status.message;
+  if (cr.constraints.curves.empty() || cr.constraints.lengths.empty())
+    GTEST_FAIL() << "spot has no feature curves at the default angle: the design tests nothing";
+  const MetricResult r = optimizeMetric(lm.mesh, geo, cr.constraints);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_TRUE(r.converged);
+  EXPECT_FALSE(r.linear);
+  test::expectNonIncreasing(r.energy_history);
+  EXPECT_EQ(r.cg_iterations_discarded % kFrozenCgIterations, 0);
+  EXPECT_LE(r.cg_iterations_discarded, r.cg_iterations);
+  MetricOptions tight;
+  tight.energy_tol = 1e-12;
+  tight.gradient_tol = 1e-9;
+  tight.max_iterations = 400;
+  const MetricResult longRun = optimizeMetric(lm.mesh, geo, cr.constraints, tight);
+  ASSERT_TRUE(longRun.converged) << longRun.status.message;
+  std::printf("spot, features + sizing: %d iterations, %d factorizations, %d CG (%d discarded); long run %d; E %.12g vs %.12g\n",
+              r.iterations, r.factorizations, r.cg_iterations, r.cg_iterations_discarded, longRun.iterations,
+              r.energy_final, longRun.energy_final);
+  EXPECT_NEAR(r.energy_final, longRun.energy_final, 1e-7 * longRun.energy_final);
+}
+
+}  // namespace
+}  // namespace mf

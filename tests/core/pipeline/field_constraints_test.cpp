@@ -56,7 +56,9 @@ TEST(FieldConstraints, CurvatureFramesGiveTheirPrincipalDirections) {
     SCOPED_TRACE(N);
     FieldConstraintsResult r = designFieldConstraints(mesh, g.geometry, curvatureDesign(N));
     ASSERT_TRUE(r.status.ok()) << r.status.message;
-    // Every face has a finite curvature tensor and a target ratio 2 (> 1): weight ln 2 / ln 5 > 0.
+    // Every face has a finite curvature tensor and a target ratio 2 (> 1): after the soft threshold
+    // of autos.curvature_ratio_min r₀ (metric_constraints.h) ρ = ln 5 · (ln 2 − ln r₀)/(ln 5 − ln r₀),
+    // and the weight is ρ / ln 5 > 0 (ln 2 / ln 5 when r₀ = 1).
     // N = 4 uses dmin and dmax (a right angle is one step of 2π/4), N = 6 dmin only.
     EXPECT_EQ(r.curvatureConstraints, (N == 4 ? 2 : 1) * F);
     EXPECT_EQ(static_cast<int>(r.constraints.size()), r.curvatureConstraints);
@@ -68,7 +70,9 @@ TEST(FieldConstraints, CurvatureFramesGiveTheirPrincipalDirections) {
       // (the triangulation's diagonal tilts the estimate by a few degrees at most on this mesh).
       EXPECT_LT(std::min(s, std::sqrt(std::max(0.0, 1 - s * s))), std::sin(5 * kPi / 180));
       axisLike += s < 0.5;
-      EXPECT_NEAR(c.weight, kDefaultCurvatureWeight * std::log(2.0) / std::log(5.0), 0.05 * kDefaultCurvatureWeight);
+      const double lnR0 = std::log(AutoConstraints{}.curvature_ratio_min);
+      EXPECT_NEAR(c.weight, kDefaultCurvatureWeight * (std::log(2.0) - lnR0) / (std::log(5.0) - lnR0),
+                  0.05 * kDefaultCurvatureWeight);
     }
     EXPECT_EQ(axisLike, F);  // d1 = dmin is the axis on every face
   }

@@ -199,7 +199,9 @@ TEST(Parameterize, FactorizationsAreFewPerRounding) {
     SCOPED_TRACE(c.name);
     ParameterizeOptions po;
     po.target_quads = 400;
-    po.min_batch = 8;  // batch rounding on (off by default)
+    po.min_batch = 8;  // batch rounding on small meshes too (the default wants 32 well-separated integers)
+    // One run: the relaxation restarts add their own runs' solves and back-solves (addParameterizeWork).
+    po.iso_relaxation_rounds = po.rounding_relaxation_rounds = 0;
     auto r = parameterize(c.mesh, c.geometry, c.cut, po);
     ASSERT_TRUE(r.status.ok()) << r.status.message;
     int bound = 2 + r.backSolves / po.refactor_every + r.batches + r.rejectedBatches + 4 * po.stiffening_rounds;
@@ -209,9 +211,70 @@ TEST(Parameterize, FactorizationsAreFewPerRounding) {
     batched += r.batchedRoundings;
     EXPECT_LE(r.freeVariables, 2 * static_cast<int>(c.mesh.n_vertices()) + 2 * static_cast<int>(c.mesh.n_edges()));
   }
-  // bob_small (in the examples) has 58 integers at 400 quads, a third of them within 0.2 of an
-  // integer after the continuous solve: batches must take some (one factorization for them all).
+  // bob_small (in the examples) has 58 integers at 400 quads, spread over the mesh: batches must
+  // take some (one factorization for them all).
   EXPECT_GT(batched, 0);
+}
+
+TEST(Parameterize, StiffeningUpdatesTheSystemInPlace) {
+  // K = Pᵀ H P and b are linear in the faces' stiffness, so adding the changed faces' parts into K
+  // (incremental_assembly) gives the system the sparse triple product gives, up to the order of the
+  // sums (~1e-16 relative): the same decisions, the same map within kExact. Meshes whose map folds
+  // exercise the stiffening (bob_small ships with the examples).
+  int stiffened = 0;
+  for (const Case& c : cases()) {
+    if (c.name != "bob_small.obj" && c.name != "cat_head.obj") continue;
+    SCOPED_TRACE(c.name);
+    ParameterizeOptions inPlace, full;
+    inPlace.target_quads = full.target_quads = 300;
+    full.incremental_assembly = false;
+    auto a = parameterize(c.mesh, c.geometry, c.cut, inPlace);
+    auto b = parameterize(c.mesh, c.geometry, c.cut, full);
+    ASSERT_TRUE(a.status.ok() && b.status.ok());
+    EXPECT_EQ(a.solves, b.solves);
+    EXPECT_EQ(a.stiffeningSolves, b.stiffeningSolves);
+    stiffened += a.stiffeningSolves;
+    ASSERT_EQ(a.map.uv.size(), b.map.uv.size());
+    double maxDiff = 0;
+    for (std::size_t t = 0; t < a.map.uv.size(); ++t)
+      for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - b.map.uv[t][k]).norm());
+    EXPECT_LT(maxDiff, kExact);
+  }
+  EXPECT_GT(stiffened, 0);  // else the test compared nothing but one assembly
+}
+
+TEST(Parameterize, BatchedRoundingGivesAnIntegerGridMapWithFewerSolves) {
+  // Batches round many integers with one factorization, taking back the members in whose
+  // neighbourhood the map folds more. The map must still be an integer-grid map (every integer
+  // condition met exactly: kExact), with fewer back-solves than one at a time, and fold no more
+  // faces than the one-at-a-time rounding (bob_small and cat_head have 20–30 singular vertices on
+  // 250–500 faces, the densest in the examples).
+  int compared = 0;
+  for (const Case& c : cases()) {
+    if (c.name != "bob_small.obj" && c.name != "cat_head.obj") continue;
+    SCOPED_TRACE(c.name);
+    ParameterizeOptions batched, single;
+    batched.target_quads = single.target_quads = 300;
+    batched.iso_relaxation_rounds = single.iso_relaxation_rounds = 0;
+    batched.rounding_relaxation_rounds = single.rounding_relaxation_rounds = 0;
+    batched.min_batch = 4;
+    single.min_batch = 0;
+    auto a = parameterize(c.mesh, c.geometry, c.cut, batched);
+    auto b = parameterize(c.mesh, c.geometry, c.cut, single);
+    ASSERT_TRUE(a.status.ok() && b.status.ok());
+    std::printf("[parameterize] %s: batched %d in %d batches (%d taken back), %d back-solves, %zu folds; single %d back-solves, %zu folds\n",
+                c.name.c_str(), a.batchedRoundings, a.batches, a.batchTakenBack, a.backSolves, a.map.flippedFaces.size(),
+                b.backSolves, b.map.flippedFaces.size());
+    EXPECT_EQ(a.unroundable, 0);
+    EXPECT_LT(a.maxIntegerResidual, kExact);
+    EXPECT_EQ(a.integerVariables, b.integerVariables);
+    EXPECT_GT(a.batchedRoundings, 0);
+    EXPECT_LT(a.backSolves, b.backSolves);
+    EXPECT_EQ(a.backSolves + a.batchedRoundings, a.integerVariables);
+    EXPECT_LE(a.map.flippedFaces.size(), b.map.flippedFaces.size());
+    ++compared;
+  }
+  EXPECT_GE(compared, 1);
 }
 
 TEST(Parameterize, NoFoldsWhereAnExactGridExists) {

@@ -1,0 +1,187 @@
+// bench_quads_param: the quads stage alone (cut graph, seamless map with its density retries,
+// extraction) on one field, with ParameterizeOptions variants side by side, so that an old and a new
+// parameterization are compared on the same field inside one binary. The field is solved once per
+// mesh (metric + field, as the CLI does with the same --auto design); each variant then runs
+// quadrangulate() on it. One JSON line per mesh and variant:
+//   {"bench":"native","what":"quads_param","mesh":…,"variant":…,"param_s":…,"param_cpu_s":…,
+//    "work":{solves, analyses, back_solves, stiffening_solves, restarts, fold_checks, eliminate_s,
+//            analyze_s, factorize_s, trial_s, fold_check_s, assemble_s},
+//    "quads":{count, pure_quad, manifold, closed, repaired_regions, repaired_quads, flipped_faces,
+//             min_scaled_jacobian, irregular_vertices, density_retries, singularities, …}}
+//   bench_quads_param [--auto curvature,features,boundary] [--target-quads N] [--threads T]
+//                     [--variants current,legacy] MESH...
+// Variants: "current" (the defaults), "legacy" (the defaults before batched rounding and the
+// in-place stiffening updates: see variantOptions), and "current+key=value+…" for exploration. CPU time is the process's user + system time of the stage,
+// so with --threads 1 it is comparable under load; wall time is printed beside it.
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/common/timer.h"
+#include "core/mesh/load_mesh.h"
+#include "core/pipeline/run_pipeline.h"
+#include "core/quads/quadrangulate.h"
+
+namespace {
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: bench_quads_param [--auto curvature,features,boundary] [--target-quads N] [--threads T] "
+               "[--variants current,legacy] MESH...\n");
+  return 2;
+}
+
+double cpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// The options a variant names; false when the name is unknown.
+bool variantOptions(const std::string& name, mf::ParameterizeOptions& o) {
+  if (name == "current") return true;
+  if (name == "legacy") {
+    o.incremental_assembly = false;
+    o.min_batch = 0;
+    return true;
+  }
+  // Exploration: "current+key=value+…" sets single options on top of the defaults.
+  if (name.rfind("current+", 0) == 0) {
+    std::stringstream list(name.substr(8));
+    std::string item;
+    while (std::getline(list, item, '+')) {
+      const auto eq = item.find('=');
+      if (eq == std::string::npos) return false;
+      const std::string key = item.substr(0, eq);
+      const double v = std::atof(item.c_str() + eq + 1);
+      if (key == "footprint") o.batch_max_footprint = static_cast<int>(v);
+      else if (key == "rings") o.batch_separation_rings = static_cast<int>(v);
+      else if (key == "overlap") o.batch_overlap_seams = v != 0;
+      else if (key == "min_batch") o.min_batch = static_cast<int>(v);
+      else if (key == "threshold") o.batch_threshold = v;
+      else if (key == "refactor") o.refactor_every = static_cast<int>(v);
+      else return false;
+    }
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string autos = "curvature,features,boundary";
+  std::vector<std::string> meshes, variants{"current", "legacy"};
+  long target = 0;
+  int threads = 0;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--auto") && i + 1 < argc) {
+      autos = argv[++i];
+    } else if (!std::strcmp(argv[i], "--target-quads") && i + 1 < argc) {
+      target = std::atol(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
+      threads = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--variants") && i + 1 < argc) {
+      variants.clear();
+      std::stringstream list(argv[++i]);
+      std::string item;
+      while (std::getline(list, item, ',')) variants.push_back(item);
+    } else if (argv[i][0] == '-') {
+      return usage();
+    } else {
+      meshes.push_back(argv[i]);
+    }
+  }
+  mf::ParameterizeOptions probe;
+  for (const std::string& v : variants)
+    if (!variantOptions(v, probe)) {
+      std::fprintf(stderr, "bench_quads_param: unknown variant '%s' (current, legacy)\n", v.c_str());
+      return 2;
+    }
+  if (meshes.empty()) return usage();
+  int failures = 0;
+  for (const std::string& path : meshes) {
+    const std::string name = path.substr(path.find_last_of('/') + 1);
+    mf::LoadMeshResult loaded = mf::loadMeshFromFile(path);
+    if (!loaded.status.ok()) {
+      std::printf("{\"bench\":\"native\",\"what\":\"quads_param\",\"mesh\":\"%s\",\"error\":%s}\n", name.c_str(),
+                  nlohmann::json(loaded.status.message).dump().c_str());
+      ++failures;
+      continue;
+    }
+    mf::Design design;
+    design.autos.curvature = autos.find("curvature") != std::string::npos;
+    design.autos.features = autos.find("features") != std::string::npos;
+    design.autos.boundary = autos.find("boundary") != std::string::npos;
+    mf::PipelineOptions po;  // metric + field only: the field every variant shares
+    mf::Timer tField;
+    mf::PipelineResult field = mf::runPipeline(loaded.mesh, design, po);
+    if (!field.status.ok()) {
+      std::printf("{\"bench\":\"native\",\"what\":\"quads_param\",\"mesh\":\"%s\",\"error\":%s}\n", name.c_str(),
+                  nlohmann::json(field.status.message).dump().c_str());
+      ++failures;
+      continue;
+    }
+    const double fieldSeconds = tField.seconds();
+    for (const std::string& variant : variants) {
+      mf::ParameterizeOptions options;
+      variantOptions(variant, options);
+      if (target > 0) options.target_quads = target;
+      if (threads > 0) options.threads = threads;
+      const double cpu0 = cpuSeconds();
+      mf::Timer t;
+      mf::QuadrangulateResult q = mf::quadrangulate(loaded.mesh, field.geometry, field.field, options);
+      const double wall = t.seconds(), cpu = cpuSeconds() - cpu0;
+      if (!q.status.ok()) {
+        std::printf("{\"bench\":\"native\",\"what\":\"quads_param\",\"mesh\":\"%s\",\"variant\":\"%s\",\"error\":%s}\n",
+                    name.c_str(), variant.c_str(), nlohmann::json(q.status.message).dump().c_str());
+        ++failures;
+        continue;
+      }
+      const mf::ParameterizeResult& p = q.parameterization;
+      nlohmann::json work = {
+          {"solves", p.solves},           {"analyses", p.analyses},
+          {"back_solves", p.backSolves},  {"stiffening_solves", p.stiffeningSolves},
+          {"restarts", p.restarts},       {"fold_checks", p.foldChecks},
+          {"batches", p.batches},         {"rejected_batches", p.rejectedBatches},
+          {"batched_roundings", p.batchedRoundings}, {"batch_taken_back", p.batchTakenBack},
+          {"eliminate_s", p.eliminateSeconds}, {"analyze_s", p.analyzeSeconds},
+          {"factorize_s", p.factorizeSeconds}, {"trial_s", p.trialSeconds},
+          {"fold_check_s", p.foldCheckSeconds}, {"assemble_s", p.assembleSeconds},
+          {"free_variables", p.freeVariables}, {"free_integers", p.freeIntegers},
+      };
+      std::size_t open = 0;
+      for (const auto& pr : q.problems) open += pr.count;
+      nlohmann::json quads = {
+          {"count", q.quality.count},
+          {"pure_quad", q.quality.pureQuad},
+          {"manifold", q.quality.manifold},
+          {"closed", q.quality.closed},
+          {"repaired_regions", q.quality.repairedRegions},
+          {"repaired_quads", q.quality.repairedQuads},
+          {"open_problem_faces", open},
+          {"flipped_faces", q.map.flippedFaces.size()},
+          {"min_scaled_jacobian", q.quality.minScaledJacobian},
+          {"irregular_vertices", q.quality.irregularVertices},
+          {"density_retries", q.densityRetries},
+          {"singularities", q.singularities},
+          {"integer_variables", q.integerVariables},
+          {"folding_roundings", q.foldingRoundings},
+          {"folds_before_rounding", q.foldsBeforeRounding},
+          {"dropped_iso_lines", q.droppedIsoLines},
+          {"max_integer_residual", q.maxIntegerResidual},
+      };
+      std::printf("{\"bench\":\"native\",\"what\":\"quads_param\",\"mesh\":\"%s\",\"faces\":%zu,\"variant\":\"%s\","
+                  "\"field_s\":%.3f,\"param_s\":%.3f,\"extract_s\":%.3f,\"stage_wall_s\":%.3f,\"stage_cpu_s\":%.3f,"
+                  "\"work\":%s,\"quads\":%s}\n",
+                  name.c_str(), loaded.mesh.n_faces(), variant.c_str(), fieldSeconds, q.parameterizationSeconds,
+                  q.extractionSeconds, wall, cpu, work.dump().c_str(), quads.dump().c_str());
+      std::fflush(stdout);
+    }
+  }
+  return failures ? 1 : 0;
+}
