@@ -22,6 +22,8 @@ nlohmann::json metricReportToJson(const MetricResult& r) {
   j["linear"] = r.linear;
   j["gradient_initial"] = num(r.gradient_initial);
   j["gradient_final"] = num(r.gradient_final);
+  j["factorizations"] = r.factorizations;
+  j["cg_iterations"] = r.cg_iterations;
   j["time_s"] = r.time_s;
   return j;
 }

@@ -361,6 +361,9 @@ TEST(OptimizeMetric, WarmStartCancelAndReport) {
                         "angle_deviation_deg", "alignment_error_p50", "alignment_error_p90"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["iterations"].get<int>(), first.iterations);
+  EXPECT_EQ(j["factorizations"].get<int>(), first.factorizations);
+  EXPECT_GE(first.factorizations, 1);  // a nonlinear design factorizes at least once (start or Newton)
+  EXPECT_EQ(j["cg_iterations"].get<int>(), first.cg_iterations);
   EXPECT_TRUE(j["alignment_error_p50"].is_null());  // no double constraints in this design
   EXPECT_EQ(j["energy_history"].size(), first.energy_history.size());
 }
