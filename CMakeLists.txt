@@ -137,8 +137,11 @@ if(MF_TESTS)
   # agree). The loaders, parsers and extraction are exercised in wasm by tests/wasm through the module.
   set(MF_WASM_TEST_MODULES linalg geometry metric connection field CACHE STRING "test suites compiled to wasm")
   # Which meshes the suites run over (tests/core/test_meshes.h): compiled once for every suite.
-  add_library(mf_test_meshes STATIC "${CMAKE_SOURCE_DIR}/tests/core/test_meshes.cpp")
+  # ... and the meshes built in code (tests/core/mesh_builders.h: icosphere, cylinders, grids, disks).
+  add_library(mf_test_meshes STATIC "${CMAKE_SOURCE_DIR}/tests/core/test_meshes.cpp"
+                                    "${CMAKE_SOURCE_DIR}/tests/core/mesh_builders.cpp")
   target_include_directories(mf_test_meshes PUBLIC "${CMAKE_SOURCE_DIR}/tests/core")
+  target_link_libraries(mf_test_meshes PUBLIC mf_mesh)
   target_compile_definitions(mf_test_meshes PRIVATE
     MF_EXAMPLES_DIR="${CMAKE_SOURCE_DIR}/examples/meshes"
     MF_SHARED_MESHES_DIR="${MF_SHARED_MESHES}")

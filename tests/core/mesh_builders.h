@@ -1,4 +1,4 @@
-// Meshes built in code for the geometry tests: from vertex/face arrays, and analytic surfaces
+// Meshes built in code for the tests (every suite links them through mf_test_meshes): from vertex/face arrays, and analytic surfaces
 // (icosphere, open cylinder, planar grid, flat disk) whose curvature is known.
 #pragma once
 #include <array>
