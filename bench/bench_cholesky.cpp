@@ -61,7 +61,9 @@ int main(int argc, char** argv) {
   for (const std::string& path : meshes) {
     const std::string name = path.substr(path.find_last_of('/') + 1);
     mf::LoadMeshResult loaded = mf::loadMeshFromFile(path);
-    mf::GeometryResult g = loaded.status.ok() ? mf::computeGeometry(loaded.mesh) : mf::GeometryResult{};
+    mf::GeometryOptions noCurvature;
+    noCurvature.curvature_tensor = false;  // the bench reads no curvature: spare the ball
+    mf::GeometryResult g = loaded.status.ok() ? mf::computeGeometry(loaded.mesh, noCurvature) : mf::GeometryResult{};
     if (!loaded.status.ok() || !g.status.ok()) {
       std::printf("{\"bench\":\"cholesky\",\"mesh\":\"%s\",\"error\":\"%s\"}\n", name.c_str(),
                   (loaded.status.ok() ? g.status : loaded.status).message.c_str());

@@ -120,8 +120,14 @@ int main(int argc, char** argv) {
       mopt.linear_solver = v == "cg"       ? mf::MetricLinearSolver::ConjugateGradient
                            : v == "direct" ? mf::MetricLinearSolver::Direct
                                            : mf::MetricLinearSolver::Auto;
+    } else if (a == "--newton" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      mopt.newton_solver = v == "full"    ? mf::MetricNewtonSolver::Full
+                           : v == "strip" ? mf::MetricNewtonSolver::Strip
+                           : v == "jacobi" ? mf::MetricNewtonSolver::StripJacobi
+                                          : mf::MetricNewtonSolver::Auto;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--json] [--history] MESH...\n");
+      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--json] [--history] MESH...\n");
       return 0;
     } else {
       paths.push_back(a);
@@ -196,6 +202,10 @@ int main(int argc, char** argv) {
       j["start_from_linearized"] = r.start_from_linearized;
       j["factorizations"] = r.factorizations;
       j["cg_iterations_discarded"] = r.cg_iterations_discarded;
+      j["strip"] = r.strip;
+      j["strip_faces"] = r.strip_faces;
+      j["strip_jacobi"] = r.strip_jacobi;
+      j["strip_factorizations"] = r.strip_factorizations;
       j["profile_cpu_s"] = {{"build", r.time_build_s}, {"assembly", r.time_assembly_s}, {"factor", r.time_factor_s},
                             {"solve", r.time_solve_s}, {"energy", r.time_energy_s}};
       j["paper"] = {{"model", p.model}, {"faces", p.faces}, {"time_s", p.time_s}, {"size_deviation_pct", p.size_dev_pct},
@@ -228,6 +238,8 @@ int main(int argc, char** argv) {
                 r.time_build_s, r.time_assembly_s, r.time_factor_s, r.factorizations, r.time_solve_s, r.time_energy_s,
                 r.cg_iterations);
     std::printf("%-22s   cg iterations discarded (earlier factorization reached the cap): %d\n", "", r.cg_iterations_discarded);
+    if (r.strip)
+      std::printf("%-22s   strip Newton system: %d faces, %d dense factorizations\n", "", r.strip_faces, r.strip_factorizations);
     if (history) {
       std::printf("%-22s   energy history:", "");
       for (double e : r.energy_history) std::printf(" %.6g", e);

@@ -18,6 +18,7 @@
 
 #include "core/common/timer.h"
 #include "core/mesh/load_mesh.h"
+#include "bench_quads_common.h"
 #include "core/pipeline/run_pipeline.h"
 
 namespace {
@@ -59,15 +60,11 @@ int main(int argc, char** argv) {
     std::string name = path.substr(path.find_last_of('/') + 1);
     mf::LoadMeshResult loaded = mf::loadMeshFromFile(path);
     if (!loaded.status.ok()) {
-      std::printf("{\"bench\":\"native\",\"what\":\"quads\",\"mesh\":\"%s\",\"error\":%s}\n", name.c_str(),
-                  nlohmann::json(loaded.status.message).dump().c_str());
+      mf::bench::printBenchError("quads", name, "", loaded.status.message);
       ++failures;
       continue;
     }
-    mf::Design design;
-    design.autos.curvature = autos.find("curvature") != std::string::npos;
-    design.autos.features = autos.find("features") != std::string::npos;
-    design.autos.boundary = autos.find("boundary") != std::string::npos;
+    mf::Design design = mf::bench::designFromAutos(autos);
     mf::PipelineOptions options;
     options.quads = true;
     options.metric = metric;
@@ -82,8 +79,7 @@ int main(int argc, char** argv) {
         mf::PipelineResult result = mf::runPipeline(loaded.mesh, design, options);
         seconds.push_back(t.seconds());
         if (!result.status.ok()) {
-          std::printf("{\"bench\":\"native\",\"what\":\"quads\",\"mesh\":\"%s\",\"target_quads\":%ld,\"error\":%s}\n",
-                      name.c_str(), target, nlohmann::json(result.status.message).dump().c_str());
+          mf::bench::printBenchError("quads", name, "\"target_quads\":" + std::to_string(target) + ",", result.status.message);
           ++failures;
           failed = true;
           break;

@@ -9,9 +9,12 @@
 //    "quads":{count, pure_quad, manifold, closed, repaired_regions, repaired_quads, flipped_faces,
 //             min_scaled_jacobian, irregular_vertices, density_retries, singularities, …}}
 //   bench_quads_param [--auto curvature,features,boundary] [--target-quads N] [--threads T]
-//                     [--variants current,legacy] MESH...
-// Variants: "current" (the defaults), "legacy" (the defaults before batched rounding and the
-// in-place stiffening updates: see variantOptions), and "current+key=value+…" for exploration. CPU time is the process's user + system time of the stage,
+//                     [--feature-min-length REL] [--progress] [--variants current,legacy] MESH...
+// Variants: "current" (the defaults), "head" (HEAD fdad0e3's: no work cap), "legacy" (the defaults
+// before batched rounding and the in-place stiffening updates: see variantOptions), and
+// "current+key=value+…" for exploration (keys in variantOptions). --feature-min-length REL sets the
+// design's feature_min_length_rel (0: every feature edge, the stress case); --progress prints the
+// stage's progress on stderr with seconds since its start (a phase profile). CPU time is the process's user + system time of the stage,
 // so with --threads 1 it is comparable under load; wall time is printed beside it.
 #include <sys/resource.h>
 
@@ -23,6 +26,7 @@
 
 #include "core/common/timer.h"
 #include "core/mesh/load_mesh.h"
+#include "bench_quads_common.h"
 #include "core/pipeline/run_pipeline.h"
 #include "core/quads/quadrangulate.h"
 
@@ -31,7 +35,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: bench_quads_param [--auto curvature,features,boundary] [--target-quads N] [--threads T] "
-               "[--variants current,legacy] MESH...\n");
+               "[--feature-min-length REL] [--variants current,head,legacy] [--progress] MESH...\n");
   return 2;
 }
 
@@ -44,9 +48,16 @@ double cpuSeconds() {
 // The options a variant names; false when the name is unknown.
 bool variantOptions(const std::string& name, mf::ParameterizeOptions& o) {
   if (name == "current") return true;
+  if (name == "head") {  // HEAD fdad0e3's defaults: in-mesh-order elimination, no work cap
+    o.defer_integer_constraints = false;
+    o.max_factorizations = 1 << 30;
+    return true;
+  }
   if (name == "legacy") {
     o.incremental_assembly = false;
     o.min_batch = 0;
+    o.defer_integer_constraints = false;
+    o.max_factorizations = 1 << 30;
     return true;
   }
   // Exploration: "current+key=value+…" sets single options on top of the defaults.
@@ -64,6 +75,13 @@ bool variantOptions(const std::string& name, mf::ParameterizeOptions& o) {
       else if (key == "min_batch") o.min_batch = static_cast<int>(v);
       else if (key == "threshold") o.batch_threshold = v;
       else if (key == "refactor") o.refactor_every = static_cast<int>(v);
+      else if (key == "round") o.round_integers = v != 0;
+      else if (key == "defer") o.defer_integer_constraints = v != 0;
+      else if (key == "cap") o.max_factorizations = static_cast<int>(v);
+      else if (key == "features") o.align_features = v != 0;
+      else if (key == "iso_relax") o.iso_relaxation_rounds = static_cast<int>(v);
+      else if (key == "round_relax") o.rounding_relaxation_rounds = static_cast<int>(v);
+      else if (key == "stiffen") o.stiffening_rounds = static_cast<int>(v);
       else return false;
     }
     return true;
@@ -78,6 +96,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> meshes, variants{"current", "legacy"};
   long target = 0;
   int threads = 0;
+  bool progressLines = false;
+  double featureMinLength = -1;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--auto") && i + 1 < argc) {
       autos = argv[++i];
@@ -85,6 +105,10 @@ int main(int argc, char** argv) {
       target = std::atol(argv[++i]);
     } else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
       threads = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--feature-min-length") && i + 1 < argc) {
+      featureMinLength = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--progress")) {
+      progressLines = true;
     } else if (!std::strcmp(argv[i], "--variants") && i + 1 < argc) {
       variants.clear();
       std::stringstream list(argv[++i]);
@@ -108,21 +132,17 @@ int main(int argc, char** argv) {
     const std::string name = path.substr(path.find_last_of('/') + 1);
     mf::LoadMeshResult loaded = mf::loadMeshFromFile(path);
     if (!loaded.status.ok()) {
-      std::printf("{\"bench\":\"native\",\"what\":\"quads_param\",\"mesh\":\"%s\",\"error\":%s}\n", name.c_str(),
-                  nlohmann::json(loaded.status.message).dump().c_str());
+      mf::bench::printBenchError("quads_param", name, "", loaded.status.message);
       ++failures;
       continue;
     }
-    mf::Design design;
-    design.autos.curvature = autos.find("curvature") != std::string::npos;
-    design.autos.features = autos.find("features") != std::string::npos;
-    design.autos.boundary = autos.find("boundary") != std::string::npos;
+    mf::Design design = mf::bench::designFromAutos(autos);
+    if (featureMinLength >= 0) design.params.feature_min_length_rel = featureMinLength;
     mf::PipelineOptions po;  // metric + field only: the field every variant shares
     mf::Timer tField;
     mf::PipelineResult field = mf::runPipeline(loaded.mesh, design, po);
     if (!field.status.ok()) {
-      std::printf("{\"bench\":\"native\",\"what\":\"quads_param\",\"mesh\":\"%s\",\"error\":%s}\n", name.c_str(),
-                  nlohmann::json(field.status.message).dump().c_str());
+      mf::bench::printBenchError("quads_param", name, "", field.status.message);
       ++failures;
       continue;
     }
@@ -134,11 +154,24 @@ int main(int argc, char** argv) {
       if (threads > 0) options.threads = threads;
       const double cpu0 = cpuSeconds();
       mf::Timer t;
-      mf::QuadrangulateResult q = mf::quadrangulate(loaded.mesh, field.geometry, field.field, options);
+      // --progress: the stage's reports on stderr with the seconds since its start, at most one per
+      // message and 5 % of fraction (a phase profile without a profiler).
+      std::string lastMessage;
+      double lastFraction = -1;
+      mf::ProgressCallback progress;
+      if (progressLines)
+        progress = [&](const mf::Progress& p) {
+          if (p.message != lastMessage || p.fraction >= lastFraction + 0.05) {
+            std::fprintf(stderr, "[%8.2f s] %s %.3f %s\n", t.seconds(), p.stage.c_str(), p.fraction, p.message.c_str());
+            lastMessage = p.message;
+            lastFraction = p.fraction;
+          }
+          return mf::ProgressAction::Continue;
+        };
+      mf::QuadrangulateResult q = mf::quadrangulate(loaded.mesh, field.geometry, field.field, options, progress);
       const double wall = t.seconds(), cpu = cpuSeconds() - cpu0;
       if (!q.status.ok()) {
-        std::printf("{\"bench\":\"native\",\"what\":\"quads_param\",\"mesh\":\"%s\",\"variant\":\"%s\",\"error\":%s}\n",
-                    name.c_str(), variant.c_str(), nlohmann::json(q.status.message).dump().c_str());
+        mf::bench::printBenchError("quads_param", name, "\"variant\":\"" + variant + "\",", q.status.message);
         ++failures;
         continue;
       }
@@ -153,6 +186,9 @@ int main(int argc, char** argv) {
           {"factorize_s", p.factorizeSeconds}, {"trial_s", p.trialSeconds},
           {"fold_check_s", p.foldCheckSeconds}, {"assemble_s", p.assembleSeconds},
           {"free_variables", p.freeVariables}, {"free_integers", p.freeIntegers},
+          {"iso_line_edges", p.isoLineEdges}, {"relaxed_iso_lines", p.relaxedIsoLines},
+          {"elimination_terms", p.eliminationTerms}, {"longest_expression", p.longestExpression},
+          {"system_nnz", p.systemNonZeros}, {"factor_nnz", p.factorEntries}, {"factor_gflop", 1e-9 * p.factorFlops},
       };
       std::size_t open = 0;
       for (const auto& pr : q.problems) open += pr.count;
@@ -168,6 +204,7 @@ int main(int argc, char** argv) {
           {"min_scaled_jacobian", q.quality.minScaledJacobian},
           {"irregular_vertices", q.quality.irregularVertices},
           {"density_retries", q.densityRetries},
+          {"work_capped", q.workCapped},
           {"singularities", q.singularities},
           {"integer_variables", q.integerVariables},
           {"folding_roundings", q.foldingRoundings},

@@ -47,7 +47,9 @@ int runGeometryCommand(int argc, char** argv) {
     std::fprintf(stderr, "metricframe: %s: %s\n", meshPath.c_str(), loaded.status.message.c_str());
     return mf::cli::kExitBadInput;
   }
-  const mf::GeometryResult g = mf::computeGeometry(loaded.mesh);
+  mf::GeometryOptions geometryOptions;
+  geometryOptions.curvature_tensor = false;  // not part of this output
+  const mf::GeometryResult g = mf::computeGeometry(loaded.mesh, geometryOptions);
   if (!g.status.ok()) {
     std::fprintf(stderr, "metricframe: %s: %s\n", meshPath.c_str(), g.status.message.c_str());
     return g.status.code == mf::StatusCode::InvalidInput ? mf::cli::kExitBadInput : mf::cli::kExitInternal;

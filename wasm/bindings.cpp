@@ -140,6 +140,7 @@ PipelineOptions parsePipelineOptions(const std::string& text) {
 GeometryOptions parseGeometryOptions(const std::string& text) {
   const nlohmann::json j = parseJsonArgument(text, "geometry options");
   GeometryOptions o;
+  o.curvature_tensor = false;  // geometry() returns no curvature: spare the ball (curvature_tensor.h)
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
     if (k == "detect_features") {

@@ -20,7 +20,7 @@ struct DesignParameters {
   double w_a = 1e3;            // field alignment weight (Sec. 4.3)
   int symmetry = 4;            // N of the N-RoSy / N-vector field
   double feature_angle_deg = 45;  // dihedral threshold for feature edges
-  double feature_min_length_rel = 0.05;  // drop feature chains shorter than this × bbox diagonal (0: keep all); = GeometryOptions'
+  double feature_min_length_rel = 0.05;  // drop feature chains on creases shorter than this × bbox diagonal (0: keep all; the crease rule, feature_curves.h); = GeometryOptions'
   std::optional<long> target_quads;  // quad density: number of quads, or
   std::optional<double> quad_size;   // target edge length (world units)
 };

@@ -14,7 +14,10 @@
 // sampling" for the same reason). A larger B averages the dihedral noise of a scan: independent
 // per-edge errors σ_β on the ~(r/h)² edges in B leave a tensor error ~σ_β h/r next to the O(r)
 // bias, so the radius trades resolution of the curvature against noise. radius = 0 keeps the
-// fixed ring count (the project's behaviour before the radius existed). We measure
+// fixed ring count (the project's behaviour before the radius existed). Cost: one walk per face
+// over its ball (igea at the design's 0.02 · diagonal: ~370 faces per ball, ~3 s CPU against
+// 0.1 s for one ring); the walk runs in a spatially coherent order (curvature_tensor.cpp), which
+// halves it on meshes with a scattered face order (skull). We measure
 // |e ∩ B| by splitting each edge's measure half to each of its two faces: face f carries
 // M_f = ½ Σ_{e ⊂ f, interior} β(e)|e| ē ēᵀ, so edges inside B count fully and edges on the rim of B
 // count half; |B| = Σ_{f∈B} |f|. At the boundary the estimate uses what is there: boundary edges

@@ -2,10 +2,13 @@
 #include "core/geometry/feature_curves.h"
 
 #include <algorithm>
+#include <array>
 #include <exception>
 #include <limits>
 #include <numeric>
 #include <string>
+#include <tuple>
+#include <utility>
 
 namespace mf {
 
@@ -27,6 +30,170 @@ double leftTurning(const Mesh& mesh, const Geometry& geometry, Mesh::HalfedgeHan
     g = mesh.opposite_halfedge_handle(mesh.prev_halfedge_handle(g));  // next outgoing, counter-clockwise
   }
   return std::numeric_limits<double>::quiet_NaN();
+}
+
+// The turn of a path that arrives at v along the edge to v + ua and leaves along the edge to
+// v + ub: π − (angle between ua and ub); 0 when it goes straight on.
+double pathTurn(const Vec3& ua, const Vec3& ub) { return kPi - std::atan2(ua.cross(ub).norm(), ua.dot(ub)); }
+
+// The crease rule of feature_curves.h: `feature` without the chains it drops. Split the feature
+// edges into chains at corners (a feature degree ≠ 2 or a turn above cornerAngle); join chains
+// through corners where two of them continue each other (turn ≤ cornerAngle, same dihedral sign;
+// the straightest pairs first) into creases; drop every chain whose crease is shorter than
+// minLength unless both its ends meet a long crease. The threshold is raised in kRounds steps to
+// minLength, each repeated until nothing changes, so the shortest spurs go first and the crease
+// pieces they separated are joined before they are judged.
+EdgeData<bool> keepLongCreases(const Mesh& mesh, const Geometry& geometry, double minLength, double cornerAngle,
+                               EdgeData<bool> feature) {
+  constexpr int kRounds = 4;
+  const std::size_t nE = mesh.n_edges(), nV = mesh.n_vertices();
+  struct Chain {
+    double length = 0;
+    std::array<int, 2> endVertex{-1, -1}, endEdge{-1, -1};  // -1: a loop without corner
+  };
+  struct End {
+    int vertex, chain, k;
+  };
+  auto edgeVector = [&](int e, int fromVertex) {  // edge e as a vector leaving fromVertex
+    const auto h = mesh.halfedge_handle(mesh.edge_handle(e), 0);
+    const Vec3 d = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, mesh.from_vertex_handle(h));
+    return mesh.from_vertex_handle(h).idx() == fromVertex ? d : Vec3(-d);
+  };
+  std::vector<int> degree(nV), chainOf(nE);
+  std::vector<bool> corner(nV);
+  std::vector<Chain> chains;
+  std::vector<End> ends;
+  std::vector<int> parent;
+  std::vector<double> creaseLength;
+  auto root = [&](int c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  // The other feature halfedge leaving v (v has exactly two feature edges, one of them e).
+  auto continueFrom = [&](Mesh::VertexHandle v, int e) -> Mesh::HalfedgeHandle {
+    for (auto h : mesh.voh_range(v)) {
+      const int f = mesh.edge_handle(h).idx();
+      if (f != e && feature[f]) return h;
+    }
+    return Mesh::HalfedgeHandle();
+  };
+  // One pass at threshold tau; returns the number of chains dropped.
+  auto pass = [&](double tau) {
+    std::fill(degree.begin(), degree.end(), 0);
+    for (auto e : mesh.edges())
+      if (feature[e.idx()]) {
+        const auto h = mesh.halfedge_handle(e, 0);
+        ++degree[mesh.from_vertex_handle(h).idx()];
+        ++degree[mesh.to_vertex_handle(h).idx()];
+      }
+    for (auto v : mesh.vertices()) {
+      const int i = v.idx();
+      corner[i] = degree[i] != 2;
+      if (degree[i] != 2) continue;
+      std::array<Vec3, 2> u;
+      int k = 0;
+      for (auto h : mesh.voh_range(v))
+        if (feature[mesh.edge_handle(h).idx()] && k < 2)
+          u[k++] = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, v);
+      corner[i] = pathTurn(u[0], u[1]) > cornerAngle;
+    }
+    chains.clear();
+    std::fill(chainOf.begin(), chainOf.end(), -1);
+    auto walk = [&](Mesh::HalfedgeHandle start, bool fromCorner) {
+      Chain c;
+      const int id = static_cast<int>(chains.size());
+      const auto startVertex = mesh.from_vertex_handle(start);
+      auto h = start;
+      int e = mesh.edge_handle(h).idx();
+      for (std::size_t guard = 0; guard <= nE; ++guard) {
+        chainOf[e] = id;
+        c.length += geometry.length[e];
+        const auto w = mesh.to_vertex_handle(h);
+        if (corner[w.idx()] || w == startVertex) break;
+        h = continueFrom(w, e);
+        if (!h.is_valid() || chainOf[mesh.edge_handle(h).idx()] >= 0) break;
+        e = mesh.edge_handle(h).idx();
+      }
+      if (fromCorner) {
+        c.endVertex = {startVertex.idx(), mesh.to_vertex_handle(h).idx()};
+        c.endEdge = {mesh.edge_handle(start).idx(), e};
+      }
+      chains.push_back(c);
+    };
+    for (auto v : mesh.vertices())
+      if (corner[v.idx()] && degree[v.idx()] > 0)
+        for (auto h : mesh.voh_range(v)) {
+          const int e = mesh.edge_handle(h).idx();
+          if (feature[e] && chainOf[e] < 0) walk(h, true);
+        }
+    for (auto e : mesh.edges())
+      if (feature[e.idx()] && chainOf[e.idx()] < 0) walk(mesh.halfedge_handle(e, 0), false);
+
+    // Creases: pair the chain ends meeting at each corner, straightest continuation first.
+    const int nC = static_cast<int>(chains.size());
+    parent.resize(nC);
+    std::iota(parent.begin(), parent.end(), 0);
+    ends.clear();
+    for (int c = 0; c < nC; ++c)
+      for (int k = 0; k < 2; ++k)
+        if (chains[c].endVertex[k] >= 0) ends.push_back({chains[c].endVertex[k], c, k});
+    std::sort(ends.begin(), ends.end(), [](const End& a, const End& b) { return a.vertex < b.vertex; });
+    std::vector<std::tuple<double, int, int>> pairs;
+    std::vector<bool> paired;
+    for (std::size_t i = 0; i < ends.size();) {
+      std::size_t j = i;
+      while (j < ends.size() && ends[j].vertex == ends[i].vertex) ++j;
+      if (j - i >= 2) {
+        const int v = ends[i].vertex;
+        pairs.clear();
+        for (std::size_t a = i; a < j; ++a)
+          for (std::size_t b = a + 1; b < j; ++b) {
+            const int ea = chains[ends[a].chain].endEdge[ends[a].k], eb = chains[ends[b].chain].endEdge[ends[b].k];
+            if ((geometry.dihedral[ea] > 0) != (geometry.dihedral[eb] > 0)) continue;
+            const double turn = pathTurn(edgeVector(ea, v), edgeVector(eb, v));
+            if (turn <= cornerAngle) pairs.emplace_back(turn, static_cast<int>(a - i), static_cast<int>(b - i));
+          }
+        std::sort(pairs.begin(), pairs.end());
+        paired.assign(j - i, false);
+        for (const auto& [turn, a, b] : pairs) {
+          if (paired[a] || paired[b]) continue;
+          paired[a] = paired[b] = true;
+          const int ra = root(ends[i + a].chain), rb = root(ends[i + b].chain);
+          if (ra != rb) parent[ra] = rb;
+        }
+      }
+      i = j;
+    }
+    creaseLength.assign(nC, 0);
+    for (int c = 0; c < nC; ++c) creaseLength[root(c)] += chains[c].length;
+    auto isLong = [&](int c) { return creaseLength[root(c)] >= tau; };
+    // A short chain is kept when both its ends meet a long crease (another chain's): it links two
+    // creases (fandisk's short edges between two corners, 3–4 % of the diagonal).
+    std::vector<int> longEnds(nV, 0);  // per corner: ends of long chains there
+    for (const End& x : ends)
+      if (isLong(x.chain)) ++longEnds[x.vertex];
+    auto linksLongCreases = [&](int c) {  // for a short chain c (its own ends are not counted)
+      const Chain& ch = chains[c];
+      return ch.endVertex[0] >= 0 && longEnds[ch.endVertex[0]] > 0 && longEnds[ch.endVertex[1]] > 0;
+    };
+    std::vector<bool> drop(nC);
+    int dropped = 0;
+    for (int c = 0; c < nC; ++c)
+      if (!isLong(c) && !linksLongCreases(c)) {
+        drop[c] = true;
+        ++dropped;
+      }
+    if (dropped)
+      for (std::size_t e = 0; e < nE; ++e)
+        if (feature[e] && drop[chainOf[e]]) feature[e] = false;
+    return dropped;
+  };
+  for (int round = 1; round <= kRounds; ++round) {
+    const double tau = minLength * round / kRounds;
+    for (std::size_t guard = 0; guard <= nE; ++guard)
+      if (pass(tau) == 0) break;
+  }
+  return feature;
 }
 
 }  // namespace
@@ -57,29 +224,10 @@ FeatureCurvesResult computeFeatureCurves(const Mesh& mesh, const Geometry& geome
         r.feature[i] = true;
     }
 
-    // Short chains: a connected set of feature edges (sharing vertices; boundary edges take no part)
-    // whose total length is below feature_min_length_rel · bboxDiagonal is not a feature.
-    if (options.feature_min_length_rel > 0) {
-      const double minLength = options.feature_min_length_rel * geometry.bboxDiagonal;
-      std::vector<int> parent(nV);
-      std::iota(parent.begin(), parent.end(), 0);
-      auto root = [&](int v) {
-        while (parent[v] != v) v = parent[v] = parent[parent[v]];
-        return v;
-      };
-      for (auto e : mesh.edges())
-        if (r.feature[e.idx()]) {
-          const auto h = mesh.halfedge_handle(e, 0);
-          const int a = root(mesh.from_vertex_handle(h).idx()), b = root(mesh.to_vertex_handle(h).idx());
-          if (a != b) parent[a] = b;
-        }
-      std::vector<double> chainLength(nV, 0);
-      for (auto e : mesh.edges())
-        if (r.feature[e.idx()]) chainLength[root(mesh.from_vertex_handle(mesh.halfedge_handle(e, 0)).idx())] += geometry.length[e.idx()];
-      for (auto e : mesh.edges())
-        if (r.feature[e.idx()] && chainLength[root(mesh.from_vertex_handle(mesh.halfedge_handle(e, 0)).idx())] < minLength)
-          r.feature[e.idx()] = false;
-    }
+    // Short creases: see keepLongCreases.
+    if (options.feature_min_length_rel > 0)
+      r.feature = keepLongCreases(mesh, geometry, options.feature_min_length_rel * geometry.bboxDiagonal, cornerAngle,
+                                  std::move(r.feature));
     for (auto e : mesh.edges()) {
       const int i = e.idx();
       onCurve[i] = geometry.boundary[i] || r.feature[i];

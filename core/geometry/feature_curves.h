@@ -7,19 +7,32 @@
 //
 // Discretization.
 //  * Curve edges: boundary edges, plus (options.detect_features) interior edges with
-//    |dihedral| > feature_angle_deg that belong to a long enough chain: the feature edges are
-//    grouped into connected components (edges sharing a vertex; boundary edges take no part), and
-//    a component whose total length is below feature_min_length_rel · bboxDiagonal is dropped.
-//    Why: on a scan the dihedral test fires on noise, in short isolated fragments (skull: 170
-//    components, 161 of them 1–3 edges long, the longest 3.8 % of the diagonal; igea: the longest
-//    7 %), while a real crease is a long chain (cube: one component of 12 edges, 6.9 diagonals;
-//    fandisk: one of 695 edges, 9 diagonals). The fragments would become curve constraints (A_c)
-//    and cut the smoothness energy, and pin quad iso-lines. The default 0.05 (a chain must run a
-//    twentieth of the model) keeps every feature of cube and fandisk and drops every skull
-//    fragment; 0 keeps every sharp edge (the project's behaviour before the option). The price:
-//    a real crease that the dihedral test sees only in short pieces (the softened rims of
-//    rockerarm's pins, dashes of 1–5 edges at 45°) is dropped with the noise; lower the
-//    feature angle or the option to keep it.
+//    |dihedral| > feature_angle_deg that survive the crease rule. Why a rule: on a scan the
+//    dihedral test fires on noise (skull: 170 connected pieces, 161 of them 1–3 edges long;
+//    dragon: 4,913 sharp edges in networks up to 1.3 diagonals long whose pieces between
+//    junctions have a median length of 0.7 % of the diagonal), while a real crease is long and
+//    smooth (cube: 12 chains of 0.58 diagonals; fandisk: 695 edges, its shortest chain between
+//    two corners 3.2 %). The fragments would become curve constraints (A_c), cut the smoothness
+//    energy and pin quad iso-lines. The rule, with L = feature_min_length_rel · bboxDiagonal:
+//      - chains: the sharp edges split at their corners (feature degree ≠ 2, or a turn above
+//        corner_angle_deg, as for curves below; boundary edges take no part);
+//      - creases: at a corner where several chains meet, the two that continue each other most
+//        straightly (turn ≤ corner_angle_deg, the same dihedral sign) are joined, then the next
+//        pair; a crease is a maximal sequence of joined chains, its length their sum;
+//      - a chain is kept when its crease is at least L long, or when both its ends meet a crease
+//        at least L long (a short edge between two long creases: fandisk's step edges, 3–4 %);
+//      - the threshold rises in 4 steps to L, each repeated until nothing changes: the shortest
+//        spurs go first, so a crease that noise spurs split into pieces is rejoined before it is
+//        judged (a spur dropped leaves its corner of degree 2, and the two pieces become one).
+//    The default 0.05 keeps every feature of cube and fandisk, drops every skull fragment and
+//    leaves dragon 698 of its 4,913 sharp edges (its longest scale rims, smooth arcs of 8–20 %
+//    of the diagonal, which no length rule tells from a real crease). 0 keeps every sharp edge.
+//    Known limit: a crease that the dihedral test sees only as sparse dashes (the softened rims
+//    of rockerarm's pins at 45°, 1–5 edges with gaps of many weaker edges) is dropped with the
+//    noise; bridging gaps of up to 6 weaker edges (> ½ feature_angle_deg, turns ≤ 30°) found only
+//    14 bridges there, and a hysteresis (weak edges joined to sharp ones) at 25° gave rockerarm
+//    145 edges but bunny 503 and dragon 2,194, so neither is applied. Lower the feature angle or
+//    the option for such a part.
 //  * Corners: vertices where a number ≠ 2 of curve edges meet, or where the two curve edges turn
 //    by more than corner_angle_deg in space (turn = π − angle between the two edges at the vertex).
 //  * Curves: maximal chains of curve edges between corners; a chain without corner is a closed loop

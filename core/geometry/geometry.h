@@ -18,8 +18,9 @@
 //    order gives a total rotation equal to the angle defect modulo 2π.
 //
 // Feature curves: edges whose dihedral angle (between face normals) exceeds
-// options.feature_angle_deg, in connected chains at least options.feature_min_length_rel ·
-// bboxDiagonal long, plus all boundary edges, chained into curves that stop at corners;
+// options.feature_angle_deg, on smooth creases at least options.feature_min_length_rel ·
+// bboxDiagonal long (or linking two such creases; the crease rule of feature_curves.h), plus all
+// boundary edges, chained into curves that stop at corners;
 // corners and the discrete geodesic curvature curveKappa are defined in feature_curves.h.
 // Curvature tensor: per face, principal curvatures and directions (the Cohen-Steiner & Morvan 2003
 // normal-cycle estimator, curvature_tensor.h).
@@ -38,11 +39,11 @@ namespace mf {
 
 struct GeometryOptions {
   double feature_angle_deg = 45;   // dihedral angle above which an interior edge is a feature
-  double feature_min_length_rel = 0.05;  // feature chains shorter than this × bboxDiagonal are dropped (0: keep all; feature_curves.h)
+  double feature_min_length_rel = 0.05;  // feature chains on creases shorter than this × bboxDiagonal are dropped (0: keep all; the crease rule, feature_curves.h)
   double corner_angle_deg = 45;    // a curve vertex where the curve turns more than this is a corner
   bool detect_features = true;     // false: only boundary edges become curves
   bool curvature_tensor = true;    // false: `curvature` left empty (only automatic curvature constraints read it)
-  double curvature_radius_rel = 0;  // curvature tensor neighbourhood: geodesic ball of this × bboxDiagonal, at least one ring (0: one ring; curvature_tensor.h). The pipeline passes the design's (default 0.02); 0 here spares the cost (igea: +3 s at 0.02) to callers that do not read the tensor's noise-free form
+  double curvature_radius_rel = 0.02;  // curvature tensor neighbourhood: geodesic ball of this × bboxDiagonal, at least one ring (0: one ring; curvature_tensor.h); = AutoConstraints' (the design's). Callers that never read `curvature` set curvature_tensor = false instead (igea: the ball is ~3 s)
 };
 
 // One polyline of feature or boundary edges, oriented: halfedges[i] is followed by halfedges[i+1]

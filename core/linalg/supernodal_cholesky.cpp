@@ -669,6 +669,45 @@ typename SupernodalCholesky<Scalar>::Vector SupernodalCholesky<Scalar>::solve(co
   return out;
 }
 
+template <typename Scalar>
+typename SupernodalCholesky<Scalar>::DenseMatrix SupernodalCholesky<Scalar>::solveMany(const DenseMatrix& B) const {
+  const int r = static_cast<int>(B.cols());
+  if (!factorized_ || B.rows() != n_) return DenseMatrix::Constant(n_, r, Scalar(std::numeric_limits<double>::quiet_NaN()));
+  using RowMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using PanelMap = Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>;
+  RowMatrix X(n_, r);  // rows: the permuted unknowns (row-wise gathers and scatters are contiguous)
+  for (int k = 0; k < n_; ++k) X.row(k) = B.row(iperm_[k]);
+  const int S = supernodes();
+  int maxRows = 0;
+  for (int s = 0; s < S; ++s) maxRows = std::max(maxRows, rowStart_[s + 1] - rowStart_[s]);
+  RowMatrix V(maxRows, r);
+  for (int s = 0; s < S; ++s) {  // L Y = P B
+    const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
+    const int* rows = rowIndex_.data() + rowStart_[s];
+    const PanelMap P(values_.data() + panelStart_[s], m, cols);
+    auto Xs = X.middleRows(first, cols);
+    P.topRows(cols).template triangularView<Eigen::Lower>().solveInPlace(Xs);
+    if (m > cols) {
+      V.topRows(m - cols).noalias() = P.bottomRows(m - cols) * Xs;
+      for (int i = cols; i < m; ++i) X.row(rows[i]) -= V.row(i - cols);
+    }
+  }
+  for (int s = S - 1; s >= 0; --s) {  // Lᴴ (P X) = Y
+    const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
+    const int* rows = rowIndex_.data() + rowStart_[s];
+    const PanelMap P(values_.data() + panelStart_[s], m, cols);
+    auto Xs = X.middleRows(first, cols);
+    if (m > cols) {
+      for (int i = cols; i < m; ++i) V.row(i - cols) = X.row(rows[i]);
+      Xs.noalias() -= P.bottomRows(m - cols).adjoint() * V.topRows(m - cols);
+    }
+    P.topRows(cols).template triangularView<Eigen::Lower>().adjoint().solveInPlace(Xs);
+  }
+  DenseMatrix out(n_, r);
+  for (int k = 0; k < n_; ++k) out.row(iperm_[k]) = X.row(k);
+  return out;
+}
+
 template class SupernodalCholesky<double>;
 template class SupernodalCholesky<std::complex<double>>;
 

@@ -97,6 +97,10 @@ class SupernodalCholesky {
   }
   // x with A x = b. Requires a successful factorize(); b.size() must equal rows().
   Vector solve(const Vector& b) const;
+  // X with A X = B for several right-hand sides at once (the panels are read once per block of
+  // columns, dense products instead of one triangular solve per column). Requires factorize().
+  using DenseMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  DenseMatrix solveMany(const DenseMatrix& B) const;
 
   int rows() const { return n_; }
   bool factorized() const { return factorized_; }

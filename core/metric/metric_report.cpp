@@ -24,6 +24,10 @@ nlohmann::json metricReportToJson(const MetricResult& r) {
   j["gradient_final"] = num(r.gradient_final);
   j["factorizations"] = r.factorizations;
   j["cg_iterations"] = r.cg_iterations;
+  // Which linear systems Newton solved (optimize_metric.h, MetricNewtonSolver); "none" for a linear design.
+  j["newton_system"] = r.linear ? "none" : r.strip_jacobi ? "strip_jacobi" : r.strip ? "strip" : "full";
+  j["strip_faces"] = r.strip_faces;
+  j["strip_factorizations"] = r.strip_factorizations;
   j["time_s"] = r.time_s;
   return j;
 }

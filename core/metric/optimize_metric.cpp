@@ -2,6 +2,7 @@
 // for the energy.
 #include "core/metric/optimize_metric.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/IterativeLinearSolvers>
 #include <complex>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 #include "core/common/timer.h"
@@ -214,12 +216,46 @@ class Problem {
   // overwrite their values (a copy of Hlin's plus the terms' blocks added at precomputed slots; no
   // triplet sort, no sparse sum: fandisk, features + sizing, 0.69 → 0.31 s CPU over 16 iterations).
   void normalEquations(const VecX& x, SpMat& H, SpMat& Hproj, VecX& Jtr) const;
+  // The fixed 3#F pattern normalEquations needs (the full Newton system only; built on first use).
+  void buildFullPattern();
+  // Energy along a line x + α dx: the linear residuals are affine in α, so E_lin(α) = c0 + c1 α + c2 α²
+  // per group, computed once (two sparse products); each α then costs only the nonlinear terms.
+  struct Line {
+    double c[kGroups][3] = {};
+    const VecX* x = nullptr;
+    const VecX* dx = nullptr;
+  };
+  Line line(const VecX& x, const VecX& dx) const;
+  double energyOnLine(const Line& L, double alpha) const;
   // M's values := A's values + shift on the diagonal (M, A on the fixed pattern).
   void shiftedCopy(const SpMat& A, double shift, SpMat& M) const;
   // Jᵀr of all residuals (½ ∇E).
   void gradientHalf(const VecX& x, VecX& Jtr) const;
   // Jᵀr of the linear residuals alone (½ their gradient).
   void linearGradient(const VecX& x, VecX& Jtr) const;
+
+  // Faces touched by a nonlinear term (sorted, unique): the strip of the curve terms plus the faces of
+  // single lengths and angles.
+  std::vector<int> nonlinearFaces() const {
+    std::vector<int> f;
+    for (const auto& t : nl_)
+      for (int k = 0; k < 2; ++k)
+        if (t.faces[k] >= 0) f.push_back(t.faces[k]);
+    std::sort(f.begin(), f.end());
+    f.erase(std::unique(f.begin(), f.end()), f.end());
+    return f;
+  }
+  // f(term, ev, nv, B, Bp) for every nonlinear term's Newton block at x (termBlocks).
+  template <typename F>
+  void forEachTermBlock(const VecX& x, F&& f) const {
+    Eigen::Matrix<double, 6, 6> B, Bp;
+    for (const auto& t : nl_) {
+      Evaluated ev;
+      int nv = 0;
+      termBlocks(t, x, ev, nv, B, Bp);
+      f(t, ev, nv, B, Bp);
+    }
+  }
 
   int nF_ = 0;
   double meanDiag_ = 1;
@@ -402,7 +438,11 @@ Status Problem::build() {
   double sum = 0;
   for (int t = 0; t < nF_; ++t) sum += Hm_.coeff(t, t) + 2 * Hz_.coeff(t, t).real();
   meanDiag_ = sum / std::max(1, 3 * nF_);
-  if (!nl_.empty()) {
+  return Status::success();
+}
+
+void Problem::buildFullPattern() {
+  if (!nl_.empty() && Hpattern_.rows() == 0) {
     // The real 3#F form: m → (3i, 3j); α + iβ → [[α, −β], [β, α]] on (p, q).
     std::vector<Triplet> trip;
     trip.reserve(Hm_.nonZeros() + 4 * Hz_.nonZeros());
@@ -443,7 +483,6 @@ Status Problem::build() {
     diagSlot_.resize(3 * nF_);
     for (int i = 0; i < 3 * nF_; ++i) diagSlot_[i] = slot(i, i);
   }
-  return Status::success();
 }
 
 Evaluated Problem::evaluate(const NonlinearTerm& term, const VecX& x) const {
@@ -542,6 +581,45 @@ double Problem::energy(const VecX& x, double parts[kGroups]) const {
   for (int g = 0; g < kGroups; ++g) {
     E += p[g];
     if (parts) parts[g] = p[g];
+  }
+  return E;
+}
+
+Problem::Line Problem::line(const VecX& x, const VecX& dx) const {
+  Line L;
+  L.x = &x;
+  L.dx = &dx;
+  VecX rm;
+  VecXC rz;
+  linearResiduals(x, rm, rz);
+  VecX dm(nF_);
+  VecXC dz(nF_);
+  for (int t = 0; t < nF_; ++t) {
+    dm[t] = dx[3 * t];
+    dz[t] = {dx[3 * t + 1], dx[3 * t + 2]};
+  }
+  const VecX am = Am_ * dm;
+  const VecXC az = Az_ * dz;
+  for (int i = 0; i < lin_.rows; ++i) {
+    double* c = L.c[lin_.group[i]];
+    c[0] += rm[i] * rm[i] + std::norm(rz[i]);
+    c[1] += 2 * (rm[i] * am[i] + std::real(std::conj(rz[i]) * az[i]));
+    c[2] += am[i] * am[i] + std::norm(az[i]);
+  }
+  return L;
+}
+
+double Problem::energyOnLine(const Line& L, double alpha) const {
+  double E = 0;
+  for (int g = 0; g < kGroups; ++g) E += L.c[g][0] + alpha * (L.c[g][1] + alpha * L.c[g][2]);
+  const VecX& x = *L.x;
+  const VecX& dx = *L.dx;
+  for (const auto& t : nl_) {
+    const Vec3d y0 = x.segment<3>(3 * t.faces[0]) + alpha * dx.segment<3>(3 * t.faces[0]);
+    const Vec3d y1 = t.faces[1] >= 0 ? Vec3d(x.segment<3>(3 * t.faces[1]) + alpha * dx.segment<3>(3 * t.faces[1]))
+                                     : Vec3d::Zero();
+    const double r = evaluateAt(t, y0, y1).r;
+    E += r * r;
   }
   return E;
 }
@@ -787,6 +865,388 @@ std::string sci(double v) {
   return s.str();
 }
 
+
+// CG on A x = b (Hermitian positive definite, #F) preconditioned by A's dense block on the faces S
+// (exact there: the stiff curve terms couple only strip faces) and A's diagonal elsewhere; from x = 0
+// to ‖Ax − b‖ ≤ kStripStartCgTolerance ‖b‖ (a start only: it is kept only when it lowers E), at most
+// kStripJacobiCgIterations. false when it did not get there or the block is not positive definite.
+constexpr double kStripStartCgTolerance = 1e-6;
+template <typename Scalar>
+bool stripBlockCg(const Eigen::SparseMatrix<Scalar>& A, const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& b,
+                  const std::vector<int>& S, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& x, MetricResult& res) {
+  using Vec = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using Dense = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  const int n = static_cast<int>(A.rows()), nS = static_cast<int>(S.size());
+  std::vector<int> loc(n, -1);
+  for (int a = 0; a < nS; ++a) loc[S[a]] = a;
+  Dense ASS = Dense::Zero(nS, nS);
+  Eigen::VectorXd invDiag(n);
+  for (int j = 0; j < n; ++j)
+    for (typename Eigen::SparseMatrix<Scalar>::InnerIterator it(A, j); it; ++it) {
+      if (it.row() == j) invDiag[j] = 1 / std::real(it.value());
+      if (loc[j] >= 0 && loc[it.row()] >= 0) ASS(loc[it.row()], loc[j]) = it.value();
+    }
+  Eigen::LLT<Dense> llt(ASS);
+  if (llt.info() != Eigen::Success || !invDiag.allFinite()) return false;
+  auto precondition = [&](const Vec& r) {
+    Vec z = r.cwiseProduct(invDiag.template cast<Scalar>());
+    Vec rS(nS);
+    for (int a = 0; a < nS; ++a) rS[a] = r[S[a]];
+    const Vec zS = llt.solve(rS);
+    for (int a = 0; a < nS; ++a) z[S[a]] = zS[a];
+    return z;
+  };
+  x = Vec::Zero(n);
+  Vec r = b, z = precondition(r), p = z;
+  Scalar rz = r.dot(z);
+  const double target = kStripStartCgTolerance * b.norm();
+  for (int k = 0; k < kStripJacobiCgIterations; ++k) {
+    if (r.norm() <= target) return x.allFinite();
+    const Vec Ap = A * p;
+    const Scalar a = rz / p.dot(Ap);
+    x += a * p;
+    r -= a * Ap;
+    ++res.cg_iterations;
+    z = precondition(r);
+    const Scalar rzNew = r.dot(z);
+    p = z + (rzNew / rz) * p;
+    rz = rzNew;
+  }
+  return r.norm() <= target && x.allFinite();
+}
+
+// ---------------------------------------------------------------- Newton systems
+// The Newton loop (optimizeMetric) needs, at each iterate, the gradient Jᵀr, products with Newton's
+// matrix H and with its projected form Hproj (each with or without the Levenberg–Marquardt shift), and
+// a preconditioner that solves the shifted projected system. Two implementations:
+//  - FullNewtonSystem: H, Hproj assembled as sparse 3#F matrices on the fixed pattern, the projected
+//    one factorized by SupernodalCholesky (the whole system, each time a fresh factorization is asked for);
+//    the shift is on every unknown.
+//  - StripNewtonSystem: the constant linear part factorized once, the nonlinear terms' faces (the strip
+//    S) handled exactly by a small dense Schur complement (below); the shift is on the strip unknowns
+//    only (the rest enter only quadratic terms, whose model is exact).
+class NewtonSystem {
+ public:
+  virtual ~NewtonSystem() = default;
+  // Jᵀr at x, and this iterate's H, Hproj.
+  virtual void assemble(const VecX& x, VecX& Jtr) = 0;
+  // The Levenberg–Marquardt shift (μ · mean diagonal) of the products with shift and the factorization.
+  virtual void setShift(double shift) = 0;
+  // (Hproj or H) v, with the shift when shifted.
+  virtual VecX apply(const VecX& v, bool projected, bool shifted) const = 0;
+  // Factorizes Hproj + shift (the preconditioner); false when it is not positive definite.
+  virtual bool factor() = 0;
+  virtual bool factorized() const = 0;
+  virtual VecX precondition(const VecX& r) const = 0;
+  // A fresh factorization is cheap (the dense strip block): no reuse of an earlier iteration's.
+  virtual bool cheapFactor() const = 0;
+  // CG iterations allowed per Newton step with this preconditioner.
+  virtual int cgCap() const { return kFrozenCgIterations; }
+};
+
+class FullNewtonSystem : public NewtonSystem {
+ public:
+  explicit FullNewtonSystem(Problem& pb) : pb_(pb) { pb.buildFullPattern(); }
+  void assemble(const VecX& x, VecX& Jtr) override { pb_.normalEquations(x, H_, Hproj_, Jtr); }
+  void setShift(double shift) override {
+    pb_.shiftedCopy(H_, shift, M_);
+    pb_.shiftedCopy(Hproj_, shift, Mp_);
+  }
+  VecX apply(const VecX& v, bool projected, bool shifted) const override {
+    const SpMat& A = projected ? (shifted ? Mp_ : Hproj_) : (shifted ? M_ : H_);
+    return A * v;
+  }
+  bool factor() override {
+    if (!analyzed_) {
+      if (!ldlt_.analyzePattern(Mp_).ok()) return false;
+      analyzed_ = true;
+    }
+    return ldlt_.factorize(Mp_).ok();
+  }
+  bool factorized() const override { return ldlt_.factorized(); }
+  VecX precondition(const VecX& r) const override { return ldlt_.solve(r); }
+  bool cheapFactor() const override { return false; }
+
+ private:
+  const Problem& pb_;
+  SpMat H_, Hproj_, M_, Mp_;
+  // Supernodal Cholesky of the 3#F Newton system (its 3×3 face blocks make wide supernodes); it
+  // refuses a matrix that is not positive definite, which raises the damping.
+  SupernodalCholesky<double> ldlt_;
+  bool analyzed_ = false;
+};
+
+// The strip system. Order the unknowns as R (faces without nonlinear terms) and S (the strip faces,
+// all three unknowns). The nonlinear terms and the shift only touch the S block, so
+//   Hproj + shift = [[L_RR, L_RS], [L_SR, L_SS + N_S + shift I]],
+// with L the constant linear part (JᵀJ of smoothness, scales, doubles, gauge). L_RR splits exactly into
+// the real m system and the complex z = p + iq system on R (LinearPart), factorized once; the Schur
+// complement Σ₀ = L_SS − L_SR L_RR⁻¹ L_RS (dense, 3|S|, from the two split ones) is computed once too,
+// and each factorization is only the dense Cholesky of Σ₀ + N_S + shift I. A solve is then exact:
+//   y_R = L_RR⁻¹ b_R,  x_S = (Σ₀ + N_S + shift)⁻¹ (b_S − L_SR y_R),  x_R = y_R − L_RR⁻¹ L_RS x_S
+// (four split triangular-solve pairs on R). The iterates are those of a full factorization of the
+// same matrix; only the cost differs: O(#F) per iteration instead of a sparse factorization of 3#F.
+class StripNewtonSystem : public NewtonSystem {
+ public:
+  // exactR = false: the block-Jacobi variant — L_RR replaced by its diagonal and L_RS by 0, so nothing
+  // is factorized but the dense strip block (Σ₀ := L_SS); for a well-conditioned linear part (data
+  // terms on most of the area, like the linear designs' CG) on meshes whose sparse factorization is
+  // expensive. It preconditions CG only approximately (cgCap kStripJacobiCgIterations).
+  StripNewtonSystem(const Problem& pb, std::vector<int> strip, bool exactR = true)
+      : pb_(pb), S_(std::move(strip)), exactR_(exactR) {}
+
+  // Factorizes L_RR (m and z) and forms Σ₀. Fails when L_RR is not positive definite.
+  Status setup(MetricResult& res) {
+    if (!exactR_) return setupJacobi(res);
+    const int nF = pb_.nF_, nS = static_cast<int>(S_.size());
+    loc_.assign(nF, -1);
+    for (int a = 0; a < nS; ++a) loc_[S_[a]] = -2 - a;
+    nR_ = 0;
+    for (int t = 0; t < nF; ++t)
+      if (loc_[t] == -1) loc_[t] = nR_++;
+    R_.resize(nR_);
+    for (int t = 0; t < nF; ++t)
+      if (loc_[t] >= 0) R_[loc_[t]] = t;
+    CpuTimer ta;
+    split(pb_.Hm(), HmRR_, BmRS_, HmSS_);
+    split(pb_.Hz(), HzRR_, BzRS_, HzSS_);
+    res.time_assembly_s += ta.seconds();
+    CpuTimer tf;
+    const bool ok = lm_.compute(HmRR_).ok() && lz_.compute(HzRR_).ok();
+    res.time_factor_s += tf.seconds();
+    res.factorizations += 2;
+    if (!ok) return Status::internal("metric: the linear part off the strip is not positive definite");
+    CpuTimer ts;
+    const Eigen::MatrixXd Sm = schur(lm_, BmRS_, HmSS_);
+    const Eigen::MatrixXcd Sz = schur(lz_, BzRS_, HzSS_);
+    res.time_solve_s += ts.seconds();
+    // The real 3|S| form: m → (3a, 3b); α + iβ → [[α, −β], [β, α]] on (p, q).
+    expand(Sm, Sz);
+    if (!Sigma0_.allFinite()) return Status::internal("metric: the strip's Schur complement is not finite");
+    return Status::success();
+  }
+
+  void assemble(const VecX& x, VecX& Jtr) override {
+    pb_.linearGradient(x, Jtr);
+    const int k = 3 * static_cast<int>(S_.size());
+    NP_ = Eigen::MatrixXd::Zero(k, k);
+    blocks_.clear();
+    pb_.forEachTermBlock(x, [&](const NonlinearTerm& t, const Evaluated& ev, int nv, const Eigen::Matrix<double, 6, 6>& B,
+                                const Eigen::Matrix<double, 6, 6>& Bp) {
+      TermBlock tb;
+      tb.nv = nv;
+      for (int a = 0; a < nv; ++a) {
+        const int face = t.faces[a / 3];
+        tb.global[a] = 3 * face + a % 3;
+        tb.local[a] = 3 * (-2 - loc_[face]) + a % 3;
+        Jtr[tb.global[a]] += ev.grad[a] * ev.r;
+      }
+      tb.B = B;
+      tb.Bp = Bp;
+      for (int a = 0; a < nv; ++a)
+        for (int b = 0; b < nv; ++b) NP_(tb.local[a], tb.local[b]) += Bp(a, b);
+      blocks_.push_back(tb);
+    });
+  }
+  void setShift(double shift) override { shift_ = shift; }
+  VecX apply(const VecX& v, bool projected, bool shifted) const override {
+    const int nF = pb_.nF_;
+    VecX vm(nF);
+    VecXC vz(nF);
+    for (int t = 0; t < nF; ++t) {
+      vm[t] = v[3 * t];
+      vz[t] = {v[3 * t + 1], v[3 * t + 2]};
+    }
+    const VecX om = pb_.Hm() * vm;
+    const VecXC oz = pb_.Hz() * vz;
+    VecX out(3 * nF);
+    for (int t = 0; t < nF; ++t) {
+      out[3 * t] = om[t];
+      out[3 * t + 1] = oz[t].real();
+      out[3 * t + 2] = oz[t].imag();
+    }
+    for (const TermBlock& tb : blocks_) {
+      const Eigen::Matrix<double, 6, 6>& B = projected ? tb.Bp : tb.B;
+      for (int a = 0; a < tb.nv; ++a) {
+        double sum = 0;
+        for (int b = 0; b < tb.nv; ++b) sum += B(a, b) * v[tb.global[b]];
+        out[tb.global[a]] += sum;
+      }
+    }
+    if (shifted && shift_ != 0)
+      for (int t : S_)
+        for (int c = 0; c < 3; ++c) out[3 * t + c] += shift_ * v[3 * t + c];
+    return out;
+  }
+  bool factor() override {
+    Eigen::MatrixXd Sigma = Sigma0_ + NP_;
+    Sigma.diagonal().array() += shift_;
+    llt_.compute(Sigma);
+    factorized_ = llt_.info() == Eigen::Success && llt_.matrixLLT().allFinite();
+    return factorized_;
+  }
+  bool factorized() const override { return factorized_; }
+  int cgCap() const override { return exactR_ ? kFrozenCgIterations : kStripJacobiCgIterations; }
+  VecX precondition(const VecX& r) const override {
+    const int nS = static_cast<int>(S_.size());
+    if (!exactR_) {
+      VecX out(r.size());
+      for (int i = 0; i < 3 * pb_.nF_; ++i) out[i] = r[i] * invDiag_[i];
+      VecX tS(3 * nS);
+      for (int a = 0; a < nS; ++a) tS.segment<3>(3 * a) = r.segment<3>(3 * S_[a]);
+      const VecX xS = llt_.solve(tS);
+      for (int a = 0; a < nS; ++a) out.segment<3>(3 * S_[a]) = xS.segment<3>(3 * a);
+      return out;
+    }
+    VecX bm(nR_);
+    VecXC bz(nR_);
+    for (int i = 0; i < nR_; ++i) {
+      const int t = R_[i];
+      bm[i] = r[3 * t];
+      bz[i] = {r[3 * t + 1], r[3 * t + 2]};
+    }
+    const VecX ym = lm_.solve(bm);
+    const VecXC yz = lz_.solve(bz);
+    const VecX cm = BmRS_.transpose() * ym;   // L_SR y_R, m part
+    const VecXC cz = BzRS_.adjoint() * yz;    // z part
+    VecX tS(3 * nS);
+    for (int a = 0; a < nS; ++a) {
+      const int t = S_[a];
+      tS[3 * a] = r[3 * t] - cm[a];
+      tS[3 * a + 1] = r[3 * t + 1] - cz[a].real();
+      tS[3 * a + 2] = r[3 * t + 2] - cz[a].imag();
+    }
+    const VecX xS = llt_.solve(tS);
+    VecX xm(nS);
+    VecXC xz(nS);
+    for (int a = 0; a < nS; ++a) {
+      xm[a] = xS[3 * a];
+      xz[a] = {xS[3 * a + 1], xS[3 * a + 2]};
+    }
+    const VecX wm = lm_.solve(VecX(BmRS_ * xm));
+    const VecXC wz = lz_.solve(VecXC(BzRS_ * xz));
+    VecX out(r.size());
+    for (int i = 0; i < nR_; ++i) {
+      const int t = R_[i];
+      out[3 * t] = ym[i] - wm[i];
+      out[3 * t + 1] = yz[i].real() - wz[i].real();
+      out[3 * t + 2] = yz[i].imag() - wz[i].imag();
+    }
+    for (int a = 0; a < nS; ++a) out.segment<3>(3 * S_[a]) = xS.segment<3>(3 * a);
+    return out;
+  }
+  bool cheapFactor() const override { return true; }
+
+  int stripFaces() const { return static_cast<int>(S_.size()); }
+
+ private:
+  Status setupJacobi(MetricResult& res) {
+    CpuTimer ta;
+    const int nF = pb_.nF_, nS = static_cast<int>(S_.size());
+    loc_.assign(nF, -1);
+    for (int a = 0; a < nS; ++a) loc_[S_[a]] = -2 - a;
+    invDiag_.resize(3 * nF);
+    for (int t = 0; t < nF; ++t) {
+      const double dm = pb_.Hm().coeff(t, t), dz = pb_.Hz().coeff(t, t).real();
+      if (!(dm > 0) || !(dz > 0)) return Status::internal("metric: linear part has a zero diagonal");
+      invDiag_[3 * t] = 1 / dm;
+      invDiag_[3 * t + 1] = invDiag_[3 * t + 2] = 1 / dz;
+    }
+    Eigen::MatrixXd Sm = Eigen::MatrixXd::Zero(nS, nS);
+    Eigen::MatrixXcd Sz = Eigen::MatrixXcd::Zero(nS, nS);
+    for (int b = 0; b < nS; ++b) {
+      for (SpMat::InnerIterator it(pb_.Hm(), S_[b]); it; ++it)
+        if (loc_[it.row()] < -1) Sm(-2 - loc_[it.row()], b) = it.value();
+      for (SpMatC::InnerIterator it(pb_.Hz(), S_[b]); it; ++it)
+        if (loc_[it.row()] < -1) Sz(-2 - loc_[it.row()], b) = it.value();
+    }
+    expand(Sm, Sz);
+    res.time_assembly_s += ta.seconds();
+    return Status::success();
+  }
+  void expand(const Eigen::MatrixXd& Sm, const Eigen::MatrixXcd& Sz) {
+    const int nS = static_cast<int>(S_.size());
+    Sigma0_ = Eigen::MatrixXd::Zero(3 * nS, 3 * nS);
+    for (int b = 0; b < nS; ++b)
+      for (int a = 0; a < nS; ++a) {
+        Sigma0_(3 * a, 3 * b) = Sm(a, b);
+        const double al = Sz(a, b).real(), be = Sz(a, b).imag();
+        Sigma0_(3 * a + 1, 3 * b + 1) = al;
+        Sigma0_(3 * a + 2, 3 * b + 2) = al;
+        Sigma0_(3 * a + 2, 3 * b + 1) = be;
+        Sigma0_(3 * a + 1, 3 * b + 2) = -be;
+      }
+  }
+
+  struct TermBlock {
+    int nv = 0;
+    int global[6], local[6];
+    Eigen::Matrix<double, 6, 6> B, Bp;
+  };
+  // A (#F × #F, both triangles stored) → A_RR (sparse), A_RS (sparse #R × |S|), A_SS (dense).
+  template <typename Scalar>
+  void split(const Eigen::SparseMatrix<Scalar>& A, Eigen::SparseMatrix<Scalar>& RR, Eigen::SparseMatrix<Scalar>& RS,
+             Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& SS) const {
+    const int nS = static_cast<int>(S_.size());
+    std::vector<Eigen::Triplet<Scalar>> tRR, tRS;
+    tRR.reserve(A.nonZeros());
+    SS = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(nS, nS);
+    for (int j = 0; j < A.outerSize(); ++j)
+      for (typename Eigen::SparseMatrix<Scalar>::InnerIterator it(A, j); it; ++it) {
+        const int li = loc_[it.row()], lj = loc_[j];
+        if (li >= 0 && lj >= 0) tRR.emplace_back(li, lj, it.value());
+        else if (li >= 0) tRS.emplace_back(li, -2 - lj, it.value());
+        else if (lj < 0) SS(-2 - li, -2 - lj) = it.value();
+      }
+    RR.resize(nR_, nR_);
+    RR.setFromTriplets(tRR.begin(), tRR.end());
+    RS.resize(nR_, nS);
+    RS.setFromTriplets(tRS.begin(), tRS.end());
+  }
+  // Σ₀ = A_SS − A_RSᴴ A_RR⁻¹ A_RS, the columns of A_RS that are not zero solved in blocks.
+  template <typename Scalar>
+  static Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> schur(
+      const SupernodalCholesky<Scalar>& L, const Eigen::SparseMatrix<Scalar>& RS,
+      const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& SS) {
+    using Dense = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+    Dense out = SS;
+    std::vector<int> cols;
+    for (int j = 0; j < RS.outerSize(); ++j)
+      if (RS.outerIndexPtr()[j + 1] > RS.outerIndexPtr()[j]) cols.push_back(j);
+    constexpr int kBlock = 32;  // right-hand sides per multi-column solve
+    const Eigen::SparseMatrix<Scalar> RSt = RS.adjoint();
+    for (size_t c0 = 0; c0 < cols.size(); c0 += kBlock) {
+      const int nc = static_cast<int>(std::min<size_t>(kBlock, cols.size() - c0));
+      Dense B = Dense::Zero(RS.rows(), nc);
+      for (int c = 0; c < nc; ++c)
+        for (typename Eigen::SparseMatrix<Scalar>::InnerIterator it(RS, cols[c0 + c]); it; ++it) B(it.row(), c) = it.value();
+      const Dense X = L.solveMany(B);
+      const Dense P = RSt * X;  // |S| × nc
+      for (int c = 0; c < nc; ++c) out.col(cols[c0 + c]) -= P.col(c);
+    }
+    // Hermitian up to rounding: symmetrize.
+    const Dense sym = 0.5 * (out + out.adjoint());
+    return sym;
+  }
+
+  const Problem& pb_;
+  std::vector<int> S_, R_, loc_;  // loc_[t] = index in R (≥ 0) or −2 − index in S
+  int nR_ = 0;
+  SpMat HmRR_, BmRS_;
+  SpMatC HzRR_, BzRS_;
+  Eigen::MatrixXd HmSS_;
+  Eigen::MatrixXcd HzSS_;
+  SupernodalCholesky<double> lm_;
+  SupernodalCholesky<Complex> lz_;
+  Eigen::MatrixXd Sigma0_, NP_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  std::vector<TermBlock> blocks_;
+  VecX invDiag_;  // block-Jacobi variant: 1 / diagonal of the linear part
+  bool exactR_ = true;
+  double shift_ = 0;
+  bool factorized_ = false;
+};
+
 }  // namespace
 
 MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const MetricConstraints& constraints,
@@ -861,21 +1321,15 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       return res;
     }
 
-    SpMat H, Hproj, Mbuf, MpBuf;
     VecX Jtr;
-    // Supernodal Cholesky of the 3#F Newton system (its 3×3 face blocks make wide supernodes); it
-    // refuses a matrix that is not positive definite, which raises the damping.
-    SupernodalCholesky<double> ldlt;
-    bool analyzed = false;
-    auto factor = [&](const SpMat& M) {
+    // The Newton system (chosen after the start, below): the full sparse one or the strip one.
+    std::unique_ptr<NewtonSystem> sys;
+    auto factor = [&]() {
       CpuTimer tf;
-      if (!analyzed) {
-        if (!ldlt.analyzePattern(M).ok()) return false;
-        analyzed = true;
-      }
-      const bool ok = ldlt.factorize(M).ok();
+      const bool ok = sys->factor();
       res.time_factor_s += tf.seconds();
-      ++res.factorizations;
+      if (sys->cheapFactor()) ++res.strip_factorizations;
+      else ++res.factorizations;
       return ok;
     };
 
@@ -887,17 +1341,17 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
     // iteration, the preconditioned gradient step, i.e. the projected-Newton step. Every CG iterate is
     // a descent direction (gᵀdx < 0), and the line search keeps E monotone.
     // Returns 2 when converged, 1 when truncated (negative curvature), 0 when the cap was reached.
-    // The cap is kFrozenCgIterations (see there).
-    auto truncatedPcg = [&](const SpMat& M, const VecX& g, VecX& dx, MetricResult& r) {
-      const int cap = kFrozenCgIterations;
+    // The cap is kFrozenCgIterations (see there). projected: CG on Mp = Hproj + μ·diag instead.
+    auto truncatedPcg = [&](bool projectedSystem, const VecX& g, VecX& dx, MetricResult& r) {
+      const int cap = sys->cgCap();
       CpuTimer tsv;
       int outcome = 0;
       dx = VecX::Zero(g.size());
-      VecX res_ = -g, z = ldlt.solve(res_), p = z;
+      VecX res_ = -g, z = sys->precondition(res_), p = z;
       double rz = res_.dot(z);
       const double target = kInexactTol * g.norm();
       for (int k = 0; k < cap; ++k) {
-        const VecX Mp = M * p;
+        const VecX Mp = sys->apply(p, projectedSystem, true);
         const double pMp = p.dot(Mp);
         if (!(pMp > 0)) {
           if (k == 0) dx = p;
@@ -912,7 +1366,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
           outcome = 2;
           break;
         }
-        z = ldlt.solve(res_);
+        z = sys->precondition(res_);
         const double rzNew = res_.dot(z);
         p = z + (rzNew / rz) * p;
         rz = rzNew;
@@ -991,6 +1445,32 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       return res;
     }
 
+    // The Newton system: the strip one (constant part factorized once, or its block-Jacobi variant)
+    // when the nonlinear terms' faces are few (see MetricNewtonSolver), else the full one.
+    const std::vector<int> strip = pb.nonlinearFaces();
+    const int nS = static_cast<int>(strip.size());
+    bool useStrip = false, jacobi = false;
+    {
+      double dataArea = 0;
+      std::vector<char> hasData(nF, 0);
+      for (const auto& sc : constraints.scales) hasData[sc.face] = 1;
+      for (const auto& d : constraints.doubles) hasData[d.face] = 1;
+      for (int t = 0; t < nF; ++t)
+        if (hasData[t]) dataArea += geometry.area[t];
+      const bool wellConditioned = dataArea >= kConjugateGradientMinDataArea * geometry.totalArea;
+      switch (options.newton_solver) {
+        case MetricNewtonSolver::Full: break;
+        case MetricNewtonSolver::Strip: useStrip = 3 * nS <= kStripMaxUnknownsForced; break;
+        case MetricNewtonSolver::StripJacobi: useStrip = jacobi = 3 * nS <= kStripMaxUnknownsForced; break;
+        case MetricNewtonSolver::Auto:
+          jacobi = nF > kDirectMaxFaces && wellConditioned;
+          useStrip = 3 * nS <= (jacobi ? kStripMaxUnknowns : kStripExactMaxUnknowns) && nS * kStripMinFaceRatio <= nF;
+          jacobi = jacobi && useStrip;
+          break;
+      }
+      if (!pb.hasNonlinear()) useStrip = jacobi = false;
+    }
+
     // Starting guess for designs with nonlinear terms (without it Newton has to carry the sizes of the
     // constraints, ln dᵀgd ≈ 5..15 for curvature-sized faces, from x = 0 through the stiff curve terms,
     // whose 1/h_n weights then make it crawl: bunny with curvature + features stopped after 50
@@ -1016,16 +1496,23 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         for (const auto& c : constraints.curves) mark(seenC, areaC, c.face);
       }
       res.time_assembly_s += ta.seconds();
-      CpuTimer tf;
-      SupernodalCholesky<Complex> lz;
-      const bool okz = lz.compute(pb.Hz()).ok();
-      res.time_factor_s += tf.seconds();
-      ++res.factorizations;
       VecXC z;
-      if (okz) {
+      bool okz = false;
+      if (jacobi) {  // block-Jacobi CG (strip exact), no sparse factorization
         CpuTimer ts;
-        z = lz.solve(pb.bzRhs());
+        okz = stripBlockCg(pb.Hz(), pb.bzRhs(), strip, z, res);
         res.time_solve_s += ts.seconds();
+      } else {
+        CpuTimer tf;
+        SupernodalCholesky<Complex> lz;
+        okz = lz.compute(pb.Hz()).ok();
+        res.time_factor_s += tf.seconds();
+        ++res.factorizations;
+        if (okz) {
+          CpuTimer ts;
+          z = lz.solve(pb.bzRhs());
+          res.time_solve_s += ts.seconds();
+        }
       }
       if (okz && z.allFinite()) {
         CpuTimer tb;
@@ -1064,15 +1551,25 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         D.setFromTriplets(trip.begin(), trip.end());
         const SpMat Hm = pb.Hm() + D;
         res.time_assembly_s += tb.seconds();
-        CpuTimer tf2;
-        SupernodalCholesky<double> lm;
-        const bool okm = lm.compute(Hm).ok();
-        res.time_factor_s += tf2.seconds();
-        ++res.factorizations;
-        if (okm) {
+        VecX m;
+        bool okm = false;
+        if (jacobi) {
           CpuTimer ts;
-          const VecX m = lm.solve(bm);
+          okm = stripBlockCg(Hm, bm, strip, m, res);
           res.time_solve_s += ts.seconds();
+        } else {
+          CpuTimer tf2;
+          SupernodalCholesky<double> lm;
+          okm = lm.compute(Hm).ok();
+          res.time_factor_s += tf2.seconds();
+          ++res.factorizations;
+          if (okm) {
+            CpuTimer ts;
+            m = lm.solve(bm);
+            res.time_solve_s += ts.seconds();
+          }
+        }
+        if (okm) {
           VecX xs(3 * nF);
           for (int t = 0; t < nF; ++t) xs.segment<3>(3 * t) = Vec3d(m[t], z[t].real(), z[t].imag());
           CpuTimer te;
@@ -1087,6 +1584,18 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       }
     }
 
+    if (useStrip) {
+      auto strip3 = std::make_unique<StripNewtonSystem>(pb, strip, !jacobi);
+      const Status st = strip3->setup(res);
+      if (st.ok()) {
+        res.strip = true;
+        res.strip_jacobi = jacobi;
+        res.strip_faces = nS;
+        sys = std::move(strip3);
+      }
+    }
+    if (!sys) sys = std::make_unique<FullNewtonSystem>(pb);
+    const bool incrementalLineSearch = options.newton_solver != MetricNewtonSolver::Full;
     double mu = options.initial_damping;
     int frozenFails = 0, frozenSkipUntil = 0;  // consecutive failed tries of an earlier factorization
     double g0 = -1, relDec = std::numeric_limits<double>::infinity();
@@ -1094,7 +1603,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
     for (int it = 1; it <= options.max_iterations; ++it) {
       {
         CpuTimer ta;
-        pb.normalEquations(x, H, Hproj, Jtr);
+        sys->assemble(x, Jtr);
         res.time_assembly_s += ta.seconds();
       }
       const double gradNorm = 2 * Jtr.norm();  // ∇E = 2 Jᵀr
@@ -1114,14 +1623,12 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
       double En = E, pred = 0;
       VecX xn;
       for (int tries = 0; tries < 12 && !accepted; ++tries) {
-        // M = H + μ·diag and Mp = Hproj + μ·diag (in place on the fixed pattern).
+        // M = H + μ·diag and Mp = Hproj + μ·diag (full system: in place on the fixed pattern).
         {
           CpuTimer ta;
-          pb.shiftedCopy(H, mu * pb.meanDiag_, Mbuf);
-          pb.shiftedCopy(Hproj, mu * pb.meanDiag_, MpBuf);
+          sys->setShift(mu * pb.meanDiag_);
           res.time_assembly_s += ta.seconds();
         }
-        const SpMat& M = Mbuf;
         VecX dx;
         // Newton–CG on Newton's matrix, preconditioned by the last factorization of the projected
         // matrix; a fresh one (of this iteration's projected matrix) when that does not converge
@@ -1134,38 +1641,38 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         bool fresh = false, projected = false;
         // The earlier factorization is tried first unless it failed (reached the CG cap) at its last
         // two tries: then only every kFrozenProbeInterval-th iteration probes it again (see there).
-        const bool probe = ldlt.factorized() && (tries > 0 || it >= frozenSkipUntil);
+        // A cheap (strip) factorization is always made fresh.
+        const bool probe = !sys->cheapFactor() && sys->factorized() && (tries > 0 || it >= frozenSkipUntil);
         const int cgBeforeProbe = res.cg_iterations;
-        int outcome = probe ? truncatedPcg(M, Jtr, dx, res) : 0;
+        int outcome = probe ? truncatedPcg(false, Jtr, dx, res) : 0;
         if (probe && outcome == 0) res.cg_iterations_discarded += res.cg_iterations - cgBeforeProbe;
         if (probe && tries == 0) {
           if (outcome != 0) frozenFails = 0;
           else if (++frozenFails >= 2) frozenSkipUntil = it + kFrozenProbeInterval;
         }
         if (outcome == 0) {
-          if (!factor(MpBuf)) {
+          if (!factor()) {
             mu = std::max(10 * mu, 1e-12);
             continue;
           }
           fresh = true;
-          outcome = truncatedPcg(M, Jtr, dx, res);
+          outcome = truncatedPcg(false, Jtr, dx, res);
         }
         if (outcome == 1) {
           projected = true;
-          const SpMat& Mp = MpBuf;
           // With an earlier iteration's factorization CG may reach its cap; its iterate on the positive
           // definite Mp is still a descent direction (an inexact projected step), and keeping it
           // instead of refactorizing cost fewer factorizations for a few more iterations (rockerarm,
           // curvature + features + boundary: 34 iterations and 13 factorizations against 29 and 29,
           // 8.9 s CPU against 10.2 s; camelhead 15 and 7 against 13 and 11). pᵀMp ≤ 0 (only by
           // rounding: Mp is positive definite) refactorizes; a non-finite iterate raises μ below.
-          outcome = truncatedPcg(Mp, Jtr, dx, res);
+          outcome = truncatedPcg(true, Jtr, dx, res);
           if (outcome == 1 && !fresh) {
-            if (!factor(Mp)) {
+            if (!factor()) {
               mu = std::max(10 * mu, 1e-12);
               continue;
             }
-            truncatedPcg(Mp, Jtr, dx, res);  // converges: the factorization is of Mp itself
+            truncatedPcg(true, Jtr, dx, res);  // converges: the factorization is of Mp itself
           }
         }
         if (!dx.allFinite()) {
@@ -1174,16 +1681,22 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         }
         pred = -Jtr.dot(dx);  // first-order predicted decrease / 2
         // The model the step came from: Newton's, or the projected one for a projected step.
-        const double dHd = dx.dot((projected ? Hproj : H) * dx);
+        const double dHd = dx.dot(sys->apply(dx, projected, false));
         double alpha = 1;
+        CpuTimer te;
+        // Line energies (Problem::line) in the new solvers; the full solver (the old path) evaluates E
+        // afresh at each trial point.
+        Problem::Line line;
+        if (incrementalLineSearch) line = pb.line(x, dx);
         for (int ls = 0; ls <= options.max_line_search; ++ls, alpha *= 0.5) {
-          xn = x + alpha * dx;
-          CpuTimer te; En = pb.energy(xn); res.time_energy_s += te.seconds();
+          En = incrementalLineSearch ? pb.energyOnLine(line, alpha) : pb.energy(x + alpha * dx);
           if (std::isfinite(En) && En <= E) {
             accepted = true;
+            xn = x + alpha * dx;
             break;
           }
         }
+        res.time_energy_s += te.seconds();
         if (!accepted) mu = std::max(10 * mu, 1e-12);
         else {
           // Levenberg–Marquardt gain ratio: actual decrease over the Newton model's,

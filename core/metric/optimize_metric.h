@@ -43,6 +43,16 @@
 //    preconditioned CG on the projected matrix, which converges): a truncated Newton–CG iterate
 //    there made curvature + features designs creep for 50 iterations. Levenberg–Marquardt damping μ
 //    (gain-ratio update, against the model the step came from) on top.
+//    Newton's system is solved in one of two ways (MetricNewtonSolver):
+//     - Full: the above on the whole 3#F matrix, a sparse factorization whenever a fresh one is needed.
+//     - Strip: the nonlinear terms (and the damping) touch only the strip S, the faces of the curve,
+//       length and angle terms; the rest R enters only the constant linear part L. L_RR (split into its
+//       real m and complex z systems) is factorized once, the Schur complement Σ₀ = L_SS − L_SR L_RR⁻¹ L_RS
+//       formed once (SupernodalCholesky::solveMany), and a "fresh factorization" is only the dense
+//       Cholesky of Σ₀ + N_S + μ (3|S| unknowns). Solves are exact, so the steps are the Full ones
+//       (with the shift on S only) at O(#F) per iteration. Its block-Jacobi variant (StripJacobi: the
+//       strip block exact, R by L's diagonal, no sparse factorization at all, the start's two solves by
+//       the same preconditioned CG) is for large meshes whose linear part is well conditioned.
 //  - start (no warm start): z = p + iq from the linear part alone, then m exactly given that z
 //    (ln dᵀe^𝔤d = m + ln dᵀe^Z d, so the curve terms are linear in m there; single lengths linearized
 //    at their zero): two split factorizations. Without it Newton has to carry the constraints' sizes
@@ -86,6 +96,29 @@ enum class MetricLinearSolver {
   ConjugateGradient,  // Jacobi-preconditioned CG (falls back to Direct at cg_max_iterations)
 };
 
+// Newton iterations (designs with nonlinear terms): how Newton's system is solved.
+enum class MetricNewtonSolver {
+  Auto,   // Strip when the nonlinear terms touch few faces (kStripMaxUnknowns, kStripMinFaceRatio), else Full
+  Full,   // the whole 3#F projected Newton matrix factorized (sparse) whenever a fresh factorization is needed
+  Strip,  // the constant linear part off the strip factorized once, a dense Schur complement on the strip
+  StripJacobi,  // the strip block dense and exact, the rest by the linear part's diagonal (CG, no sparse factorization)
+};
+// Auto picks Strip when 3|S| ≤ kStripMaxUnknowns (S: the faces nonlinear terms touch) and |S| ≤
+// #F / kStripMinFaceRatio. The exact variant's setup solves L_RR for |S| right-hand sides, which on
+// lilium (6.6k faces, |S| = 344, 9 iterations) already costs what Full's factorizations save (0.98 s
+// both); below that it wins (bunny, |S| = 231: 3.0 → 1.4 s CPU; camelhead, |S| = 166: 4.0 → 2.4 s).
+// The block-Jacobi variant has no such setup; its dense Cholesky of 3|S| ≤ 1800 costs ≤ 2 GFlop.
+// Strip on request up to kStripMaxUnknownsForced (memory: 8·k² bytes per dense matrix).
+constexpr int kStripMaxUnknowns = 1800;
+constexpr int kStripExactMaxUnknowns = 900;
+constexpr int kStripMinFaceRatio = 8;
+constexpr int kStripMaxUnknownsForced = 12000;
+// Strip systems on meshes above kDirectMaxFaces whose data terms cover ≥ kConjugateGradientMinDataArea
+// of the area (well conditioned, as for the linear designs' CG) use the block-Jacobi variant: no
+// sparse factorization (igea's split one costs 11 s CPU and the exact Schur complement 38 s), the
+// strip block exact, the rest by its diagonal; CG gets this many iterations per Newton step.
+constexpr int kStripJacobiCgIterations = 500;
+
 struct MetricOptions {
   int max_iterations = 50;        // Gauss–Newton iterations (outer); 0: only evaluate the start
   double energy_tol = 1e-9;       // stop when the relative energy decrease of a step is below this ...
@@ -95,6 +128,7 @@ struct MetricOptions {
   MetricLinearSolver linear_solver = MetricLinearSolver::Auto;  // how a linear design is solved
   double cg_tolerance = 1e-7;     // CG stops at ‖∇E‖ ≤ cg_tolerance · ‖∇E(start)‖ (10× below gradient_tol)
   int cg_max_iterations = 3000;   // per block; then the direct factorization is used
+  MetricNewtonSolver newton_solver = MetricNewtonSolver::Auto;  // Newton's linear systems (nonlinear designs)
 };
 
 struct MetricResult {
@@ -133,6 +167,10 @@ struct MetricResult {
   // CG iterations preconditioned by an earlier iteration's factorization that reached the cap and were
   // thrown away for a fresh factorization (included in cg_iterations).
   int cg_iterations_discarded = 0;
+  // Strip Newton system (MetricNewtonSolver): used, its faces, and its dense factorizations (not in
+  // `factorizations`, which counts the sparse ones).
+  bool strip = false, strip_jacobi = false;
+  int strip_faces = 0, strip_factorizations = 0;
   bool start_from_linearized = false;  // Newton started from the split linear start (see the header)
   bool cg_fallback = false;       // CG reached cg_max_iterations and the direct solve was used
 };

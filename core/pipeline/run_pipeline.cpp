@@ -160,6 +160,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           {"repairs", repairs},
           {"density_retries", result.quads.densityRetries},
           {"dropped_iso_lines", result.quads.droppedIsoLines},
+          {"work_capped", result.quads.workCapped},
       };
     }
     return finish(Status::success());

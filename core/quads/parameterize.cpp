@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <queue>
 
 #include "core/common/timer.h"
 #include "core/linalg/supernodal_cholesky.h"
@@ -30,6 +31,10 @@ constexpr double kZero = 1e-12;
 constexpr double kIntegral = 1e-6;
 // Trial integers on each side of a rounded unknown when the nearest ones fold faces.
 constexpr int kMaxRoundingReach = 2;
+// A K entry updated in place (a binary search in its column) against one accumulated by the sparse
+// triple product: the in-place update is taken while it touches fewer than 1/kSearchCost of the
+// entries the whole product would.
+constexpr double kSearchCost = 4;
 // Feature edges this many vertex rings around a face folded in the continuous map lose their
 // iso-line constraint (ParameterizeOptions::iso_relaxation_rounds): the fold's own ring, and one
 // more so that the freed curve piece can turn away from the field's incompatible stretch.
@@ -101,11 +106,58 @@ class Eliminator {
       : integer_(integer), expr_(integer.size()), users_(integer.size()), elim_(integer.size(), 0),
         implied_(integer.size(), 1), acc_(integer.size(), 0.0), mark_(integer.size(), 0) {}
 
+  // With deferIntegerRows, an equation that holds integer variables only once the earlier ones are
+  // substituted (a seam's translations meeting at a cut-graph junction, an iso-line crossing a seam)
+  // is set aside by add() and eliminated in finish(), shortest first (see finish()).
+  void setDeferIntegerRows(bool defer) { deferIntegerRows_ = defer; }
+
   // Imposes Σ c x = 0. Returns false when it is implied by the earlier ones (reduces to 0 = 0).
   bool add(const Row& row) {
     for (auto [v, c] : row) substituteInto(v, c);
     Row r = collect();
     if (r.empty()) return false;
+    if (deferIntegerRows_) {
+      bool continuous = false;
+      for (auto [j, c] : r) continuous = continuous || !integer_[j];
+      if (!continuous) {
+        deferred_.push_back(std::move(r));
+        return true;
+      }
+    }
+    return eliminate(std::move(r));
+  }
+
+  // Eliminates the deferred equations (integer variables only), a Markowitz-style greedy order: the
+  // equation that is shortest after substituting the eliminations so far goes next (its pivot then
+  // has the fewest uses, as in add()). The equations among the translations of seams meeting at the
+  // cut graph's junctions are a Kirchhoff system over a tree with a thousand leaves on a scan
+  // (dragon: ~1,000 singularities): a junction's translation is the sum over its subtree's cones
+  // whatever the order, so the longest expression stays ~1,000 terms (measured: 978 in mesh order,
+  // 991 deferred), though nnz(P) falls by a fifth (ParameterizeOptions::defer_integer_constraints).
+  void finish() {
+    using Entry = std::pair<std::size_t, std::size_t>;  // (length when last seen, index in deferred_)
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+    for (std::size_t q = 0; q < deferred_.size(); ++q) queue.push({deferred_[q].size(), q});
+    while (!queue.empty()) {
+      auto [seen, q] = queue.top();
+      queue.pop();
+      for (auto [v, c] : deferred_[q]) substituteInto(v, c);
+      Row r = collect();
+      if (r.empty()) continue;
+      if (r.size() > seen && !queue.empty() && r.size() > queue.top().first) {
+        deferred_[q] = std::move(r);  // grew since: back in line with its current length
+        queue.push({deferred_[q].size(), q});
+        continue;
+      }
+      eliminate(std::move(r));
+      deferred_[q].clear();
+    }
+    deferred_.clear();
+  }
+
+ private:
+  // Eliminates one variable of the substituted equation r (non-empty).
+  bool eliminate(Row r) {
     int best = -1, bestCat = 4;
     std::size_t bestUses = 0;
     double bestAbs = 0;
@@ -147,6 +199,8 @@ class Eliminator {
     return true;
   }
 
+
+ public:
   bool eliminated(int v) const { return elim_[v] != 0; }
   const Row& expression(int v) const { return expr_[v]; }
   bool implied(int v) const { return implied_[v] != 0; }
@@ -200,6 +254,8 @@ class Eliminator {
   std::vector<double> acc_;
   std::vector<char> mark_;
   std::vector<int> touched_;
+  bool deferIntegerRows_ = false;
+  std::vector<Row> deferred_;
 };
 
 }  // namespace
@@ -361,6 +417,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       }
       for (auto [f, k] : ie.faceK)
         if (f >= 0) held[f][k] = 1;
+      ++result.isoLineEdges;
       int a = uvar(ie.f, ie.ca, ie.k), b = uvar(ie.f, ie.cb, ie.k);
       integer[a] = integer[b] = 1;
       constraints.push_back(Row{{a, 1.0}, {b, -1.0}});
@@ -370,7 +427,9 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   // Eliminate the seams and iso-lines: x = P y.
   Timer tEliminate;
   Eliminator elim(integer);
+  elim.setDeferIntegerRows(options.defer_integer_constraints);
   for (const Row& r : constraints) elim.add(r);
+  elim.finish();
   constraints.clear();
   constraints.shrink_to_fit();
   std::vector<int> yOf(nX, -1), xOf;
@@ -389,6 +448,9 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       }
     }
     P.setFromTriplets(pt.begin(), pt.end());
+    result.eliminationTerms = P.nonZeros();
+    for (int i = 0; i < nXw; ++i)
+      result.longestExpression = std::max<int>(result.longestExpression, yOf[i] >= 0 ? 1 : static_cast<int>(elim.expression(i).size()));
   }
   result.eliminateSeconds = tEliminate.seconds();
   auto xValue = [&](int i, const Eigen::VectorXd& y) {
@@ -451,6 +513,8 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   // pattern instead of forming the sparse triple product again (ParameterizeOptions::incremental_assembly).
   using RowMajorSpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
   std::vector<double> assembledStiffness;  // the s_t that K and b hold
+  std::vector<double> faceCost;            // per face: entries of K its update touches (see assemble)
+  double totalFaceCost = 0;
   RowMajorSpMat Prow;                      // P by rows, for the face updates
   auto facePart = [&](int t, Eigen::Matrix3d& Ht, std::array<Vec2, 3>& rt) {
     const auto& grad = grads[t];
@@ -496,7 +560,30 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       double& into;
       ~AddTime() { into += t.seconds(); }
     } addAssemble{tAssemble, result.assembleSeconds};
+    // A face's update touches (Σ_c |row of P|)² entries of K per coordinate, each found by a binary
+    // search; the triple product PᵀHP costs about the sum of that over all faces without the
+    // searches. Where seams carry long expressions (a scan's thousand-singularity cut graph: wedge
+    // coordinates of 1,000 terms), the changed faces alone can cost more than forming K again.
+    double changedCost = 0;
     if (options.incremental_assembly && !assembledStiffness.empty()) {
+      if (faceCost.empty()) {
+        faceCost.assign(nF, 0.0);
+        for (int t = 0; t < nF; ++t)
+          for (int a = 0; a < 2; ++a) {
+            double terms = 0;
+            for (int c = 0; c < 3; ++c) {
+              const int i = uvar(t, c, a);
+              terms += Prow.outerIndexPtr()[i + 1] - Prow.outerIndexPtr()[i];
+            }
+            faceCost[t] += terms * terms;
+          }
+        totalFaceCost = 0;
+        for (double c : faceCost) totalFaceCost += c;
+      }
+      for (int t = 0; t < nF; ++t)
+        if (stiffness[t] != assembledStiffness[t]) changedCost += faceCost[t];
+    }
+    if (options.incremental_assembly && !assembledStiffness.empty() && kSearchCost * changedCost < totalFaceCost) {
       bool ok = true;
       for (int t = 0; t < nF && ok; ++t)
         if (stiffness[t] != assembledStiffness[t])
@@ -590,6 +677,9 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       solveStatus = chol.analyzePattern(A);
       ++result.analyses;
       result.analyzeSeconds += tAnalyze.seconds();
+      result.systemNonZeros = A.nonZeros();
+      result.factorEntries = chol.factorEntries();
+      result.factorFlops = chol.factorFlops();
       if (!solveStatus.ok()) return false;
       analyzedOuter = std::move(outer);
       analyzedInner = std::move(inner);
@@ -678,6 +768,11 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   auto relaxedOptions = [&](const std::vector<int>& folded, int rings, bool afterRounding) -> std::optional<ParameterizeOptions> {
     const int rounds = afterRounding ? options.rounding_relaxation_rounds : options.iso_relaxation_rounds;
     if (!options.align_features || rounds <= 0 || folded.empty()) return std::nullopt;
+    // The work cap (max_factorizations): a restart costs about what this run has cost so far.
+    if (2 * solves > options.max_factorizations) {
+      result.workCapped = true;
+      return std::nullopt;
+    }
     std::vector<char> near(mesh.n_vertices(), 0);
     for (int t : folded)
       for (auto v : mesh.fv_range(Mesh::FaceHandle(t))) near[v.idx()] = 1;
@@ -702,6 +797,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     }
     if (freed == 0) return std::nullopt;
     (afterRounding ? relaxed.rounding_relaxation_rounds : relaxed.iso_relaxation_rounds) = rounds - 1;
+    relaxed.max_factorizations = options.max_factorizations - solves;
     relaxed.quad_size = h;  // the same grid
     relaxed.target_quads.reset();
     return relaxed;
@@ -1042,6 +1138,7 @@ void addParameterizeWork(ParameterizeResult& into, const ParameterizeResult& fro
   into.eliminateSeconds += from.eliminateSeconds;
   into.analyzeSeconds += from.analyzeSeconds;
   into.foldCheckSeconds += from.foldCheckSeconds;
+  into.workCapped = into.workCapped || from.workCapped;
 }
 
 }  // namespace mf

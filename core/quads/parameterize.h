@@ -37,6 +37,14 @@
 // al. 2009, Sec. 5); K and b are linear in the stiffness, so a stiffening adds the changed faces'
 // parts into K's fixed pattern rather than forming PᵀHP again. Whatever folds remain is reported in
 // SeamlessMap::flippedFaces.
+//
+// Work cap (max_factorizations): on a scan with ~1,000 singularities (dragon) the cut graph is a
+// tree whose seam translations are sums over whole subtrees of cones (Kirchhoff at its junctions),
+// so wedge coordinates along a seam near the root depend on ~1,000 free integers, K holds a dense
+// block and every factorization, assembly and back-solve is dear (dragon: 2 GFlop per factorization
+// on 25k unknowns). The restarts (iso relaxation, rounding relaxation) and the density retries
+// then repeat the whole run; a restart or retry that would take the factorizations past the cap
+// is skipped and ParameterizeResult::workCapped (QuadrangulateResult::workCapped) says so.
 #pragma once
 #include <optional>
 #include <vector>
@@ -78,6 +86,13 @@ struct ParameterizeOptions {
                                       // never batched: a fold anywhere along it would take it back
   bool incremental_assembly = true;   // stiffening adds the changed faces into the reduced system (false: the
                                       // sparse triple product PᵀHP again each time, as before; same system)
+  bool defer_integer_constraints = false;  // eliminate the equations among integers only (seam junctions) last, shortest
+                                      // first. Same continuous map; dragon: nnz(P) −21 %, factor −16 %, but the
+                                      // longest expression stays ~1,000 terms (a tree's Kirchhoff sums), and the
+                                      // other free basis changes greedy rounding (spot then misses a curve): off
+  int max_factorizations = 160;       // work cap: numeric factorizations over this call's restarts (quadrangulate: and its
+                                      // density retries); a restart or retry is skipped once it would exceed it
+                                      // (regular meshes use 15–45; a scan whose seams couple densely, dragon, hundreds)
   int threads = 2;                    // factorization threads (CholeskyOptions::threads; wasm always 1); same result on any
 };
 
@@ -115,6 +130,14 @@ struct ParameterizeResult {
   double eliminateSeconds = 0;  // in eliminating the seams and iso-lines (x = P y)
   double analyzeSeconds = 0;    // of factorizeSeconds: in the symbolic analyses
   double foldCheckSeconds = 0;  // of the time: in the fold counts
+  // Size of the reduced system (of the kept run; the factor of its last analysis):
+  long eliminationTerms = 0;    // nnz(P) of x = P y (wedge uv in terms of the free variables)
+  int longestExpression = 0;    // most free variables one wedge coordinate depends on (a row of P)
+  long systemNonZeros = 0;      // nnz(K), K = Pᵀ H P (both triangles)
+  long factorEntries = 0;       // nnz(L) of K's Cholesky factor
+  double factorFlops = 0;       // its multiply-adds (SupernodalCholesky::factorFlops)
+  int isoLineEdges = 0;         // feature / boundary edges made integer iso-lines
+  bool workCapped = false;      // a restart was skipped by ParameterizeOptions::max_factorizations
 };
 
 ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,

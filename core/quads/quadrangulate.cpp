@@ -52,6 +52,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     }
     paramSeconds += param.seconds;
     solves += param.solves;
+    const int attemptSolves = param.solves;
     if (reportProgress(progress, "quads", 0.0, attempt ? "extracting (finer grid)" : "extracting")) {
       r.status = Status::cancelled();
       return r;
@@ -85,12 +86,19 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
       addParameterizeWork(work, param);
     }
     if (o.first == 0) break;
+    // The work cap (ParameterizeOptions::max_factorizations): a retry costs about what this attempt did.
+    if (attempt < kMaxDensityRetries && solves + attemptSolves > options.max_factorizations) {
+      r.workCapped = true;
+      break;
+    }
+    attemptOptions.max_factorizations = options.max_factorizations - solves;
     // The same map, finer: h shrinks by √kRetryQuadFactor (#quads ∝ 1/h²).
     attemptOptions.target_quads.reset();
     attemptOptions.quad_size = h / std::sqrt(kRetryQuadFactor);
   }
   r.solves = solves;
   addParameterizeWork(r.parameterization, work);
+  r.workCapped = r.workCapped || r.parameterization.workCapped;
   r.extractionSeconds = extractSeconds;
   r.parameterizationSeconds = paramSeconds;
   for (int s : cut.cut.singularity) r.singularities += s != 0;

@@ -35,6 +35,7 @@ struct QuadrangulateResult {
   int solves = 0;                    // linear solves of the parameterization
   int foldsBeforeRounding = 0;       // folded faces of the continuous map
   double maxIntegerResidual = 0;     // worst integer condition after rounding
+  bool workCapped = false;           // a restart or density retry was skipped (ParameterizeOptions::max_factorizations)
   int densityRetries = 0;            // finer grids tried because holes were left or a component remeshed (see quadrangulate)
   ParameterizeResult parameterization;  // the kept attempt's diagnostics (its map moved to `map`), with the work
                                         // (solves, back-solves, analyses, timings) of every attempt summed

@@ -19,6 +19,20 @@ test('repair patches are "repaired", still field-aligned', () => {
   assert.match(s.detail, /12 quads in repair patches/);
 });
 
+test('patches over a large part of the surface are "coarse", with a finer density offered', () => {
+  // dragon at the default density (24,984 faces → 4,997 quads asked): 15 patches, one of 12,332 faces.
+  const repairs = [{ kind: 'repaired_region', count: 12332 }, { kind: 'repaired_region', count: 96 }];
+  const s = quadStatus({ ...base, count: 1746, repairs, repaired_regions: 2, repaired_quads: 114, hausdorff_rel: 0.307 }, 24984, null);
+  assert.equal(s.level, 'coarse');
+  assert.match(s.title, /12428 of 24984 faces/);
+  assert.match(s.detail, /30\.7 % of the diagonal/);
+  assert.equal(s.suggestQuads, 7500);  // 4,997 × 1.5, two digits
+  // At a tenth of the faces or less the patches are small: "repaired", nothing suggested.
+  const small = quadStatus({ ...base, repairs: [{ kind: 'repaired_region', count: 100 }], repaired_regions: 1, repaired_quads: 9 }, 1000, null);
+  assert.equal(small.level, 'repaired');
+  assert.equal(small.suggestQuads, null);
+});
+
 test('a remeshed component is the fallback; the suggestion is one 1.5× step past the retries', () => {
   // fandisk's Fig. 8 report: 400 asked, two retries (600, 900) → 1350, shown as 1400 (two digits).
   const q = { ...base, count: 43362, repaired_regions: 1, repaired_quads: 43362, density_retries: 2,

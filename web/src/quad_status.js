@@ -1,13 +1,19 @@
 // The quad mesh's state in words, for the result panel (a pure function of the report's `quads`
-// section, DESIGN.md): a clean field-aligned grid, a grid with small repair patches, the fallback remesh
+// section, DESIGN.md): a clean field-aligned grid, a grid with small repair patches, one whose patches
+// replace a large part of the surface, the fallback remesh
 // (triangles split into quads: valid, but not the field's grid), or holes / problems left — and for
-// the last two a finer density to try.
+// the last three a finer density to try.
 
 const kAutoQuadsFacesPerQuad = 5;   // the solver's default density: #quads ≈ #faces / 5, at least 100
 const kAutoQuadsMin = 100;          //   (ParameterizeOptions default_faces_per_quad, default_min_quads)
 const kQuadRetryFactor = 1.5;       // the solver retries a failed grid with 1.5× the quads (quadrangulate.cpp)
+// Repair patches over more than this share of the input faces are not "small": a patch is filled from
+// its hole's loop, so over a large region its quads are far coarser than the grid (dragon at the
+// default density: one patch of 92 quads over 12,332 of 24,984 faces, the head flattened, Hausdorff
+// 31 % of the diagonal). Then the panel says so and offers a finer density.
+const kSmallRepairShare = 0.1;
 
-// The quad mesh's state for the result panel: {level 'ok' | 'repaired' | 'fallback' | 'holes', title,
+// The quad mesh's state for the result panel: {level 'ok' | 'repaired' | 'coarse' | 'fallback' | 'holes', title,
 // detail, suggestQuads (a finer density to try, or null)}. The solver already retried finer grids
 // (×1.5 each, density_retries times) before it fell back; the suggestion goes one step past those.
 export function quadStatus(q, faceCount, targetQuads) {
@@ -30,6 +36,13 @@ export function quadStatus(q, faceCount, targetQuads) {
       detail: `The map had no valid grid quad left${all ? '' : ' there'}, so each triangle was split into 3 quads (${q.count} quads, ${flags}); ` +
         `it does not follow the field. The solver tried up to ${tried} quads${retries ? ` (${retries} finer grid${retries > 1 ? 's' : ''})` : ''}: ` +
         'try a finer density, or fewer or gentler constraints near the feature curves.' };
+  }
+  const patchFaces = repairs.reduce((t, r) => t + (r.kind === 'repaired_region' ? (r.count || 0) : 0), 0);
+  if (repairs.length && patchFaces > kSmallRepairShare * faceCount) {
+    const far = Number.isFinite(q.hausdorff_rel) ? ` The quads are up to ${(100 * q.hausdorff_rel).toFixed(1)} % of the diagonal away from the input.` : '';
+    return { level: 'coarse', title: `field-aligned in part — repair patches replace ${patchFaces} of ${faceCount} faces (lime)`, suggestQuads: suggest,
+      detail: `${q.count} quads, ${flags}; the ${q.repaired_quads} quads of the patches are coarser than the grid there.${far} ` +
+        `The solver tried up to ${tried} quads: a finer density usually shrinks the patches.` };
   }
   if (repairs.length) {
     return { level: 'repaired', title: `field-aligned, ${q.repaired_regions || repairs.length} small repair${(q.repaired_regions || repairs.length) > 1 ? 's' : ''} (lime)`, suggestQuads: null,

@@ -1,11 +1,16 @@
 // Per-face curvature tensor (Cohen-Steiner & Morvan normal cycle): exact on cylinder grids,
-// convergent on spheres and a saddle, sane on every small test mesh.
+// convergent on spheres and a saddle, sane on every small test mesh; the geodesic ball computed
+// in a spatial order gives the ball of the definition; the default radius is the design's.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
+#include <numeric>
+#include <vector>
 
+#include "core/design/design.h"
 #include "core/geometry/curvature_tensor.h"
 #include "core/geometry/geometry.h"
 #include "core/mesh/load_mesh.h"
@@ -168,6 +173,96 @@ TEST(CurvatureTensor, RefusesBadRings) {
   CurvatureTensorResult wide = computeCurvatureTensor(mesh, r.geometry, o);
   ASSERT_TRUE(wide.status.ok());
   for (const auto& pc : wide.curvature) EXPECT_GT(pc.kmin, 0);
+}
+
+// The ball of curvature_tensor.h straight from its definition, in the mesh's own order, with
+// OpenMesh's circulators: the faces sharing a vertex with t, then every face sharing a vertex
+// with a face already taken whose centroid lies within `radius` of t's. Returns Σ M_f / Σ |f|
+// projected onto face t, as (S00, S01, S11) in B̄_t.
+std::array<double, 3> referenceBallTensor(const Mesh& mesh, const Geometry& g, int t, double radius) {
+  using Mat3 = Eigen::Matrix3d;
+  std::vector<char> in(mesh.n_faces(), 0);
+  std::vector<int> faces;
+  for (auto v : mesh.fv_range(mesh.face_handle(t)))
+    for (auto f : mesh.vf_range(v))
+      if (!in[f.idx()]) {
+        in[f.idx()] = 1;
+        faces.push_back(f.idx());
+      }
+  for (std::size_t q = 0; q < faces.size(); ++q)
+    for (auto v : mesh.fv_range(mesh.face_handle(faces[q])))
+      for (auto f : mesh.vf_range(v))
+        if (!in[f.idx()] && (g.centroid[f.idx()] - g.centroid[t]).norm() <= radius) {
+          in[f.idx()] = 1;
+          faces.push_back(f.idx());
+        }
+  Mat3 T = Mat3::Zero();
+  double area = 0;
+  for (int f : faces) {
+    area += g.area[f];
+    for (auto h : mesh.fh_range(mesh.face_handle(f))) {
+      const int e = mesh.edge_handle(h).idx();
+      if (g.boundary[e]) continue;
+      const Vec3 d = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, mesh.from_vertex_handle(h));
+      T += (0.5 * g.dihedral[e] / d.norm()) * (d * d.transpose());
+    }
+  }
+  T /= area;
+  const Vec3 &e1 = g.e1[t], &e2 = g.e2[t];
+  return {e1.dot(T * e1), 0.5 * (e1.dot(T * e2) + e2.dot(T * e1)), e2.dot(T * e2)};
+}
+
+TEST(CurvatureTensor, BallInSpatialOrderIsTheBallOfTheDefinition) {
+  // computeCurvatureTensor walks the ball on a copy of the mesh renumbered along a Z-order curve
+  // when that is more local than the file's order (a scattered file order made skull's ball 2×
+  // slower). The sets must be the definition's; only the order of the sums may differ, so the
+  // tensors agree to rounding: each entry is a sum of at most #F terms of size ≤ max|T|, so
+  // 1e-12 · max|k| (#F ≈ 1,300 here: a few hundred ulps) is far above rounding and far below any
+  // difference of one face in or out of a ball (≥ 1/#ball ≈ 1 %). The mesh: a noisy sphere
+  // (radial noise ±2 % of R, so the tensor differs from face to face) whose faces are shuffled,
+  // so the Z-order is taken, at two radii (a few rings, and a third of the sphere).
+  Mesh clean = test::icosphere(1, 3);
+  std::vector<Vec3> points;
+  std::uint64_t s = 7;
+  auto next = [&s] {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(s >> 11) * 0x1.0p-53;
+  };
+  for (auto v : clean.vertices()) points.push_back(vertexPosition(clean, v) * (1 + 0.04 * (next() - 0.5)));
+  std::vector<std::array<int, 3>> faces;
+  for (auto f : clean.faces()) {
+    std::array<int, 3> fv;
+    int k = 0;
+    for (auto v : clean.fv_range(f)) fv[k++] = v.idx();
+    faces.push_back(fv);
+  }
+  for (std::size_t i = faces.size() - 1; i > 0; --i) std::swap(faces[i], faces[static_cast<std::size_t>(next() * (i + 1))]);
+  Mesh mesh = test::makeMesh(points, faces);
+  GeometryOptions noTensor;
+  noTensor.curvature_tensor = false;
+  GeometryResult g = computeGeometry(mesh, noTensor);
+  ASSERT_TRUE(g.status.ok()) << g.status.message;
+  for (double radius : {0.25, 0.9}) {
+    CurvatureTensorOptions o;
+    o.radius = radius;
+    CurvatureTensorResult r = computeCurvatureTensor(mesh, g.geometry, o);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    double kScale = 0, worst = 0;
+    for (const auto& pc : r.curvature) kScale = std::max({kScale, std::abs(pc.kmin), std::abs(pc.kmax)});
+    for (int t = 0; t < static_cast<int>(mesh.n_faces()); ++t) {
+      const auto ref = referenceBallTensor(mesh, g.geometry, t, radius);
+      // Rebuild S = kmin dmax dmaxᵀ + kmax dmin dminᵀ (eigenvector of kmin is dmax, see the header).
+      const auto& pc = r.curvature[t];
+      const Mat2 S = pc.kmin * pc.dmax * pc.dmax.transpose() + pc.kmax * pc.dmin * pc.dmin.transpose();
+      worst = std::max({worst, std::abs(S(0, 0) - ref[0]), std::abs(S(0, 1) - ref[1]), std::abs(S(1, 1) - ref[2])});
+    }
+    std::printf("[ball r = %.2f] max |k| %.3f, largest tensor difference to the definition %.2e\n", radius, kScale, worst);
+    EXPECT_LT(worst, 1e-12 * kScale) << "radius " << radius;
+  }
+}
+
+TEST(CurvatureTensor, DefaultRadiusIsTheDesigns) {
+  EXPECT_EQ(GeometryOptions{}.curvature_radius_rel, AutoConstraints{}.curvature_radius_rel);
 }
 
 }  // namespace

@@ -1,8 +1,11 @@
-// Feature detection on noisy input (GeometryOptions::feature_min_length_rel, feature_curves.h):
-// a scanned-looking cube keeps its 12 creases and loses the noise fragments; the option's
-// default is the design's; out-of-range values are refused.
+// Feature detection on noisy input (GeometryOptions::feature_min_length_rel, the crease rule of
+// feature_curves.h): a scanned-looking cube keeps its 12 creases and loses the noise fragments,
+// also those touching a crease; a long connected network of short pieces is dropped; short
+// edges between two long creases stay; the option's default is the design's; out-of-range
+// values are refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -135,11 +138,99 @@ TEST(FeatureNoise, NoisyCubeKeepsItsTwelveCreasesAndDropsTheNoiseFragments) {
   // The noise is real: without the filter it leaves fragments away from the creases.
   ASSERT_GE(before.elsewhere, 10) << "the jitter no longer makes noise features; the test checks nothing";
   ASSERT_EQ(before.crease, 12 * n) << "the jitter broke a crease; the test checks nothing";
-  // With the default, every crease edge is kept and every fragment away from the creases dropped.
-  // (A noise edge touching a crease joins the crease's component and stays: that is the rule.)
+  ASSERT_GE(before.nearCrease, 1) << "no noise edge touches a crease; the spur check below checks nothing";
+  // With the default, every crease edge is kept and every fragment dropped: those away from the
+  // creases, and the spurs touching a crease (1–3 edges, ≤ 0.08 < 5 % of the diagonal, meeting a
+  // crease at one end only; the component rule before the crease rule kept them with the crease).
   EXPECT_EQ(after.crease, 12 * n);
   EXPECT_EQ(after.elsewhere, 0);
-  EXPECT_LE(after.nearCrease, before.nearCrease);
+  EXPECT_EQ(after.nearCrease, 0);
+}
+
+// Union-find over feature edges: the longest connected set of them (total length).
+double longestFeatureComponent(const Mesh& mesh, const Geometry& g) {
+  std::vector<int> parent(mesh.n_vertices());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto root = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (auto e : mesh.edges())
+    if (g.feature[e.idx()]) {
+      const auto h = mesh.halfedge_handle(e, 0);
+      parent[root(mesh.from_vertex_handle(h).idx())] = root(mesh.to_vertex_handle(h).idx());
+    }
+  std::vector<double> length(mesh.n_vertices(), 0);
+  double longest = 0;
+  for (auto e : mesh.edges())
+    if (g.feature[e.idx()]) {
+      const int r = root(mesh.from_vertex_handle(mesh.halfedge_handle(e, 0)).idx());
+      length[r] += g.length[e.idx()];
+      longest = std::max(longest, length[r]);
+    }
+  return longest;
+}
+
+int featureCount(const Geometry& g) {
+  int n = 0;
+  for (bool f : g.feature) n += f;
+  return n;
+}
+
+TEST(FeatureNoise, LongNetworkOfShortPiecesIsDropped) {
+  // A unit square grid (80×80 squares, h = 1/80, diagonal √2) with a row of spikes of height 2h
+  // at the grid points (2k, 2k), k = 2..37. Such a point has valence 8 and its 8 triangles form
+  // 4 coplanar pairs: a square pyramid over [−h, h]² whose faces have normals (±2, 0, 1)/√5 and
+  // (0, ±2, 1)/√5, so its 8 rim edges fold by acos(1/√5) = 63° and its 4 diagonal ridges by
+  // acos(1/5) = 78°: 12 sharp edges per spike. Neighbouring rims share a corner vertex, so they
+  // form one connected network of 36 · (8h + 4√6 h) = 7.9 = 5.6 diagonals: the connected-component
+  // rule kept all of it. Its pieces are short: a rim is a square turning by 90° at its corners,
+  // and at a shared corner only the two straight continuations join (two rim sides; a ridge
+  // meets everything else there at turns ≥ 109°), into creases of at most 4h = 0.05 = 3.5 % of
+  // the diagonal; a ridge alone is √6 h = 2.2 %; all below the default 5 %. The network is what
+  // a scan's noise looks like (dragon: networks up to 1.3 diagonals, pieces between junctions of
+  // median 0.7 %), so none of it is a feature.
+  const int n = 80;
+  Mesh mesh = test::planarGrid(1, 1, n, n);
+  const double h = 1.0 / n;
+  for (int k = 2; k <= 37; ++k) {
+    const auto v = mesh.vertex_handle(2 * k * (n + 1) + 2 * k);
+    ASSERT_EQ(mesh.valence(v), 8u);
+    auto p = mesh.point(v);
+    p[2] = 2 * h;
+    mesh.set_point(v, p);
+  }
+  GeometryOptions keepAll;
+  keepAll.feature_min_length_rel = 0;
+  GeometryResult all = computeGeometry(mesh, keepAll);
+  ASSERT_TRUE(all.status.ok()) << all.status.message;
+  const double network = longestFeatureComponent(mesh, all.geometry) / all.geometry.bboxDiagonal;
+  std::printf("[spikes] sharp edges %d, longest connected network %.2f diagonals\n", featureCount(all.geometry), network);
+  ASSERT_EQ(featureCount(all.geometry), 36 * 12) << "the spikes no longer make exactly their rims and ridges sharp";
+  ASSERT_GT(network, 2.0) << "the rims no longer form one long network; the test checks nothing";
+
+  GeometryResult filtered = computeGeometry(mesh);
+  ASSERT_TRUE(filtered.status.ok()) << filtered.status.message;
+  test::checkCurveStructure(mesh, filtered.geometry);
+  EXPECT_EQ(featureCount(filtered.geometry), 0);
+}
+
+TEST(FeatureNoise, ShortEdgesBetweenTwoLongCreasesAreKept) {
+  // A thin box 1 × 1 × 0.03 (the grid cube squashed in z): its 4 vertical edges are 0.03 long,
+  // 2.1 % of the diagonal √2.0009, below the default 5 %, and each turns by 90° into the rims
+  // at both ends, so it is no part of a longer crease. But both its ends meet a long crease (the
+  // rims' sides, 1 = 71 % of the diagonal): like fandisk's short step edges, it is kept.
+  const int n = 4;
+  Mesh box = gridCube(n);
+  for (auto v : box.vertices()) {
+    auto p = box.point(v);
+    p[2] *= 0.03;
+    box.set_point(v, p);
+  }
+  GeometryResult r = computeGeometry(box);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_EQ(featureCount(r.geometry), 12 * n);
+  EXPECT_EQ(r.geometry.curves.size(), 12u);
 }
 
 TEST(FeatureNoise, CleanCubeAndCapRimsKeepEveryFeatureAtTheDefault) {
@@ -162,11 +253,11 @@ TEST(FeatureNoise, CleanCubeAndCapRimsKeepEveryFeatureAtTheDefault) {
 }
 
 TEST(FeatureNoise, ThresholdDropsExactlyTheChainsShorterThanItsLength) {
-  // The cube's creases form one component of total length 12 (side 1, diagonal √3): kept for
-  // every threshold up to 12/√3 = 6.93 diagonals; the option's range ends at 1, so always kept.
-  // A capped cylinder's two rims are separate components of length 2πR = 5.03 each, diagonal
-  // √(1.6² + 1.6² + 2²) = 3.02: kept at 1 (5.03 > 3.02); and a thin plate's rims of length
-  // 2π·0.05 = 0.31 against a diagonal of about 3.0 (ratio 0.104) are kept at 0.1 and dropped at 0.11.
+  // A rim of a capped cylinder is one closed crease without corner (the 24-gon turns by 15° at
+  // each vertex, below the 45° corner angle). Two rims of length 2πR = 5.03 each against a
+  // diagonal √(1.6² + 1.6² + 2²) = 3.02: kept at 1 (5.03 > 3.02); and a thin rod's rims of length
+  // 2π·0.05 = 0.31 against a diagonal of about 3.0 (ratio 0.104) are kept just below the ratio
+  // and dropped just above it.
   Mesh cylinder = test::cappedCylinder(0.8, 2.0, 24, 5);
   GeometryOptions o;
   o.feature_min_length_rel = 1;

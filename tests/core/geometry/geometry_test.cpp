@@ -136,7 +136,9 @@ TEST(Geometry, InvariantsOverAllMeshes) {
     LoadMeshResult loaded = loadMeshFromFile(path);
     ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
     Timer timer;
-    GeometryResult r = computeGeometry(loaded.mesh);
+    GeometryOptions oneRing;
+    oneRing.curvature_radius_rel = 0;  // the invariants hold for any neighbourhood; the ball costs igea 3 s
+    GeometryResult r = computeGeometry(loaded.mesh, oneRing);
     const double seconds = timer.seconds();
     ASSERT_TRUE(r.status.ok()) << r.status.message;
     std::printf("[geometry] %s: %zu faces, %.3f s, %zu curves\n", path.c_str(), loaded.mesh.n_faces(), seconds,
