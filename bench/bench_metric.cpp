@@ -1,12 +1,16 @@
 // bench_metric: Table-1-style rows for the metric stage (paper Sec. 5, Table 1).
 //   bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg]
-//                [--json] [--history] MESH...
+//                [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] MESH...
+// --runs N (default 1): the metric solve N times per mesh after W untimed warm-up solves (default 0);
+// time_s is the median of the N (the first solve of a process also pays its page faults), with
+// time_min_s, time_max_s and time_first_s (the first timed solve) beside it in --json.
 // --json prints one JSON object per mesh (with the closest row of the paper's Table 1 of the same
 // kind of design beside it: curvature, features + sizing, or curves);
 // Prints per mesh: #T, constraint counts per type, iterations, time (constraints / metric), S_δ, θ_δ,
 // alignment error p50/p90 (initial → final), peak resident memory (getrusage, whole process so far).
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -89,6 +93,7 @@ int main(int argc, char** argv) {
   std::string autoList = "none";
   std::vector<std::string> paths;
   bool history = false, json = false;
+  int runs = 1, warmup = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--design" && i + 1 < argc) {
@@ -111,6 +116,10 @@ int main(int argc, char** argv) {
       design.autos.feature_sizing = design.autos.feature_sizing || list.find("sizing") != std::string::npos;
     } else if (a == "--max-iter" && i + 1 < argc) {
       mopt.max_iterations = std::atoi(argv[++i]);
+    } else if (a == "--runs" && i + 1 < argc) {
+      runs = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--warmup" && i + 1 < argc) {
+      warmup = std::max(0, std::atoi(argv[++i]));
     } else if (a == "--json") {
       json = true;
     } else if (a == "--history") {
@@ -127,7 +136,7 @@ int main(int argc, char** argv) {
                            : v == "jacobi" ? mf::MetricNewtonSolver::StripJacobi
                                           : mf::MetricNewtonSolver::Auto;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--json] [--history] MESH...\n");
+      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] MESH...\n");
       return 0;
     } else {
       paths.push_back(a);
@@ -167,9 +176,23 @@ int main(int argc, char** argv) {
       continue;
     }
     const mf::MetricConstraints& c = cr.constraints;
-    const std::clock_t cpu0 = std::clock();
-    const mf::MetricResult r = mf::optimizeMetric(lm.mesh, gr.geometry, c, mopt);
-    const double cpuMetric = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
+    for (int w = 0; w < warmup; ++w) mf::optimizeMetric(lm.mesh, gr.geometry, c, mopt);
+    std::vector<double> times, cpus;
+    mf::MetricResult r;
+    for (int k = 0; k < runs; ++k) {
+      const std::clock_t cpu0 = std::clock();
+      r = mf::optimizeMetric(lm.mesh, gr.geometry, c, mopt);
+      cpus.push_back(double(std::clock() - cpu0) / CLOCKS_PER_SEC);
+      times.push_back(r.time_s);
+    }
+    const double timeFirst = times.front();
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      const std::size_t n = v.size();
+      return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    };
+    const double cpuMetric = median(cpus);
+    r.time_s = median(times);
     const char* name = std::strrchr(path.c_str(), '/');
     if (json) {
       const DesignKind kind = design.autos.curvature        ? DesignKind::Curvature
@@ -188,7 +211,12 @@ int main(int argc, char** argv) {
       j["linear"] = r.linear;
       j["status"] = mf::statusCodeName(r.status.code);
       j["time_constraints_s"] = tCons;
-      j["time_s"] = r.time_s;
+      j["time_s"] = r.time_s;  // median of the runs
+      j["runs"] = runs;
+      j["warmup"] = warmup;
+      j["time_first_s"] = timeFirst;
+      j["time_min_s"] = *std::min_element(times.begin(), times.end());
+      j["time_max_s"] = *std::max_element(times.begin(), times.end());
       j["cpu_s"] = cpuMetric;
       j["energy_initial"] = num(r.energy_initial);
       j["energy_final"] = num(r.energy_final);

@@ -23,19 +23,20 @@ fi
 B=build/native
 run() { if [ -x "$1" ]; then "$@"; else echo "($1 not built)"; fi; }
 echo "== mesh loading (native)";           run $B/bench_load "${LOAD_MESHES[@]}"
-echo "== metric optimization, Table-1 rows: native and wasm (node) side by side"
+echo "== metric optimization, Table-1 rows: native and wasm (node) side by side, medians of 3 after a warm-up, interleaved per mesh"
 mkdir -p build/bench
-metric_rows() {  # $1: native command prefix or the wasm runner; the three designs of Table 1's kinds
-  if [ -d "$M" ]; then
-    "$@" --auto features,sizing "$M/fandisk.off"
-    "$@" --auto boundary "$M/camelhead.off"
-    "$@" --auto curvature "$M/bunny.off" "$M/dragon.off" "$M/skull.obj" "$M/igea.obj"
-  else
-    "$@" --auto curvature "${METRIC_MESHES[@]}"
-  fi
-}
-metric_rows $B/bench_metric --json > build/bench/metric_native.jsonl || true
-metric_rows node --no-experimental-fetch bench/wasm_bench_metric.mjs > build/bench/metric_wasm.jsonl || true
+if [ -d "$M" ]; then  # the three designs of Table 1's kinds
+  METRIC_ROWS=("features,sizing $M/fandisk.off" "boundary $M/camelhead.off" "curvature $M/bunny.off" "curvature $M/dragon.off"
+               "curvature $M/skull.obj" "curvature $M/igea.obj")
+else
+  METRIC_ROWS=(); for m in "${METRIC_MESHES[@]}"; do METRIC_ROWS+=("curvature $m"); done
+fi
+: > build/bench/metric_native.jsonl; : > build/bench/metric_wasm.jsonl
+for row in "${METRIC_ROWS[@]}"; do
+  read -r autos mesh <<< "$row"
+  $B/bench_metric --json --runs 3 --warmup 1 --auto "$autos" "$mesh" >> build/bench/metric_native.jsonl || true
+  node --no-experimental-fetch bench/wasm_bench_metric.mjs --runs 3 --warmup 1 --auto "$autos" "$mesh" >> build/bench/metric_wasm.jsonl || true
+done
 node bench/compare_metric.mjs build/bench/metric_native.jsonl build/bench/metric_wasm.jsonl
 echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESHES[@]}"
 echo "== quadrangulation, full pipeline: native and wasm (node) side by side"
