@@ -81,16 +81,11 @@ TEST(CurveConvergence, LinearizedStartIsBelowTheZeroStartAndBothReachTheSameMini
 TEST(CurveConvergence, SpotWithCurvatureFeaturesAndBoundaryConvergesInFewIterations) {
   // spot (examples, 5856 faces) with the CLI's quads design: converged in 15 iterations from g = I
   // before; from the linearized start a Newton method needs only its local phase. Bound: 10.
-  const std::string path = test::examplesDir() + "/spot.obj";
-  LoadMeshResult lm = loadMeshFromFile(path);
-  ASSERT_TRUE(lm.status.ok()) << path << ": " << lm.status.message;
-  const Geometry geo = geometryOf(lm.mesh);
   Design design;
   design.autos.curvature = design.autos.features = design.autos.boundary = true;
-  const MetricConstraintsResult cr = buildMetricConstraints(lm.mesh, geo, design);
-  ASSERT_TRUE(cr.status.ok()) << cr.status.message;
-  ASSERT_FALSE(cr.constraints.curves.empty());
-  const MetricResult r = optimizeMetric(lm.mesh, geo, cr.constraints);
+  const test::DesignedMesh s = test::designedExample("spot.obj", design);
+  ASSERT_FALSE(s.mc.curves.empty());
+  const MetricResult r = optimizeMetric(s.mesh, s.geo, s.mc);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   EXPECT_TRUE(r.converged);
   EXPECT_LE(r.iterations, 10);
@@ -197,17 +192,12 @@ namespace {
 // cylinder's test above), and the descent stays monotone. Every thrown-away CG run stopped at the cap,
 // so the discarded count is a multiple of it, and it is part of cg_iterations.
 TEST(CurveConvergence, FeaturesAndSizingOnSpotReachTheLongRunMinimum) {
-  const std::string path = test::examplesDir() + "/spot.obj";
-  LoadMeshResult lm = loadMeshFromFile(path);
-  ASSERT_TRUE(lm.status.ok()) << path << ": " << lm.status.message;
-  const Geometry geo = test::geometryOf(lm.mesh);
   Design design;
   design.autos.features = design.autos.feature_sizing = true;
-  const MetricConstraintsResult cr = buildMetricConstraints(lm.mesh, geo, design);
-  ASSERT_TRUE(cr.status.ok()) << cr.status.message;
-  if (cr.constraints.curves.empty() || cr.constraints.lengths.empty())
+  const test::DesignedMesh s = test::designedExample("spot.obj", design);
+  if (s.mc.curves.empty() || s.mc.lengths.empty())
     GTEST_FAIL() << "spot has no feature curves at the default angle: the design tests nothing";
-  const MetricResult r = optimizeMetric(lm.mesh, geo, cr.constraints);
+  const MetricResult r = optimizeMetric(s.mesh, s.geo, s.mc);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   EXPECT_TRUE(r.converged);
   EXPECT_FALSE(r.linear);
@@ -218,7 +208,7 @@ TEST(CurveConvergence, FeaturesAndSizingOnSpotReachTheLongRunMinimum) {
   tight.energy_tol = 1e-12;
   tight.gradient_tol = 1e-9;
   tight.max_iterations = 400;
-  const MetricResult longRun = optimizeMetric(lm.mesh, geo, cr.constraints, tight);
+  const MetricResult longRun = optimizeMetric(s.mesh, s.geo, s.mc, tight);
   ASSERT_TRUE(longRun.converged) << longRun.status.message;
   std::printf("spot, features + sizing: %d iterations, %d factorizations, %d CG (%d discarded); long run %d; E %.12g vs %.12g\n",
               r.iterations, r.factorizations, r.cg_iterations, r.cg_iterations_discarded, longRun.iterations,

@@ -2,10 +2,15 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <string>
 #include <vector>
 
+#include "core/design/design.h"
 #include "core/geometry/geometry.h"
+#include "core/mesh/load_mesh.h"
 #include "core/mesh/mesh.h"
+#include "core/metric/metric_constraints.h"
+#include "test_meshes.h"
 
 namespace mf::test {
 
@@ -14,6 +19,25 @@ inline Geometry geometryOf(const Mesh& mesh) {
   GeometryResult g = computeGeometry(mesh);
   EXPECT_TRUE(g.status.ok()) << g.status.message;
   return g.geometry;
+}
+
+// An example mesh (examples/meshes/<file>), its geometry and the metric constraints of a design; a
+// failure fails the calling test.
+struct DesignedMesh {
+  Mesh mesh;
+  Geometry geo;
+  MetricConstraints mc;
+};
+inline DesignedMesh designedExample(const std::string& file, const Design& design) {
+  DesignedMesh s;
+  LoadMeshResult lm = loadMeshFromFile(examplesDir() + "/" + file);
+  EXPECT_TRUE(lm.status.ok()) << file << ": " << lm.status.message;
+  s.mesh = lm.mesh;
+  s.geo = geometryOf(s.mesh);
+  const MetricConstraintsResult cr = buildMetricConstraints(s.mesh, s.geo, design);
+  EXPECT_TRUE(cr.status.ok()) << cr.status.message;
+  s.mc = cr.constraints;
+  return s;
 }
 
 // Gauss–Newton with its line search never increases the energy (issue 4's invariant).

@@ -21,7 +21,9 @@ namespace mf {
 namespace {
 
 using test::expectNonIncreasing;
+using test::DesignedMesh;
 using test::geometryOf;
+using test::designedExample;
 
 // A 2D grid Laplacian plus a positive diagonal (Hermitian positive definite; for the complex case the
 // off-diagonal entries carry a phase, like the metric's transport phases).
@@ -70,24 +72,10 @@ TEST(SupernodalCholesky, SolveManyMatchesOneColumnAtATime) {
   expectSolveManyMatchesSolve<std::complex<double>>(std::polar(1.0, 0.7));
 }
 
-struct Spot {
-  Mesh mesh;
-  Geometry geo;
-  MetricConstraints mc;
-};
-
-Spot spotWithCurves() {
-  Spot s;
-  LoadMeshResult lm = loadMeshFromFile(test::examplesDir() + "/spot.obj");
-  EXPECT_TRUE(lm.status.ok()) << lm.status.message;
-  s.mesh = lm.mesh;
-  s.geo = geometryOf(s.mesh);
+DesignedMesh spotWithCurves() {
   Design d;
   d.autos.features = d.autos.boundary = d.autos.feature_sizing = true;
-  const MetricConstraintsResult cr = buildMetricConstraints(s.mesh, s.geo, d);
-  EXPECT_TRUE(cr.status.ok()) << cr.status.message;
-  s.mc = cr.constraints;
-  return s;
+  return designedExample("spot.obj", d);
 }
 
 // spot with features and Eq. 4 sizing: a short feature curve (about 1 % of the faces carry
@@ -96,7 +84,7 @@ Spot spotWithCurves() {
 // number of sparse factorizations: 2 for the linearized start (z, then m) and 2 for the constant part
 // off the strip (m, z), whatever the number of iterations.
 TEST(OptimizeMetric, StripNewtonFactorizesTheConstantPartOnceAndReachesTheSameMinimum) {
-  const Spot s = spotWithCurves();
+  const DesignedMesh s = spotWithCurves();
   ASSERT_FALSE(s.mc.curves.empty());
   MetricOptions full, strip;
   full.newton_solver = MetricNewtonSolver::Full;
@@ -128,7 +116,7 @@ TEST(OptimizeMetric, StripNewtonFactorizesTheConstantPartOnceAndReachesTheSameMi
 // nonlinear terms cover much of the mesh: a disk of 8 rings with its boundary curve, whose strip (the
 // outer ring and its neighbours, ≥ 90 of 384 faces) is more than 1/kStripMinFaceRatio of the faces.
 TEST(OptimizeMetric, AutoNewtonSolverPicksTheStripForShortCurves) {
-  const Spot s = spotWithCurves();
+  const DesignedMesh s = spotWithCurves();
   const MetricResult r = optimizeMetric(s.mesh, s.geo, s.mc);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   EXPECT_TRUE(r.strip);
@@ -154,19 +142,15 @@ TEST(OptimizeMetric, AutoNewtonSolverPicksTheStripForShortCurves) {
 // of the area): no sparse factorization at all, and the same minimum. spot with curvature (a double
 // constraint on every face: well conditioned) plus its short feature curve.
 TEST(OptimizeMetric, StripJacobiNeedsNoSparseFactorizationAndReachesTheSameMinimum) {
-  LoadMeshResult lm = loadMeshFromFile(test::examplesDir() + "/spot.obj");
-  ASSERT_TRUE(lm.status.ok()) << lm.status.message;
-  const Geometry geo = geometryOf(lm.mesh);
   Design d;
   d.autos.curvature = d.autos.features = d.autos.boundary = true;
-  const MetricConstraintsResult cr = buildMetricConstraints(lm.mesh, geo, d);
-  ASSERT_TRUE(cr.status.ok()) << cr.status.message;
-  ASSERT_FALSE(cr.constraints.curves.empty());
+  const DesignedMesh s = designedExample("spot.obj", d);
+  ASSERT_FALSE(s.mc.curves.empty());
   MetricOptions full, jacobi;
   full.newton_solver = MetricNewtonSolver::Full;
   jacobi.newton_solver = MetricNewtonSolver::StripJacobi;
-  const MetricResult a = optimizeMetric(lm.mesh, geo, cr.constraints, full);
-  const MetricResult b = optimizeMetric(lm.mesh, geo, cr.constraints, jacobi);
+  const MetricResult a = optimizeMetric(s.mesh, s.geo, s.mc, full);
+  const MetricResult b = optimizeMetric(s.mesh, s.geo, s.mc, jacobi);
   ASSERT_TRUE(a.status.ok()) << a.status.message;
   ASSERT_TRUE(b.status.ok()) << b.status.message;
   EXPECT_TRUE(b.strip && b.strip_jacobi);
