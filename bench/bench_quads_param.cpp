@@ -4,13 +4,14 @@
 // mesh (metric + field, as the CLI does with the same --auto design); each variant then runs
 // quadrangulate() on it. One JSON line per mesh and variant:
 //   {"bench":"native","what":"quads_param","mesh":…,"variant":…,"param_s":…,"param_cpu_s":…,
-//    "work":{solves, analyses, back_solves, stiffening_solves, restarts, fold_checks, eliminate_s,
+//    "work":{solves, analyses, back_solves, block_solves, kept_factor_reverts, stiffening_solves, restarts, fold_checks, eliminate_s,
 //            analyze_s, factorize_s, trial_s, fold_check_s, assemble_s},
 //    "quads":{count, pure_quad, manifold, closed, repaired_regions, repaired_quads, flipped_faces,
-//             min_scaled_jacobian, irregular_vertices, density_retries, singularities, …}}
+//             min_scaled_jacobian, angle_deviation_deg, irregular_vertices, density_retries, singularities, …}}
 //   bench_quads_param [--auto curvature,features,boundary] [--target-quads N] [--threads T]
 //                     [--feature-min-length REL] [--progress] [--variants current,legacy] MESH...
-// Variants: "current" (the defaults), "head" (HEAD fdad0e3's: no work cap), "legacy" (the defaults
+// Variants: "current" (the defaults), "prev" (46e1b5e's: one back-solve per trial rounding, an undone
+// stiffening round and the end of rounding each one more factorization), "head" (HEAD fdad0e3's: no work cap), "legacy" (the defaults
 // before batched rounding and the in-place stiffening updates: see variantOptions), and
 // "current+key=value+…" for exploration (keys in variantOptions). --feature-min-length REL sets the
 // design's feature_min_length_rel (0: every feature edge, the stress case); --progress prints the
@@ -35,7 +36,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: bench_quads_param [--auto curvature,features,boundary] [--target-quads N] [--threads T] "
-               "[--feature-min-length REL] [--variants current,head,legacy] [--progress] MESH...\n");
+               "[--feature-min-length REL] [--variants current,prev,head,legacy] [--progress] MESH...\n");
   return 2;
 }
 
@@ -51,6 +52,13 @@ bool variantOptions(const std::string& name, mf::ParameterizeOptions& o) {
   if (name == "head") {  // HEAD fdad0e3's defaults: in-mesh-order elimination, no work cap
     o.defer_integer_constraints = false;
     o.max_factorizations = 1 << 30;
+    return true;
+  }
+  if (name == "prev") {  // 46e1b5e's defaults: one back-solve per trial rounding, a stiffening round undone by
+                         // a factorization, one more factorization after the last rounding
+    o.trial_block = 1;
+    o.keep_previous_factor = false;
+    o.resolve_after_rounding = true;
     return true;
   }
   if (name == "legacy") {
@@ -82,6 +90,9 @@ bool variantOptions(const std::string& name, mf::ParameterizeOptions& o) {
       else if (key == "iso_relax") o.iso_relaxation_rounds = static_cast<int>(v);
       else if (key == "round_relax") o.rounding_relaxation_rounds = static_cast<int>(v);
       else if (key == "stiffen") o.stiffening_rounds = static_cast<int>(v);
+      else if (key == "trial_block") o.trial_block = static_cast<int>(v);
+      else if (key == "keep_factor") o.keep_previous_factor = v != 0;
+      else if (key == "resolve") o.resolve_after_rounding = v != 0;
       else return false;
     }
     return true;
@@ -123,7 +134,7 @@ int main(int argc, char** argv) {
   mf::ParameterizeOptions probe;
   for (const std::string& v : variants)
     if (!variantOptions(v, probe)) {
-      std::fprintf(stderr, "bench_quads_param: unknown variant '%s' (current, legacy)\n", v.c_str());
+      std::fprintf(stderr, "bench_quads_param: unknown variant '%s' (current, prev, head, legacy)\n", v.c_str());
       return 2;
     }
   if (meshes.empty()) return usage();
@@ -178,7 +189,8 @@ int main(int argc, char** argv) {
       const mf::ParameterizeResult& p = q.parameterization;
       nlohmann::json work = {
           {"solves", p.solves},           {"analyses", p.analyses},
-          {"back_solves", p.backSolves},  {"stiffening_solves", p.stiffeningSolves},
+          {"back_solves", p.backSolves},  {"block_solves", p.blockSolves},
+          {"kept_factor_reverts", p.keptFactorReverts}, {"stiffening_solves", p.stiffeningSolves},
           {"restarts", p.restarts},       {"fold_checks", p.foldChecks},
           {"batches", p.batches},         {"rejected_batches", p.rejectedBatches},
           {"batched_roundings", p.batchedRoundings}, {"batch_taken_back", p.batchTakenBack},
@@ -202,6 +214,7 @@ int main(int argc, char** argv) {
           {"open_problem_faces", open},
           {"flipped_faces", q.map.flippedFaces.size()},
           {"min_scaled_jacobian", q.quality.minScaledJacobian},
+          {"angle_deviation_deg", q.quality.angleDeviationMeanDeg},
           {"irregular_vertices", q.quality.irregularVertices},
           {"density_retries", q.densityRetries},
           {"work_capped", q.workCapped},

@@ -651,6 +651,9 @@ typename SupernodalCholesky<Scalar>::Vector SupernodalCholesky<Scalar>::solve(co
   for (int s = 0; s < S; ++s) {  // L y = P b
     const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
     const int* rows = rowIndex_.data() + rowStart_[s];
+    // A supernode whose right-hand side is still zero adds nothing (a sparse b, e.g. a unit vector,
+    // is nonzero only along its elimination-tree paths to the root): skipped, bitwise the same.
+    if (std::all_of(x.data() + first, x.data() + first + cols, [](const Scalar& a) { return a == Scalar(0); })) continue;
     std::copy(x.data() + first, x.data() + first + cols, v.begin());
     std::fill(v.begin() + cols, v.begin() + m, Scalar(0));
     dense::forwardSolve(isa, m, cols, values_.data() + panelStart_[s], m, v.data());
@@ -686,6 +689,11 @@ typename SupernodalCholesky<Scalar>::DenseMatrix SupernodalCholesky<Scalar>::sol
     const int* rows = rowIndex_.data() + rowStart_[s];
     const PanelMap P(values_.data() + panelStart_[s], m, cols);
     auto Xs = X.middleRows(first, cols);
+    // Still zero (right-hand sides nonzero only on their elimination-tree paths, as unit vectors
+    // are): nothing to solve or propagate; skipped, bitwise the same.
+    if (std::all_of(X.data() + static_cast<std::ptrdiff_t>(first) * r, X.data() + static_cast<std::ptrdiff_t>(first + cols) * r,
+                    [](const Scalar& a) { return a == Scalar(0); }))
+      continue;
     P.topRows(cols).template triangularView<Eigen::Lower>().solveInPlace(Xs);
     if (m > cols) {
       V.topRows(m - cols).noalias() = P.bottomRows(m - cols) * Xs;

@@ -95,7 +95,10 @@ class SupernodalCholesky {
     Status s = analyzePattern(A);
     return s.ok() ? factorize(A) : s;
   }
-  // x with A x = b. Requires a successful factorize(); b.size() must equal rows().
+  // x with A x = b. Requires a successful factorize(); b.size() must equal rows(). The forward solve
+  // skips the supernodes where the right-hand side is still zero (a unit vector is nonzero only on
+  // its elimination-tree path): the result is bitwise the same, a unit vector's solve ~20 % cheaper
+  // (160k-unknown grid: 10.0 → 8.2 ms). solveMany skips the same way.
   Vector solve(const Vector& b) const;
   // X with A X = B for several right-hand sides at once (the panels are read once per block of
   // columns, dense products instead of one triangular solve per column). Requires factorize().

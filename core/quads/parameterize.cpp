@@ -648,6 +648,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   std::vector<Eigen::VectorXd> pendingW;
   std::vector<double> pendingD;
   int solves = 0, backSolves = 0;
+  int factorGeneration = 0;  // changes whenever chol holds another factor (the trial block cache checks it)
   Status solveStatus;
   auto solveFull = [&]() -> bool {
     Timer tSolve;
@@ -686,6 +687,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     }
     solveStatus = chol.factorize(A);
     ++solves;
+    ++factorGeneration;
     if (!solveStatus.ok()) return false;
     Eigen::VectorXd sol = chol.solve(rhsA);
     if (!sol.allFinite()) {
@@ -726,7 +728,15 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   // Stiffening (Bommes et al. 2009, Sec. 5): raise the weight of folded faces and their neighbours
   // and re-solve, until no face is folded or `rounds` re-solves are spent. The constraints (and the
   // integers already rounded) stay; only the distortion moves to where it does no harm.
-  auto stiffen = [&](int rounds) -> int {
+  // A round that folds more is undone (keep_previous_factor): K, b, y and — when later roundings
+  // will back-solve with it (factorNeeded) — the factor are restored from copies kept before the
+  // round, instead of assembling the old weights back and factorizing again (the same system, so
+  // the same map up to the rounding of the re-assembly; igea: one factorization of 12 saved).
+  SupernodalCholesky<double> keptChol(cholOptions);
+  SpMat keptK;
+  Eigen::VectorXd keptB, keptY;
+  std::vector<double> keptAssembled;
+  auto stiffen = [&](int rounds, bool factorNeeded) -> int {
     std::vector<int> folded = foldedFaces(P * y);
     for (int round = 0; round < rounds && !folded.empty(); ++round) {
       std::vector<char> bump(nF, 0);
@@ -735,6 +745,16 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
         for (auto ff : mesh.ff_range(Mesh::FaceHandle(t))) bump[ff.idx()] = 1;
       }
       std::vector<double> previous = stiffness;
+      // The kept y must be a fresh solve's (no pending low-rank roundings on top of it), and so the
+      // kept factor the one it solves.
+      const bool keep = options.keep_previous_factor && pendingVar.empty();
+      if (keep) {
+        if (factorNeeded) keptChol = chol;  // reuses the copy's storage after the first round
+        keptK = K;
+        keptB = b;
+        keptY = y;
+        keptAssembled = assembledStiffness;
+      }
       for (int t = 0; t < nF; ++t)
         if (bump[t]) stiffness[t] = std::min(stiffness[t] * kStiffenFactor, kMaxStiffness);
       assemble();
@@ -743,6 +763,18 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       std::vector<int> now = foldedFaces(P * y);
       if (now.size() > folded.size()) {  // stiffening made it worse: back to the previous weights
         stiffness = std::move(previous);
+        if (keep) {
+          if (factorNeeded) {
+            std::swap(chol, keptChol);
+            ++factorGeneration;
+          }
+          K.swap(keptK);
+          b.swap(keptB);
+          y.swap(keptY);
+          assembledStiffness.swap(keptAssembled);
+          ++result.keptFactorReverts;
+          break;
+        }
         assemble();
         if (!solveFull()) return -1;
         ++result.stiffeningSolves;
@@ -750,6 +782,9 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       }
       folded = std::move(now);
     }
+    keptChol = SupernodalCholesky<double>(cholOptions);  // the copies' memory back
+    keptK = SpMat();
+    keptB = keptY = Eigen::VectorXd();
     return static_cast<int>(folded.size());
   };
 
@@ -819,7 +854,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     ++again.restarts;
     return again;
   }
-  int folds = stiffen(options.stiffening_rounds);
+  int folds = stiffen(options.stiffening_rounds, true);
   if (folds < 0) return failed("stiffening");
 
   // Rounding (MIQ's greedy order: singular vertices first, then the unknown closest to an
@@ -838,6 +873,14 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   const int refactorEvery = std::max(1, options.refactor_every);
   const int minBatch = options.min_batch > 0 ? std::max(2, options.min_batch) : std::numeric_limits<int>::max();
   Eigen::VectorXd e = Eigen::VectorXd::Zero(nY);
+  // Trial responses K⁻¹e_i, trial_block at a time: one pass over the factor for the block
+  // (SupernodalCholesky::solveMany, dense products) instead of one triangular solve pair each.
+  // Valid until the next factorization (blockGeneration); a rounding whose variable is not in the
+  // block (the order changed) starts a new one.
+  const int trialBlock = std::max(1, options.trial_block);
+  std::vector<int> blockColumn(trialBlock > 1 ? nY : 0, -1), blockVars;
+  Eigen::MatrixXd blockResponses;
+  int blockGeneration = -1;
   auto fracOf = [&](int j) { return std::abs(y[j] - std::round(y[j])); };
   // Batches (min_batch > 0): the footprint of a free integer y_j is the set of faces with a corner
   // whose uv depends on it (column j of P); its neighbourhood, the footprint grown by
@@ -988,10 +1031,30 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     const int i = candidates.front().second;
     open[i] = 0;
     --openCount;
-    e[i] = 1;
     Timer tTrial;
-    Eigen::VectorXd w = chol.solve(e);
-    e[i] = 0;
+    Eigen::VectorXd w;
+    if (trialBlock == 1) {
+      e[i] = 1;
+      w = chol.solve(e);
+      e[i] = 0;
+      ++result.blockSolves;
+    } else {
+      if (blockGeneration != factorGeneration || blockColumn[i] < 0) {
+        // A new block: i and the next open candidates of its class (closest to an integer first),
+        // as many as the roundings left before the next factorization.
+        for (int j : blockVars) blockColumn[j] = -1;
+        blockVars.assign(1, i);
+        const int room = std::min<int>(trialBlock, refactorEvery - static_cast<int>(pendingVar.size()));
+        for (std::size_t k = 1; k < candidates.size() && static_cast<int>(blockVars.size()) < room; ++k)
+          blockVars.push_back(candidates[k].second);
+        Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nY, static_cast<Eigen::Index>(blockVars.size()));
+        for (std::size_t c = 0; c < blockVars.size(); ++c) E(blockVars[c], c) = 1, blockColumn[blockVars[c]] = static_cast<int>(c);
+        blockResponses = chol.solveMany(E);
+        blockGeneration = factorGeneration;
+        ++result.blockSolves;
+      }
+      w = blockResponses.col(blockColumn[i]);
+    }
     ++backSolves;
     for (std::size_t q = 0; q < pendingVar.size(); ++q) w -= pendingW[q] * (pendingW[q][i] / pendingD[q]);
     for (int q : pendingVar) w[q] = 0;  // exactly (it is 0 up to rounding): fixed values must not drift
@@ -1059,9 +1122,17 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       return result;
     }
   }
-  if (!solveFull()) return failed("after rounding");
-  if (folds > 0 || !foldedFaces(P * y).empty())
-    if (stiffen(options.stiffening_rounds) < 0) return failed("stiffening after rounding");
+  // The low-rank updates leave y the constrained minimizer of the last factorization's system with
+  // every rounding fixed, up to their accumulated rounding errors (cond(K)·ε·|uv|, up to ~1e-5 of a
+  // cell on a small mesh: enough to move a vertex that sits on an iso-line of an exact grid across
+  // it). A fresh solve removes those; when the map folds, the stiffening below starts with one (and
+  // undoes a round from a kept y only once it is such a solve's), so this one is skipped then
+  // (resolve_after_rounding: always, as before).
+  const bool foldsAfterRounding = folds > 0 || !foldedFaces(P * y).empty();
+  const bool stiffenAfterRounding = foldsAfterRounding && options.stiffening_rounds > 0;
+  if ((options.resolve_after_rounding || !stiffenAfterRounding) && !solveFull()) return failed("after rounding");
+  if (stiffenAfterRounding)
+    if (stiffen(options.stiffening_rounds, false) < 0) return failed("stiffening after rounding");
   result.foldingRoundings = foldingRoundings;
   result.solves = solves;
   result.backSolves = backSolves;
@@ -1124,6 +1195,8 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
 void addParameterizeWork(ParameterizeResult& into, const ParameterizeResult& from) {
   into.solves += from.solves;
   into.backSolves += from.backSolves;
+  into.blockSolves += from.blockSolves;
+  into.keptFactorReverts += from.keptFactorReverts;
   into.batches += from.batches;
   into.rejectedBatches += from.rejectedBatches;
   into.batchTakenBack += from.batchTakenBack;

@@ -22,7 +22,8 @@
 // continuous variable exists, so their integrality is implied by the free integers' (an integer
 // combination of integers), and rounding one fixes one free variable. Eq. 9 then is a reduced SPD
 // system K y = b, factorized once (SupernodalCholesky) up front and after every few dozen roundings.
-// In between, each trial rounding of a variable i costs one back-solve z = K⁻¹e_i: the response of
+// In between, each trial rounding of a variable i costs one back-solve z = K⁻¹e_i (natively solved
+// for the next trial_block candidates at once, one pass over the factor): the response of
 // the constrained minimizer to fixing y_i (a rank-one downdate of the constrained inverse, i.e. a
 // Schur complement on the rounded variables) gives the exact new minimizer for both neighbouring
 // integers, and the fold check is made on both before one is kept (after Bommes, Campen, Ebke,
@@ -35,8 +36,11 @@
 // back (one more factorization) and rounded one at a time, fold-aware, later. Folded (or collapsed,
 // uv area below 1e-3 of the target) faces are stiffened and the rounded system re-solved (Bommes et
 // al. 2009, Sec. 5); K and b are linear in the stiffness, so a stiffening adds the changed faces'
-// parts into K's fixed pattern rather than forming PᵀHP again. Whatever folds remain is reported in
-// SeamlessMap::flippedFaces.
+// parts into K's fixed pattern rather than forming PᵀHP again. A stiffening round that folds more is
+// undone from copies of K, b, y and the factor kept before it (keep_previous_factor), and a rounded
+// map that folds is not solved afresh twice — once after the last rounding, once by the first
+// stiffening round (resolve_after_rounding) — on igea at 20k quads 12 factorizations → 10, the map
+// the same up to the solves' rounding. Whatever folds remain is reported in SeamlessMap::flippedFaces.
 //
 // Work cap (max_factorizations): on a scan with ~1,000 singularities (dragon) the cut graph is a
 // tree whose seam translations are sums over whole subtrees of cones (Kirchhoff at its junctions),
@@ -93,6 +97,20 @@ struct ParameterizeOptions {
   int max_factorizations = 160;       // work cap: numeric factorizations over this call's restarts (quadrangulate: and its
                                       // density retries); a restart or retry is skipped once it would exceed it
                                       // (regular meshes use 15–45; a scan whose seams couple densely, dragon, hundreds)
+#ifdef __EMSCRIPTEN__
+  int trial_block = 1;                // wasm: solveMany's products are Eigen's scalar ones there (not measured)
+#else
+  int trial_block = 16;               // trial roundings' responses K⁻¹e_i solved together, this many per pass over the
+                                      // factor (solveMany, for the next open candidates; 1: one back-solve each, as
+                                      // before). igea 20k quads: 130 responses in 12 passes, 1.30 s CPU, against 86
+                                      // single back-solves, 1.67 s (one pass of 16 unit vectors ≈ 4.3 ms a column, one
+                                      // back-solve 8.2 ms, on a 160k-unknown grid)
+#endif
+  bool keep_previous_factor = true;   // a stiffening round that folds more is undone by restoring the kept factor, K, b
+                                      // and y (false: re-assembled and factorized again, as before; same map). Costs a
+                                      // copy of the factor during the stiffening before rounding (igea: 160 MB)
+  bool resolve_after_rounding = false;  // after the last rounding, factorize once more even when the stiffening that
+                                      // follows (the map folds) starts with a factorization (true: as before; same map)
   int threads = 2;                    // factorization threads (CholeskyOptions::threads; wasm always 1); same result on any
 };
 
@@ -107,7 +125,9 @@ struct ParameterizeResult {
   int droppedIsoLines = 0;      // feature / boundary edges not made iso-lines (they would collapse a face)
   int relaxedIsoLines = 0;      // feature edges freed from their iso-line because the continuous map folded there
   int solves = 0;               // numeric factorizations of the reduced system (the expensive solves)
-  int backSolves = 0;           // triangular solve pairs with a factorization (one per single rounding)
+  int backSolves = 0;           // trial responses K⁻¹e_i used (one per single rounding)
+  int blockSolves = 0;          // passes over the factor that solved them (trial_block at a time; = backSolves with 1)
+  int keptFactorReverts = 0;    // stiffening rounds undone from the kept factor (keep_previous_factor) instead of a solve
   int batches = 0;              // batch roundings tried (each one factorization)
   int rejectedBatches = 0;      // of them, partly undone (members whose neighbourhood folded more: one more factorization)
   int batchTakenBack = 0;       // integers taken back out of batches (then rounded one at a time)

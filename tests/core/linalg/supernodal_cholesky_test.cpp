@@ -8,6 +8,7 @@
 #include <Eigen/SparseCholesky>
 #include <complex>
 #include <random>
+#include <vector>
 
 #include "core/linalg/supernodal_cholesky.h"
 
@@ -201,6 +202,30 @@ TEST(SupernodalCholesky, OtherPatternIsRefused) {
   ASSERT_TRUE(chol.analyzePattern(A).ok());
   EXPECT_FALSE(chol.factorize(B).ok());
   EXPECT_FALSE(SupernodalCholesky<double>().factorize(A).ok());  // not analysed
+}
+
+// Sparse right-hand sides (unit vectors, as the parameterization's trial roundings solve): the forward
+// solve skips the supernodes whose part of the right-hand side is still zero. The skipped work is
+// exactly zero, so the solution must solve the system like a dense right-hand side's (residual at
+// the backward-stable level; κ ≤ 8.05/0.05 here) and solveMany must agree with solve column by column.
+TEST(SupernodalCholesky, UnitRightHandSidesSolveExactly) {
+  const Sparse<double> A = gridLaplacian<double>(40, 2, 5e-2, 21);
+  SupernodalCholesky<double> chol;
+  ASSERT_TRUE(chol.compute(A).ok());
+  const int n = static_cast<int>(A.rows());
+  const std::vector<int> picks{0, 1, n / 3, n / 2, n - 1};
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, static_cast<int>(picks.size()));
+  for (std::size_t c = 0; c < picks.size(); ++c) E(picks[c], c) = 1;
+  const Eigen::MatrixXd X = chol.solveMany(E);
+  for (std::size_t c = 0; c < picks.size(); ++c) {
+    const Eigen::VectorXd e = E.col(c);
+    const Eigen::VectorXd x = chol.solve(e);
+    EXPECT_LT(relativeResidual(A, x, e), 1e-12) << "unit vector " << picks[c];
+    EXPECT_LT(relativeResidual(A, Eigen::VectorXd(X.col(c)), e), 1e-12) << "unit vector " << picks[c];
+    EXPECT_LE((X.col(c) - x).norm(), 1e-12 * x.norm()) << "unit vector " << picks[c];
+    EXPECT_GT(x[picks[c]], 0);  // a diagonal entry of A⁻¹ (SPD)
+  }
+  EXPECT_EQ(chol.solve(Eigen::VectorXd::Zero(n)).norm(), 0.0);  // every supernode skipped
 }
 
 }  // namespace
