@@ -1,6 +1,13 @@
 // bench_metric: Table-1-style rows for the metric stage (paper Sec. 5, Table 1).
 //   bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg]
-//                [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] MESH...
+//                [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history]
+//                [--sizing-curvature chord|geodesic] [--length-penalty log|cosine] [--dump-lengths FILE] MESH...
+// --sizing-curvature: which κ Eq. 4 reads (mf::SizingCurvature; geodesic is the old per-side one).
+// --length-penalty log|cosine: how single lengths are penalized (mf::LengthPenalty; cosine: Eq. 7's P).
+// --dump-lengths FILE: one tab-separated row per single-length constraint of the last mesh (face, source,
+// target l, achieved l_g = 1/√(dᵀgd), |l_g − l|/l in %), for Eq. 4's also the curve, the halfedge's
+// position on it (i of n), the side (0: face(h), 1: face(opposite h)) and the curve's κ there — to see
+// where S_δ comes from.
 // --runs N (default 1): the metric solve N times per mesh after W untimed warm-up solves (default 0);
 // time_s is the median of the N (the first solve of a process also pays its page faults), with
 // time_min_s, time_max_s and time_first_s (the first timed solve) beside it in --json.
@@ -11,6 +18,8 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <array>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -28,6 +37,7 @@
 #include "core/design/parse_design.h"
 #include "core/geometry/geometry.h"
 #include "core/mesh/load_mesh.h"
+#include "core/metric/metric.h"
 #include "core/metric/metric_constraints.h"
 #include "core/metric/optimize_metric.h"
 
@@ -85,6 +95,47 @@ double peakMemoryMB() {
   return u.ru_maxrss / 1024.0;  // Linux: kilobytes
 }
 
+// --dump-lengths: the Eq. 4 rows are matched to their curve halfedge by walking the curves in
+// buildMetricConstraints' order (curve, halfedge, side; boundary sides have no face).
+void dumpLengthTable(const std::string& file, const mf::Mesh& mesh, const mf::Geometry& g,
+                     const mf::MetricConstraints& c, const mf::MetricResult& r) {
+  std::FILE* out = std::fopen(file.c_str(), "w");
+  if (!out) {
+    std::fprintf(stderr, "bench_metric: cannot write %s\n", file.c_str());
+    return;
+  }
+  std::fprintf(out, "i\tface\tsource\tl\tl_g\tdev_pct\tcurve\tpos\tn\tclosed\tside\tkappa\n");
+  std::map<int, std::vector<std::array<double, 6>>> byFace;  // face -> (curve, pos, n, closed, side, kappa)
+  for (size_t ci = 0; ci < g.curves.size(); ++ci) {
+    const mf::FeatureCurve& fc = g.curves[ci];
+    for (size_t k = 0; k < fc.halfedges.size(); ++k) {
+      const auto h = mesh.halfedge_handle(fc.halfedges[k]);
+      int side = 0;
+      for (auto s : {h, mesh.opposite_halfedge_handle(h)}) {
+        if (!mesh.is_boundary(s))
+          byFace[mesh.face_handle(s).idx()].push_back(
+              {double(ci), double(k), double(fc.halfedges.size()), fc.closed ? 1.0 : 0.0, double(side), g.curveKappa[s.idx()]});
+        ++side;
+      }
+    }
+  }
+  std::map<int, size_t> used;
+  for (size_t i = 0; i < c.lengths.size(); ++i) {
+    const mf::LengthConstraint& L = c.lengths[i];
+    const double lg = 1 / std::sqrt(L.d.dot(mf::expSym(r.metric.logG[L.face]) * L.d));
+    std::fprintf(out, "%zu\t%d\t%s\t%.9g\t%.9g\t%.6g", i, L.face, L.source.c_str(), L.l, lg, std::abs(lg - L.l) / L.l * 100);
+    const auto it = byFace.find(L.face);
+    const bool eq4 = L.source.find("Eq. 4") != std::string::npos;
+    if (eq4 && it != byFace.end() && used[L.face] < it->second.size()) {
+      const auto& a = it->second[used[L.face]++];
+      std::fprintf(out, "\t%d\t%d\t%d\t%d\t%d\t%.9g\n", int(a[0]), int(a[1]), int(a[2]), int(a[3]), int(a[4]), a[5]);
+    } else {
+      std::fprintf(out, "\t-1\t-1\t-1\t-1\t-1\tnan\n");
+    }
+  }
+  std::fclose(out);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -94,6 +145,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> paths;
   bool history = false, json = false;
   int runs = 1, warmup = 0;
+  std::string dumpLengths;
+  mf::MetricConstraintOptions copt;
+  mf::LengthPenalty lengthPenalty = mf::LengthPenalty::Log;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--design" && i + 1 < argc) {
@@ -120,6 +174,24 @@ int main(int argc, char** argv) {
       runs = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--warmup" && i + 1 < argc) {
       warmup = std::max(0, std::atoi(argv[++i]));
+    } else if (a == "--sizing-curvature" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (v == "chord") copt.sizing_curvature = mf::SizingCurvature::Chord;
+      else if (v == "geodesic") copt.sizing_curvature = mf::SizingCurvature::SideGeodesic;
+      else {
+        std::fprintf(stderr, "bench_metric: --sizing-curvature chord|geodesic, got %s\n", v.c_str());
+        return 2;
+      }
+    } else if (a == "--length-penalty" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (v == "log") lengthPenalty = mf::LengthPenalty::Log;
+      else if (v == "cosine") lengthPenalty = mf::LengthPenalty::CosineLaw;
+      else {
+        std::fprintf(stderr, "bench_metric: --length-penalty log|cosine, got %s\n", v.c_str());
+        return 2;
+      }
+    } else if (a == "--dump-lengths" && i + 1 < argc) {
+      dumpLengths = argv[++i];
     } else if (a == "--json") {
       json = true;
     } else if (a == "--history") {
@@ -136,7 +208,7 @@ int main(int argc, char** argv) {
                            : v == "jacobi" ? mf::MetricNewtonSolver::StripJacobi
                                           : mf::MetricNewtonSolver::Auto;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] MESH...\n");
+      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] [--sizing-curvature chord|geodesic] [--length-penalty log|cosine] [--dump-lengths FILE] MESH...\n");
       return 0;
     } else {
       paths.push_back(a);
@@ -169,7 +241,8 @@ int main(int argc, char** argv) {
       continue;
     }
     mf::Timer tc;
-    const mf::MetricConstraintsResult cr = mf::buildMetricConstraints(lm.mesh, gr.geometry, design);
+    mf::MetricConstraintsResult cr = mf::buildMetricConstraints(lm.mesh, gr.geometry, design, copt);
+    cr.constraints.length_penalty = lengthPenalty;
     const double tCons = tc.seconds();
     if (!cr.status.ok()) {
       std::printf("%-22s constraints failed: %s\n", path.c_str(), cr.status.message.c_str());
@@ -194,6 +267,7 @@ int main(int argc, char** argv) {
     const double cpuMetric = median(cpus);
     r.time_s = median(times);
     const char* name = std::strrchr(path.c_str(), '/');
+    if (!dumpLengths.empty()) dumpLengthTable(dumpLengths, lm.mesh, gr.geometry, c, r);
     if (json) {
       const DesignKind kind = design.autos.curvature        ? DesignKind::Curvature
                               : design.autos.feature_sizing ? DesignKind::FeaturesSizing
@@ -269,6 +343,8 @@ int main(int argc, char** argv) {
     if (r.strip)
       std::printf("%-22s   strip Newton system: %d faces, %d dense factorizations\n", "", r.strip_faces, r.strip_factorizations);
     if (history) {
+      std::printf("%-22s   energy parts: smoothness %.6g scale %.6g direction %.6g curve %.6g\n", "", r.energy_smoothness,
+                  r.energy_scale, r.energy_direction, r.energy_curve);
       std::printf("%-22s   energy history:", "");
       for (double e : r.energy_history) std::printf(" %.6g", e);
       std::printf("\n%-22s   %s\n", "", r.status.message.c_str());

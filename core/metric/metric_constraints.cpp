@@ -81,6 +81,87 @@ struct FullTarget {  // a fully determining request on one face
   bool automatic = false;
 };
 
+// Eq. 4's κ along one curve, per position i of fc.halfedges (the same value for both sides of the edge).
+//
+// Eq. 4 is the chord–sagitta relation of a circle of radius 1/|κ|: a chord of length l deviates from
+// the arc by ε = 1/|κ| − √(1/κ² − l²/4), i.e. l = 2√(ε(2/|κ| − ε)) (Alliez et al. 2003's Hausdorff
+// tolerance). The error is measured in space (the surface on either side sees the same chord), so
+// the κ that bounds it is the curvature of the feature as a space curve, averaged over the arc that
+// the chord spans, not one joint's turning on one side:
+//   κ_i = Σ_j τ_j / Σ_j s_j over the joints j (curve vertices that are not corners) within arc
+//         length l_i/2 of edge i's midpoint (always the two joints of edge i itself), τ_j the turning
+//         angle of the polyline in space at j, s_j the mean length of its two edges, and l_i Eq. 4's
+//         length for that κ (clamped): the window and the length are iterated together
+//         (kChordIterations passes from the two-joint window).
+// Why not SizingCurvature::SideGeodesic (Geometry::curveKappa, one joint, each side): on a crease the
+// geodesic curvatures of the two sides differ (a rim between a flat cap and a cylinder is curved in
+// the cap and a geodesic of the cylinder), so the two sizing constraints on one edge asked for
+// different lengths along the same tangent d — on fandisk for 51 % of the 695 feature edges by more than
+// a factor 2 — while E_Ac's continuity term asks ln|d|²_g to agree across the curve; no metric meets
+// both. A joint of an open curve is never at a corner (corners end curves), and an edge without
+// joints (one edge between two corners) is straight: κ = 0.
+constexpr int kChordIterations = 4;
+
+std::vector<double> chordCurvature(const Mesh& mesh, const FeatureCurve& fc, double eps, double sMin, double sMax) {
+  const int n = static_cast<int>(fc.halfedges.size());
+  std::vector<double> kappa(n, 0.0);
+  if (n < 2) return kappa;
+  std::vector<Vec3> u(n);
+  std::vector<double> len(n);
+  for (int k = 0; k < n; ++k) {
+    const auto h = mesh.halfedge_handle(fc.halfedges[k]);
+    const Vec3 v = point(mesh, mesh.to_vertex_handle(h)) - point(mesh, mesh.from_vertex_handle(h));
+    len[k] = v.norm();
+    u[k] = len[k] > 0 ? Vec3(v / len[k]) : Vec3::Zero();
+  }
+  // Joint j between edge j and edge j+1 (closed: j = n−1 joins edge n−1 and edge 0).
+  const int nJ = fc.closed ? n : n - 1;
+  std::vector<double> tau(nJ), share(nJ), at(nJ);  // turning, arc share, arc position of the joint
+  std::vector<double> start(n + 1, 0.0);              // arc position of edge k's start
+  for (int k = 0; k < n; ++k) start[k + 1] = start[k] + len[k];
+  const double total = start[n];
+  for (int j = 0; j < nJ; ++j) {
+    const Vec3& a = u[j];
+    const Vec3& b = u[(j + 1) % n];
+    tau[j] = std::atan2(a.cross(b).norm(), a.dot(b));
+    share[j] = 0.5 * (len[j] + len[(j + 1) % n]);
+    at[j] = start[j + 1];
+  }
+  auto lengthOf = [&](double k) {
+    const double ak = std::abs(k);
+    double l = sMax;
+    if (ak > 0) {
+      const double inner = eps * (2 / ak - eps);
+      l = inner > 0 ? 2 * std::sqrt(inner) : sMin;
+    }
+    return std::clamp(l, sMin, sMax);
+  };
+  for (int i = 0; i < n; ++i) {
+    const double mid = 0.5 * (start[i] + start[i + 1]);
+    double half = 0;  // window half-width beyond edge i's own two joints
+    double k = 0;
+    for (int pass = 0; pass < kChordIterations; ++pass) {
+      double sumTau = 0, sumShare = 0;
+      for (int j = 0; j < nJ; ++j) {
+        double dist = std::abs(at[j] - mid);
+        if (fc.closed) dist = std::min(dist, total - dist);
+        const bool own = (j == i) || ((j + 1) % n == i && (fc.closed || j + 1 < n));  // edge i's joints
+        if (own || dist <= half) {
+          sumTau += tau[j];
+          sumShare += share[j];
+        }
+      }
+      const double kNew = sumShare > 0 ? sumTau / sumShare : 0.0;
+      const double halfNew = 0.5 * lengthOf(kNew);
+      k = kNew;
+      if (halfNew == half) break;
+      half = halfNew;
+    }
+    kappa[i] = k;
+  }
+  return kappa;
+}
+
 }  // namespace
 
 Vec2 unfoldedCentroidOffset(const Mesh& mesh, const Geometry& g, int t, int e) {
@@ -289,7 +370,11 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
       const bool wantSize = A.feature_sizing && (anyCurveAuto ? wantAlign : true);
       if (!wantAlign && !wantSize) continue;
       const std::string src = std::string(fc.boundary ? "boundary" : "feature") + " curve " + std::to_string(ci);
-      for (int hi : fc.halfedges) {
+      const std::vector<double> chordKappa =
+          wantSize && options.sizing_curvature == SizingCurvature::Chord ? chordCurvature(mesh, fc, eps, sMin, sMax)
+                                                                         : std::vector<double>();
+      for (size_t pos = 0; pos < fc.halfedges.size(); ++pos) {
+        const int hi = fc.halfedges[pos];
         const auto h = mesh.halfedge_handle(hi);
         const int e = mesh.edge_handle(h).idx();
         for (auto side : {h, mesh.opposite_halfedge_handle(h)}) {
@@ -316,7 +401,7 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
             mc.curves.push_back(cc);
           }
           if (wantSize) {
-            const double ak = std::abs(kappa);
+            const double ak = chordKappa.empty() ? std::abs(kappa) : chordKappa[pos];
             double l = sMax;
             if (ak > 0) {
               const double inner = eps * (2 / ak - eps);

@@ -76,9 +76,16 @@ namespace mf {
 constexpr double kDefaultSMinRel = 0.002;
 constexpr double kDefaultSMaxRel = 0.05;
 
+// Which curvature κ Eq. 4's feature sizing reads (see sizingCurvature in the .cpp for the measurements).
+enum class SizingCurvature {
+  Chord,         // curvature of the curve in space over the arc of the chord it sizes (default)
+  SideGeodesic,  // Geometry::curveKappa: the geodesic curvature on each side, one joint's turning (before)
+};
+
 struct MetricConstraintOptions {
   bool cut_features = true;       // Geometry::feature edges cut the smoothness energy (Sec. 3.2)
   int symmetry = 0;               // N for Eq. 10's angles; 0: take design.params.symmetry
+  SizingCurvature sizing_curvature = SizingCurvature::Chord;
 };
 
 // S_s: g_t = I / s² (Eq. 2). `source` names the primitive, e.g. "scales[2]".
@@ -128,6 +135,20 @@ struct CurveConstraint {
   std::string source;
 };
 
+// How a single length dᵀ g d = 1/l² (Eq. 3) is penalized (optimize_metric.h's E_Sd term):
+//  - Log (default): r = ½ (ln dᵀe^𝔤d − ln(1/l²)), the log-based form of Sec. 3.3's "consistent use of
+//    log-based constraints". The paper's cosine-law P (Eq. 7) exists to apply ln only to positive
+//    values — needed for angles (c = 0), not here, where c = 1/l² > 0. With d1 = d2 = d P reduces
+//    to ln(2Q/(Q + c)) (Q = dᵀe^𝔤d), which agrees with r to first order at its zero (P = u/2 − u²/8
+//    + …, u = ln Q/c) but is bounded by ln 2 on the side where the metric is too large: a length
+//    that the surroundings pull 3.7× too short (Q/c = 14, fandisk's straight feature edges next to
+//    curved ones) is pulled back by dP/du = c/(Q + c) = 0.07 instead of ½, and P is concave there,
+//    so Newton's matrix is indefinite and the steps creep. Measured on fandisk, features + Eq. 4
+//    sizing (SizingCurvature::Chord): CosineLaw 50 iterations, not converged (energy still falling
+//    by 1e-6 per step), S_δ 25.5 %, 8.3 s CPU; Log converged in 18, S_δ 25.9 %, 5.1 s.
+//  - CosineLaw: P(d, d, 1/l², 𝔤) of Eq. 7 as written (the behaviour before).
+enum class LengthPenalty { Log, CosineLaw };
+
 struct MetricConstraints {
   std::vector<ScaleTarget> scales;
   std::vector<LogTarget> doubles;
@@ -138,6 +159,7 @@ struct MetricConstraints {
   // Energy weights copied from Design::params (Sec. 3.3).
   double lambda_star = 0.95, omega_c = 0, w_s = 0.01, w_d = 0.01, w_c = 0.01;
   int symmetry = 4;
+  LengthPenalty length_penalty = LengthPenalty::Log;
 };
 
 struct MetricConstraintsResult {

@@ -501,6 +501,13 @@ Evaluated Problem::evaluateAt(const NonlinearTerm& term, const Vec3d& y0, const 
       const LengthConstraint& L = mc_.lengths[term.index];
       const sym2::QuadFormGrad q = sym2::quadFormExp(fromMpq(y0), L.d, L.d);
       const double c = 1 / (L.l * L.l);
+      if (mc_.length_penalty == LengthPenalty::Log) {
+        // ½ (ln Q − ln c): P's first-order form at its zero, without P's saturation (metric_constraints.h).
+        ev.r = 0.5 * (std::log(q.value) - std::log(c));
+        const Vec3d g = (0.5 / q.value) * q.grad;
+        for (int k = 0; k < 3; ++k) ev.grad[k] = g[k];
+        break;
+      }
       ev.r = std::log(2.0) + std::log(q.value) - std::log(q.value + c);
       const Vec3d g = (1 / q.value - 1 / (q.value + c)) * q.grad;
       for (int k = 0; k < 3; ++k) ev.grad[k] = g[k];
@@ -1478,7 +1485,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
     //  1. z = p + iq from the linear part alone (scales, doubles, smoothness, gauge);
     //  2. m given that z: with z fixed, ln dᵀe^𝔤d = m + φ(z), φ(z) = ln dᵀe^Z d, so the curve terms are
     //     exactly linear in m (constant coefficients ±1/h_n, ±1, targets shifted by φ); single lengths
-    //     use P linearized at its zero (P ≈ ½ (m + φ + 2 ln l), weight ¼ w_d|t|/|D|), angles do not
+    //     use P linearized at its zero (P ≈ ½ (m + φ + 2 ln l), LengthPenalty::Log's residual exactly, weight ¼ w_d|t|/|D|), angles do not
     //     depend on m. The m system is Hm plus these constant terms.
     // Only the start changes, never the energy; kept only when it lowers E.
     if (!warmStart && options.max_iterations >= 1) {

@@ -6,7 +6,7 @@
 //   E = 1/|M| [ λ Σ_{(i,j)∈N} (|t_i|+|t_j|)/2 ‖𝔤_i − R̄ᵀ𝔤_j R̄‖²
 //             + (1−λ) Σ_t |t| ‖Σ_{t_i∈N_t} (𝔤_t − R̄ᵀ𝔤_{t_i} R̄)‖² ]                  (E_s)
 //     + w_s/|S_s| Σ_{(t,s)∈S_s} |t| ‖𝔤_t − ln(I/s²)‖²                                   (E_Ss)
-//     + w_d/|D| [ Σ_doubles |t| ‖𝔤_t − ln(F⁻ᵀ C F⁻¹)‖² + Σ_lengths |t| P(d, d, 1/l², 𝔤_t)²
+//     + w_d/|D| [ Σ_doubles |t| ‖𝔤_t − ln(F⁻ᵀ C F⁻¹)‖² + Σ_lengths |t| r_l(𝔤_t)²
 //               + Σ_angles |t| P_γ(d1, d2, 𝔤_t)² ]                                      (E_Sd∪Ad)
 //     + w_c/|A_c| Σ_{A_c} ( |t| [ (ln|d|²_{t_n} − ln|d|²_t)/h_n − 2r ]²
 //                           + (|t|+|t_x|)/2 [ ln|d|²_t − ln|d|²_{t_x} ]² )               (E_Ac)
@@ -14,7 +14,8 @@
 // with λ = (1 − ω_c/100) λ*, N / N_t the adjacencies not across cut edges, D the faces carrying
 // doubles, lengths or angles (double constraints are in the w_d group: they are the paper's
 // S_d pairs in linear form), |d|²_{t_n} = dᵀ R̄ᵀ exp(𝔤_{t_n}) R̄ d (d transported to the neighbour),
-// t_x the face across the curve. P is Eq. 7's cosine-law penalty
+// t_x the face across the curve. r_l = ½ (ln dᵀe^𝔤d − ln(1/l²)) (LengthPenalty::Log, the default; see
+// metric_constraints.h) or P(d, d, 1/l², 𝔤_t) (LengthPenalty::CosineLaw). P is Eq. 7's cosine-law penalty
 //   P(d1, d2, c) = ln|d1+d2|²_g − ln(|d1|²_g + |d2|²_g + 2c);
 // for an angle with target cosine γ (γ = 0 for N = 4) c = γ |d1|_g |d2|_g.
 // τ = kGaugeWeight = 1e-12: without constraints the covariant smoothness has a null space (the

@@ -28,13 +28,14 @@ struct DesignedMesh {
   Geometry geo;
   MetricConstraints mc;
 };
-inline DesignedMesh designedExample(const std::string& file, const Design& design) {
+inline DesignedMesh designedExample(const std::string& file, const Design& design,
+                                    const MetricConstraintOptions& options = {}) {
   DesignedMesh s;
   LoadMeshResult lm = loadMeshFromFile(examplesDir() + "/" + file);
   EXPECT_TRUE(lm.status.ok()) << file << ": " << lm.status.message;
   s.mesh = lm.mesh;
   s.geo = geometryOf(s.mesh);
-  const MetricConstraintsResult cr = buildMetricConstraints(s.mesh, s.geo, design);
+  const MetricConstraintsResult cr = buildMetricConstraints(s.mesh, s.geo, design, options);
   EXPECT_TRUE(cr.status.ok()) << cr.status.message;
   s.mc = cr.constraints;
   return s;

@@ -72,10 +72,17 @@ TEST(SupernodalCholesky, SolveManyMatchesOneColumnAtATime) {
   expectSolveManyMatchesSolve<std::complex<double>>(std::polar(1.0, 0.7));
 }
 
+// The per-side geodesic κ for Eq. 4 (SizingCurvature::SideGeodesic) and Eq. 7's cosine-law length
+// penalty: the two sides of the curve ask for different lengths and the penalty saturates, which
+// keeps Newton busy for the iterations these tests need (with the defaults spot converges in 5).
 DesignedMesh spotWithCurves() {
   Design d;
   d.autos.features = d.autos.boundary = d.autos.feature_sizing = true;
-  return designedExample("spot.obj", d);
+  MetricConstraintOptions o;
+  o.sizing_curvature = SizingCurvature::SideGeodesic;
+  DesignedMesh s = designedExample("spot.obj", d, o);
+  s.mc.length_penalty = LengthPenalty::CosineLaw;
+  return s;
 }
 
 // spot with features and Eq. 4 sizing: a short feature curve (about 1 % of the faces carry
