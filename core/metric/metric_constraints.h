@@ -18,7 +18,10 @@
 //                                             and on the inner side of a boundary           (Eq. 6)
 //   autos.feature_sizing                    → single lengths along those curves (along every curve
 //                                             when neither features nor boundary is on), Eq. 4:
-//                                             l = 2√(ε(2/|κ| − ε)), ε = epsilon_rel · bbox diagonal
+//                                             l = 2√(ε(2/|κ| − ε)), ε = epsilon_rel · bbox diagonal,
+//                                             κ the curve's curvature in space over the chord's arc,
+//                                             the same on both sides (SizingCurvature; the .cpp's
+//                                             chordCurvature says why and what it measured)
 //   autos.curvature                         → double constraint on every face without a user one:
 //                                             F = (l_min dmin, l_max dmax), l_i = 1/|k_i| clamped
 //                                             to [s_min, s_max], then l_big/l_small ≤ curvature_ratio_max
