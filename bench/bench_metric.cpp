@@ -1,9 +1,9 @@
 // bench_metric: Table-1-style rows for the metric stage (paper Sec. 5, Table 1).
 //   bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg]
 //                [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history]
-//                [--sizing-curvature chord|geodesic] [--length-penalty log|cosine] [--dump-lengths FILE] MESH...
+//                [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--dump-lengths FILE] MESH...
 // --sizing-curvature: which κ Eq. 4 reads (mf::SizingCurvature; geodesic is the old per-side one).
-// --length-penalty log|cosine: how single lengths are penalized (mf::LengthPenalty; cosine: Eq. 7's P).
+// --length-penalty cosine|log|hybrid: how single lengths are penalized (mf::LengthPenalty; cosine: Eq. 7's P).
 // --dump-lengths FILE: one tab-separated row per single-length constraint of the last mesh (face, source,
 // target l, achieved l_g = 1/√(dᵀgd), |l_g − l|/l in %), for Eq. 4's also the curve, the halfedge's
 // position on it (i of n), the side (0: face(h), 1: face(opposite h)) and the curve's κ there — to see
@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <optional>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -147,7 +148,7 @@ int main(int argc, char** argv) {
   int runs = 1, warmup = 0;
   std::string dumpLengths;
   mf::MetricConstraintOptions copt;
-  mf::LengthPenalty lengthPenalty = mf::LengthPenalty::Log;
+  std::optional<mf::LengthPenalty> lengthPenalty;  // default: MetricConstraints'
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--design" && i + 1 < argc) {
@@ -186,8 +187,9 @@ int main(int argc, char** argv) {
       const std::string v = argv[++i];
       if (v == "log") lengthPenalty = mf::LengthPenalty::Log;
       else if (v == "cosine") lengthPenalty = mf::LengthPenalty::CosineLaw;
+      else if (v == "hybrid") lengthPenalty = mf::LengthPenalty::Hybrid;
       else {
-        std::fprintf(stderr, "bench_metric: --length-penalty log|cosine, got %s\n", v.c_str());
+        std::fprintf(stderr, "bench_metric: --length-penalty cosine|log|hybrid, got %s\n", v.c_str());
         return 2;
       }
     } else if (a == "--dump-lengths" && i + 1 < argc) {
@@ -208,7 +210,7 @@ int main(int argc, char** argv) {
                            : v == "jacobi" ? mf::MetricNewtonSolver::StripJacobi
                                           : mf::MetricNewtonSolver::Auto;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] [--sizing-curvature chord|geodesic] [--length-penalty log|cosine] [--dump-lengths FILE] MESH...\n");
+      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--dump-lengths FILE] MESH...\n");
       return 0;
     } else {
       paths.push_back(a);
@@ -242,7 +244,7 @@ int main(int argc, char** argv) {
     }
     mf::Timer tc;
     mf::MetricConstraintsResult cr = mf::buildMetricConstraints(lm.mesh, gr.geometry, design, copt);
-    cr.constraints.length_penalty = lengthPenalty;
+    if (lengthPenalty) cr.constraints.length_penalty = *lengthPenalty;
     const double tCons = tc.seconds();
     if (!cr.status.ok()) {
       std::printf("%-22s constraints failed: %s\n", path.c_str(), cr.status.message.c_str());

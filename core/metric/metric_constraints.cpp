@@ -281,8 +281,8 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
       // Measured on bob_small with Sec. 3.3's cosine-law penalty (LengthPenalty::CosineLaw), which
       // saturates as 1/l² → 0 next to |d|²_g = 1 (d is a unit world vector and g starts at I):
       // l = 1e3 is met to 1e-6 %, l = 1e4 left g untouched while reporting "converged" (100 %
-      // size deviation); l = 1e-150 overflowed the metric. The log penalty (the default) does not
-      // saturate, but the range stays: it is what both penalties meet. Refuse what cannot be met.
+      // size deviation); l = 1e-150 overflowed the metric. The Log and Hybrid penalties do not
+      // saturate so, but the range stays: it is what every penalty meets. Refuse what cannot be met.
       constexpr double kMinLength = 1e-6, kMaxLength = 1e3;
       if (dp.length && !(*dp.length >= kMinLength && *dp.length <= kMaxLength))
         return bad(src + ".length: " + num(*dp.length) + " is out of range [" + num(kMinLength) + ", " + num(kMaxLength) +

@@ -138,19 +138,29 @@ struct CurveConstraint {
   std::string source;
 };
 
-// How a single length dᵀ g d = 1/l² (Eq. 3) is penalized (optimize_metric.h's E_Sd term):
-//  - Log (default): r = ½ (ln dᵀe^𝔤d − ln(1/l²)), the log-based form of Sec. 3.3's "consistent use of
-//    log-based constraints". The paper's cosine-law P (Eq. 7) exists to apply ln only to positive
-//    values — needed for angles (c = 0), not here, where c = 1/l² > 0. With d1 = d2 = d P reduces
-//    to ln(2Q/(Q + c)) (Q = dᵀe^𝔤d), which agrees with r to first order at its zero (P = u/2 − u²/8
-//    + …, u = ln Q/c) but is bounded by ln 2 on the side where the metric is too large: a length
-//    that the surroundings pull 3.7× too short (Q/c = 14, fandisk's straight feature edges next to
-//    curved ones) is pulled back by dP/du = c/(Q + c) = 0.07 instead of ½, and P is concave there,
-//    so Newton's matrix is indefinite and the steps creep. Measured on fandisk, features + Eq. 4
-//    sizing (SizingCurvature::Chord): CosineLaw 50 iterations, not converged (energy still falling
-//    by 1e-6 per step), S_δ 25.5 %, 8.3 s CPU; Log converged in 18, S_δ 25.9 %, 5.1 s.
-//  - CosineLaw: P(d, d, 1/l², 𝔤) of Eq. 7 as written (the behaviour before).
-enum class LengthPenalty { Log, CosineLaw };
+// How a single length dᵀ g d = 1/l² (Eq. 3) is penalized (optimize_metric.h's E_Sd term), with
+// Q = dᵀe^𝔤d, c = 1/l², u = ln(Q/c):
+//  - CosineLaw (default): Eq. 7's P(d, d, c) = ln(2Q/(Q + c)) = u/2 − u²/8 + …, as the paper writes
+//    it (DESIGN.md). It is bounded by ln 2 where the metric is too short along d (Q > c): a length
+//    the surroundings pull 3.7× below its target (Q/c = 14, fandisk's straight feature edges next
+//    to curved ones) is pulled back by dP/du = c/(Q + c) = 0.07 instead of ½, and P is concave
+//    there, so Newton's matrix is indefinite and the (projected) steps converge linearly. Too long
+//    (Q < c, the side where Eq. 4's ε bound is violated) it is steeper than the log (slope → 1).
+//  - Log: r = ½ u, P's tangent at its zero, symmetric in log scale, no saturation.
+//  - Hybrid: P where Q ≤ c, ½ u where Q > c (r, r' continuous at u = 0).
+// Measured S_δ (%) / iterations, Eq. 4 sizing with SizingCurvature::Chord (bench_metric --auto …,sizing):
+//                      CosineLaw        Log            Hybrid
+//   fandisk (f)        25.5 / 50 (nc)   25.9 / 18      22.9 / 20
+//   camelhead (b)      15.0 / 32        14.9 / 33      14.0 / 34
+//   spot (f, b)        9.26 / 5         8.71 / 5       8.55 / 5
+//   lilium (b)         26.5 / 10        27.6 / 7       24.4 / 7
+//   flat_plate_holes   38.5 / 7         67.4 / 6       48.5 / 6
+//   hele_shaw (b)      41.1 / 33        66.6 / 23      51.2 / 19
+//   cat_head (b)       15.4 / 4         21.3 / 4       19.5 / 4
+// (nc: not converged at 50, energy still falling by ~1e-6 per step; fandisk CPU 8.0 / 4.2 / 4.3 s.)
+// The flat domains' lengths are overshot (l_g > l around their holes) once the too-short side pulls
+// harder, so CosineLaw stays the default: it is never worse than the per-side geodesic sizing was.
+enum class LengthPenalty { Log, CosineLaw, Hybrid };
 
 struct MetricConstraints {
   std::vector<ScaleTarget> scales;
@@ -162,7 +172,7 @@ struct MetricConstraints {
   // Energy weights copied from Design::params (Sec. 3.3).
   double lambda_star = 0.95, omega_c = 0, w_s = 0.01, w_d = 0.01, w_c = 0.01;
   int symmetry = 4;
-  LengthPenalty length_penalty = LengthPenalty::Log;
+  LengthPenalty length_penalty = LengthPenalty::CosineLaw;
 };
 
 struct MetricConstraintsResult {

@@ -501,8 +501,9 @@ Evaluated Problem::evaluateAt(const NonlinearTerm& term, const Vec3d& y0, const 
       const LengthConstraint& L = mc_.lengths[term.index];
       const sym2::QuadFormGrad q = sym2::quadFormExp(fromMpq(y0), L.d, L.d);
       const double c = 1 / (L.l * L.l);
-      if (mc_.length_penalty == LengthPenalty::Log) {
-        // ½ (ln Q − ln c): P's first-order form at its zero, without P's saturation (metric_constraints.h).
+      if (mc_.length_penalty == LengthPenalty::Log || (mc_.length_penalty == LengthPenalty::Hybrid && q.value > c)) {
+        // ½ (ln Q − ln c): P's first-order form at its zero, without P's saturation (metric_constraints.h);
+        // Hybrid takes it only where the metric is too short along d (Q > c), P elsewhere.
         ev.r = 0.5 * (std::log(q.value) - std::log(c));
         const Vec3d g = (0.5 / q.value) * q.grad;
         for (int k = 0; k < 3; ++k) ev.grad[k] = g[k];

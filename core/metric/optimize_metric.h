@@ -14,8 +14,9 @@
 // with λ = (1 − ω_c/100) λ*, N / N_t the adjacencies not across cut edges, D the faces carrying
 // doubles, lengths or angles (double constraints are in the w_d group: they are the paper's
 // S_d pairs in linear form), |d|²_{t_n} = dᵀ R̄ᵀ exp(𝔤_{t_n}) R̄ d (d transported to the neighbour),
-// t_x the face across the curve. r_l = ½ (ln dᵀe^𝔤d − ln(1/l²)) (LengthPenalty::Log, the default; see
-// metric_constraints.h) or P(d, d, 1/l², 𝔤_t) (LengthPenalty::CosineLaw). P is Eq. 7's cosine-law penalty
+// t_x the face across the curve. r_l = P(d, d, 1/l², 𝔤_t) (LengthPenalty::CosineLaw, the default), or
+// ½ (ln dᵀe^𝔤d − ln(1/l²)) (Log), or the two joined at their zero (Hybrid; metric_constraints.h).
+// P is Eq. 7's cosine-law penalty
 //   P(d1, d2, c) = ln|d1+d2|²_g − ln(|d1|²_g + |d2|²_g + 2c);
 // for an angle with target cosine γ (γ = 0 for N = 4) c = γ |d1|_g |d2|_g.
 // τ = kGaugeWeight = 1e-12: without constraints the covariant smoothness has a null space (the

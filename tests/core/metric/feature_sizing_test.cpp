@@ -86,9 +86,10 @@ TEST(FeatureSizing, ChordCurvatureMeetsTheRimLengths) {
 // 0.01 over the whole area): the uniform metric has no smoothness cost, so the optimum is the
 // per-face one. With 𝔤 = diag(a, b) in (x, y) and the log penalty r = ½(a + 2 ln l), the scale term
 // (a + 2 ln s)² + (b + 2 ln s)² and r² give b = −2 ln s and a = −2(ln s + ¼ ln l)/1.25, i.e. the
-// length along x l_g = e^{−a/2} = s^0.8 l^0.2. Eq. 7's cosine-law P is bounded by ln 2 where the
-// metric is too large along d, so its pull there is c/(Q + c) ≈ 3 % of the log's and l_g stays at s.
-TEST(FeatureSizing, LogLengthPenaltyDoesNotSaturate) {
+// length along x l_g = e^{−a/2} = s^0.8 l^0.2 (the metric is too short along x: Hybrid is the log
+// there too). Eq. 7's cosine-law P is bounded by ln 2 where the metric is too large along d, so its
+// pull there is c/(Q + c) ≈ 3 % of the log's and l_g stays near s.
+TEST(FeatureSizing, LogAndHybridLengthPenaltiesDoNotSaturate) {
   const Mesh mesh = planarGrid(1, 1, 6, 6);
   const Geometry geo = geometryOf(mesh);
   constexpr double s = 0.05, l = 0.5;
@@ -107,7 +108,7 @@ TEST(FeatureSizing, LogLengthPenaltyDoesNotSaturate) {
   const MetricConstraintsResult cr = buildMetricConstraints(mesh, geo, d);
   ASSERT_TRUE(cr.status.ok()) << cr.status.message;
   const double expected = std::pow(s, 0.8) * std::pow(l, 0.2);
-  for (LengthPenalty penalty : {LengthPenalty::Log, LengthPenalty::CosineLaw}) {
+  for (LengthPenalty penalty : {LengthPenalty::Log, LengthPenalty::Hybrid, LengthPenalty::CosineLaw}) {
     MetricConstraints mc = cr.constraints;
     mc.length_penalty = penalty;
     const MetricResult r = optimizeMetric(mesh, geo, mc);
@@ -117,7 +118,7 @@ TEST(FeatureSizing, LogLengthPenaltyDoesNotSaturate) {
       const double lg = 1 / std::sqrt(c.d.dot(expSym(r.metric.logG[c.face]) * c.d));
       worst = std::max(worst, std::abs(lg - expected) / expected);
     }
-    if (penalty == LengthPenalty::Log) EXPECT_LT(worst, 1e-4);
+    if (penalty != LengthPenalty::CosineLaw) EXPECT_LT(worst, 1e-4);  // Hybrid: the too-short side is the log
     else EXPECT_GT(worst, 0.2);  // the saturated penalty leaves l_g near s = 0.05, not 0.079
   }
 }
