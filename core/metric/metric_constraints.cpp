@@ -100,6 +100,12 @@ struct FullTarget {  // a fully determining request on one face
 // a factor 2 — while E_Ac's continuity term asks ln|d|²_g to agree across the curve; no metric meets
 // both. A joint of an open curve is never at a corner (corners end curves), and an edge without
 // joints (one edge between two corners) is straight: κ = 0.
+// Measured S_δ (bench_metric --auto …,sizing; Eq. 7's P), per-side geodesic → chord (two-joint
+// window only, kChordIterations = 1, in brackets): fandisk 39.8 → 25.5 (26.7) %, camelhead 24.9 → 15.0
+// (15.0), spot 22.2 → 9.26 (9.26), lilium 30.4 → 26.5 (27.4), cat_head 36.9 → 15.4 (15.4), hele_shaw
+// 44.7 (not converged at 50) → 41.1 (41.3), flat_plate_holes 38.6 → 38.5 (38.6); the capped
+// cylinder of feature_sizing_test.cpp 35.6 → < 0.001 %. Most of it is the one value for both
+// sides; the window adds about a point where curvature varies along a curve.
 constexpr int kChordIterations = 4;
 
 std::vector<double> chordCurvature(const Mesh& mesh, const FeatureCurve& fc, double eps, double sMin, double sMax) {
