@@ -1,8 +1,9 @@
 // bench_metric: Table-1-style rows for the metric stage (paper Sec. 5, Table 1).
 //   bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg]
 //                [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history]
-//                [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--dump-lengths FILE] MESH...
+//                [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--no-extrapolation] [--dump-lengths FILE] MESH...
 // --sizing-curvature: which κ Eq. 4 reads (mf::SizingCurvature; geodesic is the old per-side one).
+// --no-extrapolation: MetricOptions::extrapolate_projected = false (the line search before).
 // --length-penalty cosine|log|hybrid: how single lengths are penalized (mf::LengthPenalty; cosine: Eq. 7's P).
 // --dump-lengths FILE: one tab-separated row per single-length constraint of the last mesh (face, source,
 // target l, achieved l_g = 1/√(dᵀgd), |l_g − l|/l in %), for Eq. 4's also the curve, the halfedge's
@@ -192,6 +193,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "bench_metric: --length-penalty cosine|log|hybrid, got %s\n", v.c_str());
         return 2;
       }
+    } else if (a == "--no-extrapolation") {
+      mopt.extrapolate_projected = false;
     } else if (a == "--dump-lengths" && i + 1 < argc) {
       dumpLengths = argv[++i];
     } else if (a == "--json") {
@@ -210,7 +213,7 @@ int main(int argc, char** argv) {
                            : v == "jacobi" ? mf::MetricNewtonSolver::StripJacobi
                                           : mf::MetricNewtonSolver::Auto;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--dump-lengths FILE] MESH...\n");
+      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--no-extrapolation] [--dump-lengths FILE] MESH...\n");
       return 0;
     } else {
       paths.push_back(a);

@@ -50,6 +50,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // 12.4 s). Fixed (not timed) so results are reproducible.
 constexpr double kInexactTol = 1e-3;
 // kFrozenCgIterations (the header) is that cap.
+// An accepted full projected step (Hproj's model: each term's negative curvature clipped, so the
+// model is stiffer than the energy along the clipped directions and the step too short) is tried at
+// 2, 4, 8 times its length while E keeps falling; monotone, a few line energies each. Where Eq. 7's
+// single-length P saturates (metric too short along d by > 1.6×: P² is concave there) every late
+// step was such a step and the energy fell linearly by a factor 0.87 per iteration: fandisk, features
+// + sizing, 50 iterations not converged (8.0 s CPU) → 16, converged (3.7 s), final energy 0.00168050
+// → 0.00168044 (lower), S_δ 25.46 → 25.45 %.
+constexpr int kProjectedExtrapolations = 3;
 // kFrozenProbeInterval: see the header.
 // Energy at which the residuals are at rounding level of the log-metric (|r| ~ 1e-14): stop.
 constexpr double kEnergyFloor = 1e-28;
@@ -1704,6 +1712,20 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
             break;
           }
         }
+        // A full projected step that was accepted is tried doubled while that lowers E further
+        // (kProjectedExtrapolations, see there); the damping update below judges the full step.
+        const double Efull = En;
+        double stretch = 1;
+        if (accepted && projected && alpha == 1 && options.extrapolate_projected) {
+          for (int k = 0; k < kProjectedExtrapolations; ++k) {
+            const double a2 = 2 * stretch;
+            const double E2 = incrementalLineSearch ? pb.energyOnLine(line, a2) : pb.energy(x + a2 * dx);
+            if (!(std::isfinite(E2) && E2 < En)) break;
+            stretch = a2;
+            En = E2;
+          }
+          if (stretch > 1) xn = x + stretch * dx;
+        }
         res.time_energy_s += te.seconds();
         if (!accepted) mu = std::max(10 * mu, 1e-12);
         else {
@@ -1711,7 +1733,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
           // E(x + h) ≈ E + 2 hᵀJᵀr + hᵀHh for h = α dx (H = ½∇²E). A poor model (or a shortened step)
           // raises the damping, a good full step lowers it.
           const double model = 2 * alpha * pred - alpha * alpha * dHd;
-          const double rho = model > 0 ? (E - En) / model : 0;
+          const double rho = model > 0 ? (E - Efull) / model : 0;
           if (alpha == 1 && rho > 0.75) mu = mu / 3;
           else if (alpha < 1 || rho < 0.25) mu = std::max(4 * mu, 1e-8);
         }

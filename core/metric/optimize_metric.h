@@ -131,6 +131,7 @@ struct MetricOptions {
   double cg_tolerance = 1e-7;     // CG stops at ‖∇E‖ ≤ cg_tolerance · ‖∇E(start)‖ (10× below gradient_tol)
   int cg_max_iterations = 3000;   // per block; then the direct factorization is used
   MetricNewtonSolver newton_solver = MetricNewtonSolver::Auto;  // Newton's linear systems (nonlinear designs)
+  bool extrapolate_projected = true;  // try accepted full projected steps doubled (optimize_metric.cpp)
 };
 
 struct MetricResult {

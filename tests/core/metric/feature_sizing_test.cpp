@@ -4,17 +4,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
 #include <map>
 #include <utility>
 #include <vector>
 
 #include "core/design/design.h"
 #include "core/geometry/geometry.h"
+#include "core/mesh/load_mesh.h"
 #include "core/metric/metric.h"
 #include "core/metric/metric_constraints.h"
 #include "core/metric/optimize_metric.h"
 #include "mesh_builders.h"
 #include "metric/metric_test_checks.h"
+#include "test_meshes.h"
 
 namespace mf {
 namespace {
@@ -121,6 +126,61 @@ TEST(FeatureSizing, LogAndHybridLengthPenaltiesDoNotSaturate) {
     if (penalty != LengthPenalty::CosineLaw) EXPECT_LT(worst, 1e-4);  // Hybrid: the too-short side is the log
     else EXPECT_GT(worst, 0.2);  // the saturated penalty leaves l_g near s = 0.05, not 0.079
   }
+}
+
+// Eq. 7's P where it saturates: fandisk with features + Eq. 4 sizing, whose straight feature edges
+// next to curved ones are pulled 2–4× short (P² is concave there), so the late steps are projected
+// ones, whose model is stiffer than the energy. Trying an accepted full step doubled
+// (MetricOptions::extrapolate_projected) converges (16 iterations measured); the plain line search
+// in as many iterations is still far from the minimum (it crept on for 50 without converging).
+// Without ../shared/meshes: the grid above, where both reach the same minimum.
+TEST(FeatureSizing, ExtrapolatedProjectedStepsConvergeWhereThePenaltySaturates) {
+  const std::string shared = test::sharedMeshesDir();
+  const std::string path = shared + "/fandisk.off";
+  MetricOptions with, without;
+  without.extrapolate_projected = false;
+  if (!shared.empty() && std::filesystem::exists(path)) {
+    LoadMeshResult lm = loadMeshFromFile(path);
+    ASSERT_TRUE(lm.status.ok()) << lm.status.message;
+    const Geometry geo = geometryOf(lm.mesh);
+    Design d;
+    d.autos.features = d.autos.feature_sizing = true;
+    const MetricConstraintsResult cr = buildMetricConstraints(lm.mesh, geo, d);
+    ASSERT_TRUE(cr.status.ok()) << cr.status.message;
+    ASSERT_EQ(cr.constraints.length_penalty, LengthPenalty::CosineLaw);
+    const MetricResult a = optimizeMetric(lm.mesh, geo, cr.constraints, with);
+    ASSERT_TRUE(a.status.ok()) << a.status.message;
+    EXPECT_TRUE(a.converged);
+    test::expectNonIncreasing(a.energy_history);
+    without.max_iterations = a.iterations;
+    const MetricResult b = optimizeMetric(lm.mesh, geo, cr.constraints, without);
+    EXPECT_FALSE(b.converged);
+    // Its last steps lowered E by ~1e-5 relative each: the gap to the minimum is many energy_tol.
+    EXPECT_GT(b.energy_final - a.energy_final, 1e3 * with.energy_tol * a.energy_final);
+    std::printf("[fandisk] %d iterations, E %.9g; without extrapolation E %.9g\n", a.iterations, a.energy_final,
+                b.energy_final);
+    return;
+  }
+  const Mesh mesh = planarGrid(1, 1, 6, 6);
+  const Geometry geo = geometryOf(mesh);
+  Design d;
+  ScaleConstraint sc;
+  sc.s = 0.05;
+  for (int t = 0; t < static_cast<int>(mesh.n_faces()); ++t) {
+    sc.faces.push_back(t);
+    DirectionPrimitive dp;
+    dp.face = t;
+    dp.direction = Vec3(1, 0, 0);
+    dp.length = 0.5;
+    d.directions.push_back(dp);
+  }
+  d.scales.push_back(sc);
+  const MetricConstraintsResult cr = buildMetricConstraints(mesh, geo, d);
+  ASSERT_TRUE(cr.status.ok()) << cr.status.message;
+  const MetricResult a = optimizeMetric(mesh, geo, cr.constraints, with);
+  const MetricResult b = optimizeMetric(mesh, geo, cr.constraints, without);
+  ASSERT_TRUE(a.status.ok() && b.status.ok());
+  EXPECT_NEAR(a.energy_final, b.energy_final, 10 * with.energy_tol * b.energy_final);
 }
 
 }  // namespace
