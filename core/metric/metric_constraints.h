@@ -144,20 +144,22 @@ struct CurveConstraint {
 //    it (DESIGN.md). It is bounded by ln 2 where the metric is too short along d (Q > c): a length
 //    the surroundings pull 3.7× below its target (Q/c = 14, fandisk's straight feature edges next
 //    to curved ones) is pulled back by dP/du = c/(Q + c) = 0.07 instead of ½, and P is concave
-//    there, so Newton's matrix is indefinite and the (projected) steps converge linearly. Too long
+//    there, so Newton's matrix is indefinite and the projected steps converged linearly (before
+//    optimize_metric.cpp's kProjectedExtrapolations). Too long
 //    (Q < c, the side where Eq. 4's ε bound is violated) it is steeper than the log (slope → 1).
 //  - Log: r = ½ u, P's tangent at its zero, symmetric in log scale, no saturation.
 //  - Hybrid: P where Q ≤ c, ½ u where Q > c (r, r' continuous at u = 0).
 // Measured S_δ (%) / iterations, Eq. 4 sizing with SizingCurvature::Chord (bench_metric --auto …,sizing):
 //                      CosineLaw        Log            Hybrid
-//   fandisk (f)        25.5 / 50 (nc)   25.9 / 18      22.9 / 20
+//   fandisk (f)        25.5 / 50 (nc)   25.9 / 18      22.9 / 20   (CosineLaw, extrapolated: 25.45 / 16)
 //   camelhead (b)      15.0 / 32        14.9 / 33      14.0 / 34
 //   spot (f, b)        9.26 / 5         8.71 / 5       8.55 / 5
 //   lilium (b)         26.5 / 10        27.6 / 7       24.4 / 7
 //   flat_plate_holes   38.5 / 7         67.4 / 6       48.5 / 6
 //   hele_shaw (b)      41.1 / 33        66.6 / 23      51.2 / 19
 //   cat_head (b)       15.4 / 4         21.3 / 4       19.5 / 4
-// (nc: not converged at 50, energy still falling by ~1e-6 per step; fandisk CPU 8.0 / 4.2 / 4.3 s.)
+// (without MetricOptions::extrapolate_projected; nc: not converged at 50, energy still falling by
+// ~1e-6 per step; fandisk CPU 8.0 / 4.2 / 4.3 s, extrapolated CosineLaw 3.7 s.)
 // The flat domains' lengths are overshot (l_g > l around their holes) once the too-short side pulls
 // harder, so CosineLaw stays the default: it is never worse than the per-side geodesic sizing was.
 enum class LengthPenalty { Log, CosineLaw, Hybrid };

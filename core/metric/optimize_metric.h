@@ -44,7 +44,9 @@
 //    Where CG meets negative curvature the step is the projected Newton step instead (same
 //    preconditioned CG on the projected matrix, which converges): a truncated Newton–CG iterate
 //    there made curvature + features designs creep for 50 iterations. Levenberg–Marquardt damping μ
-//    (gain-ratio update, against the model the step came from) on top.
+//    (gain-ratio update, against the model the step came from) on top. An accepted full projected
+//    step is also tried at 2, 4, 8 times its length while E keeps falling (extrapolate_projected;
+//    the projected model is stiffer than E where terms had negative curvature clipped).
 //    Newton's system is solved in one of two ways (MetricNewtonSolver):
 //     - Full: the above on the whole 3#F matrix, a sparse factorization whenever a fresh one is needed.
 //     - Strip: the nonlinear terms (and the damping) touch only the strip S, the faces of the curve,
