@@ -18,7 +18,10 @@
 //                                             and on the inner side of a boundary           (Eq. 6)
 //   autos.feature_sizing                    → single lengths along those curves (along every curve
 //                                             when neither features nor boundary is on), Eq. 4:
-//                                             l = 2√(ε(2/|κ| − ε)), ε = epsilon_rel · bbox diagonal
+//                                             l = 2√(ε(2/|κ| − ε)), ε = epsilon_rel · bbox diagonal,
+//                                             κ the curve's curvature in space over the chord's arc,
+//                                             the same on both sides (SizingCurvature; the .cpp's
+//                                             chordCurvature says why and what it measured)
 //   autos.curvature                         → double constraint on every face without a user one:
 //                                             F = (l_min dmin, l_max dmax), l_i = 1/|k_i| clamped
 //                                             to [s_min, s_max], then l_big/l_small ≤ curvature_ratio_max
@@ -76,9 +79,16 @@ namespace mf {
 constexpr double kDefaultSMinRel = 0.002;
 constexpr double kDefaultSMaxRel = 0.05;
 
+// Which curvature κ Eq. 4's feature sizing reads (see sizingCurvature in the .cpp for the measurements).
+enum class SizingCurvature {
+  Chord,         // curvature of the curve in space over the arc of the chord it sizes (default)
+  SideGeodesic,  // Geometry::curveKappa: the geodesic curvature on each side, one joint's turning (before)
+};
+
 struct MetricConstraintOptions {
   bool cut_features = true;       // Geometry::feature edges cut the smoothness energy (Sec. 3.2)
   int symmetry = 0;               // N for Eq. 10's angles; 0: take design.params.symmetry
+  SizingCurvature sizing_curvature = SizingCurvature::Chord;
 };
 
 // S_s: g_t = I / s² (Eq. 2). `source` names the primitive, e.g. "scales[2]".
@@ -128,6 +138,32 @@ struct CurveConstraint {
   std::string source;
 };
 
+// How a single length dᵀ g d = 1/l² (Eq. 3) is penalized (optimize_metric.h's E_Sd term), with
+// Q = dᵀe^𝔤d, c = 1/l², u = ln(Q/c):
+//  - CosineLaw (default): Eq. 7's P(d, d, c) = ln(2Q/(Q + c)) = u/2 − u²/8 + …, as the paper writes
+//    it (DESIGN.md). It is bounded by ln 2 where the metric is too short along d (Q > c): a length
+//    the surroundings pull 3.7× below its target (Q/c = 14, fandisk's straight feature edges next
+//    to curved ones) is pulled back by dP/du = c/(Q + c) = 0.07 instead of ½, and P is concave
+//    there, so Newton's matrix is indefinite and the projected steps converged linearly (before
+//    optimize_metric.cpp's kProjectedExtrapolations). Too long
+//    (Q < c, the side where Eq. 4's ε bound is violated) it is steeper than the log (slope → 1).
+//  - Log: r = ½ u, P's tangent at its zero, symmetric in log scale, no saturation.
+//  - Hybrid: P where Q ≤ c, ½ u where Q > c (r, r' continuous at u = 0).
+// Measured S_δ (%) / iterations, Eq. 4 sizing with SizingCurvature::Chord (bench_metric --auto …,sizing):
+//                      CosineLaw        Log            Hybrid
+//   fandisk (f)        25.5 / 50 (nc)   25.9 / 18      22.9 / 20   (CosineLaw, extrapolated: 25.45 / 16)
+//   camelhead (b)      15.0 / 32        14.9 / 33      14.0 / 34
+//   spot (f, b)        9.26 / 5         8.71 / 5       8.55 / 5
+//   lilium (b)         26.5 / 10        27.6 / 7       24.4 / 7
+//   flat_plate_holes   38.5 / 7         67.4 / 6       48.5 / 6
+//   hele_shaw (b)      41.1 / 33        66.6 / 23      51.2 / 19
+//   cat_head (b)       15.4 / 4         21.3 / 4       19.5 / 4
+// (without MetricOptions::extrapolate_projected; nc: not converged at 50, energy still falling by
+// ~1e-6 per step; fandisk CPU 8.0 / 4.2 / 4.3 s, extrapolated CosineLaw 3.7 s.)
+// The flat domains' lengths are overshot (l_g > l around their holes) once the too-short side pulls
+// harder, so CosineLaw stays the default: it is never worse than the per-side geodesic sizing was.
+enum class LengthPenalty { Log, CosineLaw, Hybrid };
+
 struct MetricConstraints {
   std::vector<ScaleTarget> scales;
   std::vector<LogTarget> doubles;
@@ -138,6 +174,7 @@ struct MetricConstraints {
   // Energy weights copied from Design::params (Sec. 3.3).
   double lambda_star = 0.95, omega_c = 0, w_s = 0.01, w_d = 0.01, w_c = 0.01;
   int symmetry = 4;
+  LengthPenalty length_penalty = LengthPenalty::CosineLaw;
 };
 
 struct MetricConstraintsResult {
