@@ -141,6 +141,9 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
       for (const QuadProblem& p : result.quads.repairs)
         repairs.push_back({{"kind", p.kind}, {"message", p.message}, {"count", p.count}, {"faces", p.faces},
                            {"quads_filled", p.quadsFilled}, {"quads_removed", p.quadsRemoved}});
+      nlohmann::json mapProblems = nlohmann::json::array();  // the grid's own problems the repair worked around
+      for (const QuadProblem& p : result.quads.mapProblems)
+        mapProblems.push_back({{"kind", p.kind}, {"message", p.message}, {"count", p.count}, {"faces", p.faces}});
       result.report["quads"] = {
           {"count", q.count},
           {"pure_quad", q.pureQuad},
@@ -158,6 +161,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           {"repaired_regions", q.repairedRegions},
           {"repaired_quads", q.repairedQuads},
           {"repairs", repairs},
+          {"map_problems", mapProblems},
           {"density_retries", result.quads.densityRetries},
           {"dropped_iso_lines", result.quads.droppedIsoLines},
           {"work_capped", result.quads.workCapped},

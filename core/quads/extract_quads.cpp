@@ -562,6 +562,7 @@ QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, co
     // A clean grid needs no repair; otherwise cut out and close the bad regions.
     RepairQuadHolesOptions ro;
     ro.seed_rings = options.seed_rings;
+    ro.keep_boundary_islands = options.keep_boundary_islands;
     RepairQuadHolesResult rep = repairQuadHoles(mesh, geometry, draft, ro);
     if (!rep.status.ok()) {
       r.status = rep.status;

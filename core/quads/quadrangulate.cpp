@@ -13,11 +13,15 @@ namespace {
 // A map whose repair left holes open or had to remesh a whole component (each triangle split into
 // quads, valid but not the field-aligned grid) is tried again on a finer grid: a coarse grid has
 // fewer integer points than the singularities and curves need, and the folds it forces are its own.
-// Each retry asks for kRetryQuadFactor times the quads. The best attempt is kept: a clean one first,
-// then one with holes left open (reported) over a remeshed one, then the fewest faces around open
-// holes, then the earliest; the report says how many retries were made and the grid spacing kept.
-constexpr int kMaxDensityRetries = 2;
-constexpr double kRetryQuadFactor = 1.5;
+// Each retry asks for kRetryQuadFactor times the quads (up to 8× after three). Measured (CLI,
+// --auto curvature,features,boundary): hele_shaw, whose fingers and necks are a few default cells
+// wide, leaves a 112-edge hole open at 1.5² = 2.25× the default density and is clean at 4× (4,275
+// quads, largest patch 95 faces, 4.5 s CPU against 9.7 s for the 1.5× retries); fandisk's one retry
+// at 2× repairs 15 quads instead of 58 (Hausdorff 0.0068 against 0.0164). The best attempt is
+// kept: a clean one first, then one with holes left open (reported) over a remeshed one, then the
+// fewest faces around open holes, then the earliest; the report says how many retries were made and the grid spacing kept.
+constexpr int kMaxDensityRetries = 3;
+constexpr double kRetryQuadFactor = 2.0;
 
 // Lower is better: (0 clean | 1 holes left open | 2 a component remeshed, faces around open holes).
 std::pair<int, std::size_t> outcome(const QuadExtractionResult& ex) {

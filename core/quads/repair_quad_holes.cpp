@@ -453,11 +453,16 @@ class Repairer {
       auto it = best.find(ic);
       if (it == best.end() || size[comp[q]] > size[it->second]) best[ic] = comp[q];
     }
+    std::vector<char> onBoundary(size.size(), 0);
+    if (opt_.keep_boundary_islands)
+      for (int q = 0; q < nQ; ++q)
+        if (!removed_[q])
+          for (int k = 0; k < 4; ++k) onBoundary[comp[q]] |= bedge_[q][k];
     bool changed = false;
     for (int q = 0; q < nQ; ++q) {
       if (removed_[q]) continue;
       int ic = faceComponent_[sourceFace_[quads_[q][0]]];
-      if (comp[q] != best[ic]) removed_[q] = 1, changed = true;
+      if (comp[q] != best[ic] && !onBoundary[comp[q]]) removed_[q] = 1, changed = true;
     }
     return changed;
   }

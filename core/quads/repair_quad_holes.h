@@ -7,7 +7,12 @@
 //     whose edges cross a grown seed face is removed, and so is every quad that is inverted on the
 //     surface (scaled Jacobian ≤ kMinKeptJacobian), that shares a directed edge with another, or
 //     that sits at a vertex with more than one fan. Islands (components of kept quads that are not
-//     the largest of their input component) are removed too, so every hole is a disk.
+//     the largest of their input component and touch no input boundary) are removed too, so every
+//     hole is a disk. A part that reaches the input boundary is kept: the hole that cuts it off runs
+//     from boundary to boundary (a disk, its loop walks the boundary between the parts). On a
+//     surface with narrow strips (hele_shaw's fingers, a few cells wide) a hole across a neck used
+//     to remove the whole finger, the grown holes then covered 96 % of the area and the disk was
+//     remeshed triangle by triangle; kept, the repairs stay local (largest 95 of 5,355 faces).
 //  2. Hole loops: the boundary of the kept quads, minus the edges on the input boundary. Where a
 //     hole reaches the input boundary, the missing piece of the boundary is walked on the input
 //     mesh and new vertices are placed on it (at its corners and by arc length), so the boundary is
@@ -71,6 +76,8 @@ struct RepairQuadHolesOptions {
   int seed_rings = 1;     // rings (two steps across non-feature edges each) the bad faces are grown by before quads are removed
   int max_rounds = 12;    // fill rounds; each grows the holes that failed by one ring of quads (clean-up steps do not count)
   int fill_candidates = 32;  // patch topologies tried per hole (greedy, then randomised chord choices); 4 above 80 loop edges
+  bool keep_boundary_islands = true;  // parts of the grid cut off by a hole but touching the input boundary stay
+                                      // (false: every part but the largest is removed, as before)
 };
 
 struct RepairQuadHolesResult {

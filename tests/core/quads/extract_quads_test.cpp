@@ -322,6 +322,72 @@ TEST(ExtractQuads, AMapFoldedOverMostOfTheSurfaceIsRemeshedNotLeftAsAHole) {
     for (int k = 0; k < 4; ++k) EXPECT_EQ(++directed[std::make_pair(f[k], f[(k + 1) % 4])], 1);
 }
 
+// A strip [0, 6] × [0, 0.6] (40 × 4 squares of 0.15, each split in two triangles), z = 0.
+Mesh flatStrip() {
+  Mesh mesh;
+  const int nx = 40, ny = 4;
+  std::vector<Mesh::VertexHandle> v;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) v.push_back(mesh.add_vertex(Mesh::Point(0.15 * i, 0.15 * j, 0)));
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      auto a = v[j * (nx + 1) + i], b = v[j * (nx + 1) + i + 1], c = v[(j + 1) * (nx + 1) + i + 1],
+           d = v[(j + 1) * (nx + 1) + i];
+      if ((i + j) % 2) mesh.add_face(a, b, c), mesh.add_face(a, c, d);
+      else mesh.add_face(a, b, d), mesh.add_face(b, c, d);
+    }
+  return mesh;
+}
+
+// A fold across a strip two grid cells wide (hele_shaw's fingers and necks): the hole it leaves
+// runs from one side of the boundary to the other and cuts the grid in two parts. Both touch the
+// boundary, so the hole between them is a disk whose loop runs along the boundary; the smaller part
+// is grid, not an island to remove. The old rule removed every part but the largest (hele_shaw:
+// holes grew over 96 % of the area and the whole disk was split triangle by triangle).
+TEST(ExtractQuads, AFoldAcrossANarrowStripKeepsTheGridOnBothSides) {
+  Mesh mesh = flatStrip();
+  auto geo = computeGeometry(mesh);
+  ASSERT_TRUE(geo.status.ok());
+  SeamlessMap map = planarMap(mesh, 0.3);  // 20 × 2 grid squares
+  std::vector<int> folded = foldAt(mesh, map, nearestVertex(mesh, Vec3(1.95, 0.3, 0)), Vec2(1.3, 0.6));
+  ASSERT_FALSE(folded.empty());
+  auto r = extractQuads(mesh, geo.geometry, map);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  for (const auto& p : r.problems) ADD_FAILURE() << p.kind << ": " << p.message;
+  expectRegionsCover(mesh, r, folded);
+  {
+    // The old rule (keep_boundary_islands = false) loses the left part: this test fails there.
+    ExtractQuadsOptions old;
+    old.keep_boundary_islands = false;
+    auto o = extractQuads(mesh, geo.geometry, map, old);
+    ASSERT_TRUE(o.status.ok());
+    std::size_t oldFilled = 0;
+    for (const auto& p : o.repairs) oldFilled += p.quadsFilled;
+    EXPECT_LT(o.quads.quads.size() - oldFilled, 34u);
+  }
+  std::size_t regionFaces = 0, filled = 0;
+  for (const auto& p : r.repairs) regionFaces += p.count, filled += p.quadsFilled;
+  // The fold and its one-ring seed growth touch about 3 grid columns (of 20) across the strip; the
+  // 6 columns left of it are the smaller part the old rule cut away.
+  EXPECT_LT(regionFaces, mesh.n_faces() / 5) << "repair regions cover " << regionFaces << " of " << mesh.n_faces() << " faces";
+  // Grid squares left of the fold (x < 1.2) survive as they were.
+  std::size_t leftSquares = 0;
+  for (const auto& f : r.quads.quads) {
+    double maxX = 0;
+    for (int v : f) maxX = std::max(maxX, r.quads.positions[v].x());
+    if (maxX < 1.2 + 1e-9) ++leftSquares;
+  }
+  EXPECT_EQ(leftSquares, 8u);  // 4 columns × 2 rows of 0.3
+  Check c = checkQuadMesh(mesh, r.quads);
+  EXPECT_TRUE(c.manifold);
+  EXPECT_TRUE(c.distinct);
+  EXPECT_GT(c.minScaledJacobian, 0.0);
+  EXPECT_LT(c.maxDistance, 1e-12);
+  // The grid quads kept: all 40 but those of the fold's 3 columns (the old rule: 25).
+  ASSERT_GE(r.quads.quads.size(), filled);
+  EXPECT_GE(r.quads.quads.size() - filled, 34u);
+}
+
 // Real maps: the smoothest boundary- and feature-aligned cross field of the small meshes, whose
 // maps still fold in places: the output must be valid everywhere, with the repairs reported.
 TEST(ExtractQuads, RealMapsGiveValidMeshes) {
