@@ -125,6 +125,43 @@ TEST(RunPipeline, BoundaryAlignmentOnAFlatSquare) {
   EXPECT_EQ(r.report["mesh"]["boundary_loops"].get<int>(), 1);
 }
 
+// Issue 6's command (--auto curvature,features,boundary --quads) on hele_shaw, a planar disk whose
+// fingers and necks are a few grid cells wide: the output is the field-aligned grid over the disk
+// with small local repairs, never the whole disk split triangle by triangle (before: a hole across
+// a neck removed the finger beyond it as an "island", the holes grew over 96 % of the area and the
+// disk was remeshed; with 1.5× density retries a 112-edge hole was left open). The extended suite;
+// without ../shared/meshes the flat square stands in (same assertions).
+TEST(RunPipeline, NarrowFingersGiveTheGridWithLocalRepairs) {
+  Mesh mesh;
+  std::string name = "flat square";
+  if (test::hasSharedMeshes()) {
+    auto loaded = loadMeshFromFile(test::sharedMeshesDir() + "/hele_shaw.obj");
+    ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
+    mesh = loaded.mesh;
+    name = "hele_shaw";
+  } else {
+    mesh = test::flatSquare(10);
+  }
+  SCOPED_TRACE(name);
+  Design d;
+  d.autos.curvature = d.autos.features = d.autos.boundary = true;
+  PipelineOptions o;
+  o.quads = true;
+  PipelineResult r = runPipeline(mesh, d, o);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const auto& q = r.report["quads"];
+  EXPECT_TRUE(q["pure_quad"].get<bool>());
+  EXPECT_TRUE(q["manifold"].get<bool>());
+  EXPECT_TRUE(q["problems"].empty()) << q["problems"].dump();
+  // Repairs local: no region over 10 % of the faces (web/src/quad_status.js: 'coarse' above that).
+  for (const auto& p : q["repairs"]) {
+    EXPECT_NE(p["kind"].get<std::string>(), "remeshed_component") << p["message"].get<std::string>();
+    EXPECT_LT(p["count"].get<double>(), 0.1 * mesh.n_faces()) << p["message"].get<std::string>();
+  }
+  // The grid's quads outnumber the patches' by far.
+  EXPECT_LT(q["repaired_quads"].get<double>(), 0.25 * q["count"].get<double>());
+}
+
 TEST(RunPipeline, BadDesignIsRefusedNamingTheField) {
   Mesh mesh = loadExample("cube.obj");
   Design d;
