@@ -1,7 +1,9 @@
 #include "core/quads/quadrangulate.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <tuple>
 #include <optional>
 #include <utility>
 #include <sstream>
@@ -10,26 +12,40 @@ namespace mf {
 
 namespace {
 
-// A map whose repair left holes open or had to remesh a whole component (each triangle split into
-// quads, valid but not the field-aligned grid) is tried again on a finer grid: a coarse grid has
-// fewer integer points than the singularities and curves need, and the folds it forces are its own.
-// Each retry asks for kRetryQuadFactor times the quads (up to 8× after three). Measured (CLI,
-// --auto curvature,features,boundary): hele_shaw, whose fingers and necks are a few default cells
-// wide, leaves a 112-edge hole open at 1.5² = 2.25× the default density and is clean at 4× (4,275
-// quads, largest patch 95 faces, 4.5 s CPU against 9.7 s for the 1.5× retries); fandisk's one retry
-// at 2× repairs 15 quads instead of 58 (Hausdorff 0.0068 against 0.0164). The best attempt is
-// kept: a clean one first, then one with holes left open (reported) over a remeshed one, then the
-// fewest faces around open holes, then the earliest; the report says how many retries were made and the grid spacing kept.
+// A map whose repair left holes open, had to remesh a whole component (each triangle split into
+// quads, valid but not the field-aligned grid) or closed a region over more than
+// kCoarseRepairFraction of the faces with one patch is tried again on a finer grid: a coarse grid
+// has fewer integer points than the singularities and curves need, and the folds it forces are its
+// own. Each retry asks for kRetryQuadFactor times the quads (up to 8× after three), as long as the
+// work cap allows. The best attempt is kept: a clean one first, then one with a coarse patch, then
+// one with holes left open (reported), then a remeshed one; among equals the fewest faces around
+// open holes, then the smallest largest patch, then the earliest. The report says how many retries
+// were made and the grid spacing kept. Measured (CLI, --auto curvature,features,boundary, before →
+// after): hele_shaw, whose fingers and necks are a few default cells wide, left a 112-edge hole
+// open at 1.5² = 2.25× the default density and is clean at 4× (4,275 quads, largest patch 95
+// faces, 4.5 s CPU against 9.7 s); fandisk's one retry at 2× repairs 15 quads instead of 58
+// (Hausdorff 0.0068 against 0.0164); bob_small had one patch over 237 of its 500 faces (Hausdorff
+// 0.13 of the diagonal) at the default 100 quads and at 2× none over 50 (Hausdorff 0.039, min
+// scaled Jacobian 0.10 → 0.36); cat_head's largest patch 44 of 248 faces → 23 (Hausdorff 0.128 →
+// 0.026). 10 % is web/src/quad_status.js's 'coarse'.
 constexpr int kMaxDensityRetries = 3;
 constexpr double kRetryQuadFactor = 2.0;
+constexpr double kCoarseRepairFraction = 0.1;
 
-// Lower is better: (0 clean | 1 holes left open | 2 a component remeshed, faces around open holes).
-std::pair<int, std::size_t> outcome(const QuadExtractionResult& ex) {
+// Lower is better: (0 clean | 1 clean but a repair patch over more than kCoarseRepairFraction of the
+// faces | 2 holes left open | 3 a component remeshed, then faces around open holes, then the largest
+// patch's faces).
+std::tuple<int, std::size_t, std::size_t> outcome(const QuadExtractionResult& ex, std::size_t faces) {
   bool remeshed = false;
-  for (const QuadProblem& p : ex.repairs) remeshed = remeshed || p.kind == "remeshed_component";
+  std::size_t largest = 0;
+  for (const QuadProblem& p : ex.repairs) {
+    remeshed = remeshed || p.kind == "remeshed_component";
+    largest = std::max(largest, p.count);
+  }
   std::size_t open = 0;
   for (const QuadProblem& p : ex.problems) open += p.count;
-  return {remeshed ? 2 : ex.problems.empty() ? 0 : 1, open};
+  const bool coarse = largest > kCoarseRepairFraction * static_cast<double>(faces);
+  return {remeshed ? 3 : !ex.problems.empty() ? 2 : coarse ? 1 : 0, open, largest};
 }
 
 }  // namespace
@@ -47,7 +63,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
   double paramSeconds = 0, extractSeconds = 0;
   int solves = 0;
   ParameterizeResult work;  // the attempts not kept: their work counters
-  std::optional<std::pair<int, std::size_t>> best;
+  std::optional<std::tuple<int, std::size_t, std::size_t>> best;
   for (int attempt = 0; attempt <= kMaxDensityRetries; ++attempt) {
     ParameterizeResult param = parameterize(mesh, geometry, cut.cut, attemptOptions, progress);
     if (!param.status.ok()) {
@@ -69,7 +85,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     extractSeconds += ex.seconds;
     r.densityRetries = attempt;
     const double h = param.gridSpacing;
-    const auto o = outcome(ex);
+    const auto o = outcome(ex, mesh.n_faces());
     if (!best || o < *best) {
       best = o;
       r.map = std::move(param.map);
@@ -89,7 +105,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     } else {
       addParameterizeWork(work, param);
     }
-    if (o.first == 0) break;
+    if (std::get<0>(o) == 0) break;
     // The work cap (ParameterizeOptions::max_factorizations): a retry costs about what this attempt did.
     if (attempt < kMaxDensityRetries && solves + attemptSolves > options.max_factorizations) {
       r.workCapped = true;

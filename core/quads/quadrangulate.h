@@ -36,7 +36,7 @@ struct QuadrangulateResult {
   int foldsBeforeRounding = 0;       // folded faces of the continuous map
   double maxIntegerResidual = 0;     // worst integer condition after rounding
   bool workCapped = false;           // a restart or density retry was skipped (ParameterizeOptions::max_factorizations)
-  int densityRetries = 0;            // finer grids tried because holes were left or a component remeshed (see quadrangulate)
+  int densityRetries = 0;            // finer grids tried: holes left, a component remeshed or a patch over 10 % of the faces
   ParameterizeResult parameterization;  // the kept attempt's diagnostics (its map moved to `map`), with the work
                                         // (solves, back-solves, analyses, timings) of every attempt summed
 };

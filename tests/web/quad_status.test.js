@@ -26,27 +26,27 @@ test('patches over a large part of the surface are "coarse", with a finer densit
   assert.equal(s.level, 'coarse');
   assert.match(s.title, /12428 of 24984 faces/);
   assert.match(s.detail, /30\.7 % of the diagonal/);
-  assert.equal(s.suggestQuads, 7500);  // 4,997 × 1.5, two digits
+  assert.equal(s.suggestQuads, 10000);  // 4,997 × 2, two digits
   // At a tenth of the faces or less the patches are small: "repaired", nothing suggested.
   const small = quadStatus({ ...base, repairs: [{ kind: 'repaired_region', count: 100 }], repaired_regions: 1, repaired_quads: 9 }, 1000, null);
   assert.equal(small.level, 'repaired');
   assert.equal(small.suggestQuads, null);
 });
 
-test('a remeshed component is the fallback; the suggestion is one 1.5× step past the retries', () => {
-  // fandisk's Fig. 8 report: 400 asked, two retries (600, 900) → 1350, shown as 1400 (two digits).
+test('a remeshed component is the fallback; the suggestion is one 2× step past the retries', () => {
+  // fandisk's Fig. 8 report: 400 asked, two retries (800, 1600) → 3200.
   const q = { ...base, count: 43362, repaired_regions: 1, repaired_quads: 43362, density_retries: 2,
     repairs: [{ kind: 'remeshed_component', count: 14454, faces: [0], message: 'remeshed' }] };
   const s = quadStatus(q, 14454, 400);
   assert.equal(s.level, 'fallback');
   assert.match(s.title, /whole mesh remeshed, not field-aligned/);
-  assert.match(s.detail, /tried up to 900 quads/);
-  assert.equal(s.suggestQuads, 1400);
-  assert.ok(s.suggestQuads > 900);
+  assert.match(s.detail, /tried up to 1600 quads/);
+  assert.equal(s.suggestQuads, 3200);
+  assert.ok(s.suggestQuads > 1600);
   // Part of the mesh: says how much. Without a density: the solver's default #F / 5.
   const part = quadStatus({ ...q, density_retries: 0, repairs: [{ kind: 'remeshed_component', count: 3000 }] }, 14454, null);
   assert.match(part.title, /3000 of 14454 faces/);
-  assert.equal(part.suggestQuads, Math.round(14454 / 5 * 1.5 / 100) * 100);
+  assert.equal(part.suggestQuads, Math.round(14454 / 5 * 2 / 100) * 100);
 });
 
 test('holes or problems are "holes", with the problems quoted', () => {

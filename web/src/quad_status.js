@@ -6,7 +6,7 @@
 
 const kAutoQuadsFacesPerQuad = 5;   // the solver's default density: #quads ≈ #faces / 5, at least 100
 const kAutoQuadsMin = 100;          //   (ParameterizeOptions default_faces_per_quad, default_min_quads)
-const kQuadRetryFactor = 1.5;       // the solver retries a failed grid with 1.5× the quads (quadrangulate.cpp)
+const kQuadRetryFactor = 2;         // the solver retries a failed or coarse grid with 2× the quads (quadrangulate.cpp)
 // Repair patches over more than this share of the input faces are not "small": a patch is filled from
 // its hole's loop, so over a large region its quads are far coarser than the grid (dragon at the
 // default density: one patch of 92 quads over 12,332 of 24,984 faces, the head flattened, Hausdorff
@@ -15,7 +15,7 @@ const kSmallRepairShare = 0.1;
 
 // The quad mesh's state for the result panel: {level 'ok' | 'repaired' | 'coarse' | 'fallback' | 'holes', title,
 // detail, suggestQuads (a finer density to try, or null)}. The solver already retried finer grids
-// (×1.5 each, density_retries times) before it fell back; the suggestion goes one step past those.
+// (×2 each, density_retries times) before it fell back; the suggestion goes one step past those.
 export function quadStatus(q, faceCount, targetQuads) {
   const repairs = Array.isArray(q.repairs) ? q.repairs : [];
   const problems = Array.isArray(q.problems) ? q.problems : [];

@@ -162,6 +162,28 @@ TEST(RunPipeline, NarrowFingersGiveTheGridWithLocalRepairs) {
   EXPECT_LT(q["repaired_quads"].get<double>(), 0.25 * q["count"].get<double>());
 }
 
+// A repair patch over more than 10 % of the faces (web/src/quad_status.js calls it 'coarse') is
+// not accepted while a finer grid may be tried: quadrangulate retries at twice the density. On
+// bob_small (shipped) with the design the default grid (100 quads) leaves a patch of 237 of
+// 500 faces (Hausdorff 0.13 of the diagonal); the retry at 200 quads has none over 50.
+TEST(RunPipeline, ACoarseRepairPatchIsRetriedOnAFinerGrid) {
+  Mesh mesh = loadExample("bob_small.obj");
+  Design d;
+  d.autos.curvature = d.autos.features = d.autos.boundary = true;
+  PipelineOptions o;
+  o.quads = true;
+  PipelineResult r = runPipeline(mesh, d, o);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const auto& q = r.report["quads"];
+  EXPECT_TRUE(q["pure_quad"].get<bool>() && q["manifold"].get<bool>() && q["closed"].get<bool>());
+  EXPECT_TRUE(q["problems"].empty()) << q["problems"].dump();
+  const bool retriesLeft = q["density_retries"].get<int>() < 3 && !q["work_capped"].get<bool>();
+  for (const auto& p : q["repairs"])
+    if (retriesLeft) EXPECT_LE(p["count"].get<double>(), 0.1 * mesh.n_faces()) << p["message"].get<std::string>();
+  EXPECT_GE(q["density_retries"].get<int>(), 1);  // the default grid's patch was coarse
+  EXPECT_LT(q["hausdorff_rel"].get<double>(), 0.1);
+}
+
 TEST(RunPipeline, BadDesignIsRefusedNamingTheField) {
   Mesh mesh = loadExample("cube.obj");
   Design d;
