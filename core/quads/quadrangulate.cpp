@@ -22,12 +22,12 @@ namespace {
 // open holes, then the smallest largest patch, then the earliest. The report says how many retries
 // were made and the grid spacing kept. Measured (CLI, --auto curvature,features,boundary, before →
 // after): hele_shaw, whose fingers and necks are a few default cells wide, left a 112-edge hole
-// open at 1.5² = 2.25× the default density and is clean at 4× (4,275 quads, largest patch 95
-// faces, 4.5 s CPU against 9.7 s); fandisk's one retry at 2× repairs 15 quads instead of 58
+// open at 1.5² = 2.25× the default density and is clean at 4× (4,368 quads, largest patch 133
+// faces, 4.9 s CPU against 9.7 s); fandisk's one retry at 2× repairs 15 quads instead of 58
 // (Hausdorff 0.0068 against 0.0164); bob_small had one patch over 237 of its 500 faces (Hausdorff
 // 0.13 of the diagonal) at the default 100 quads and at 2× none over 50 (Hausdorff 0.039, min
 // scaled Jacobian 0.10 → 0.36); cat_head's largest patch 44 of 248 faces → 23 (Hausdorff 0.128 →
-// 0.026). 10 % is web/src/quad_status.js's 'coarse'.
+// 0.026). 10 % is the share web/src/quad_status.js calls 'coarse' (there: of all patches together).
 constexpr int kMaxDensityRetries = 3;
 constexpr double kRetryQuadFactor = 2.0;
 constexpr double kCoarseRepairFraction = 0.1;

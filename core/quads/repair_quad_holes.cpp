@@ -101,6 +101,9 @@ struct Commit {
   QuadProblem problem;
 };
 
+// Parts of the grid cut off by a hole that reach the input boundary are kept from this many quads.
+constexpr int kMinKeptIsland = 4;
+
 class Repairer {
  public:
   Repairer(const Mesh& mesh, const Geometry& geo, const QuadDraft& d, const RepairQuadHolesOptions& o)
@@ -417,7 +420,11 @@ class Repairer {
     }
   }
 
-  // Kept quads that are not in the largest kept component of their input component.
+  // Kept quads that are not in the largest kept component of their input component, unless their
+  // component reaches the input boundary and has at least kMinKeptIsland quads (a smaller part, a
+  // quad or a strip of them between a hole and the boundary, has no vertex off the hole's loop:
+  // it adds no grid and only pinches the loop; flat_plate_holes' anisotropic design kept one such
+  // quad and its median aspect ratio moved from 3.29 to 3.31).
   bool removeIslands() {
     const int nQ = static_cast<int>(quads_.size());
     std::map<std::pair<int, int>, std::vector<int>> byEdge;
@@ -457,7 +464,7 @@ class Repairer {
     if (opt_.keep_boundary_islands)
       for (int q = 0; q < nQ; ++q)
         if (!removed_[q])
-          for (int k = 0; k < 4; ++k) onBoundary[comp[q]] |= bedge_[q][k];
+          for (int k = 0; k < 4; ++k) onBoundary[comp[q]] |= bedge_[q][k] && size[comp[q]] >= kMinKeptIsland;
     bool changed = false;
     for (int q = 0; q < nQ; ++q) {
       if (removed_[q]) continue;

@@ -12,7 +12,7 @@
 //     from boundary to boundary (a disk, its loop walks the boundary between the parts). On a
 //     surface with narrow strips (hele_shaw's fingers, a few cells wide) a hole across a neck used
 //     to remove the whole finger, the grown holes then covered 96 % of the area and the disk was
-//     remeshed triangle by triangle; kept, the repairs stay local (largest 95 of 5,355 faces).
+//     remeshed triangle by triangle; kept, the repairs stay local (largest 133 of 5,355 faces).
 //  2. Hole loops: the boundary of the kept quads, minus the edges on the input boundary. Where a
 //     hole reaches the input boundary, the missing piece of the boundary is walked on the input
 //     mesh and new vertices are placed on it (at its corners and by arc length), so the boundary is
