@@ -188,7 +188,7 @@ if (have('fandisk.off')) {
     const level = q.problems.length || !q.pure_quad ? 'holes' : remeshed ? 'fallback' : q.repairs.length ? 'repaired' : 'ok';
     await expect(page.locator('#quad-status')).toHaveAttribute('data-level', level);
     if (level === 'fallback' || level === 'holes') {
-      const tried = Math.round(kFandiskQuads * 1.5 ** (q.density_retries || 0));
+      const tried = Math.round(kFandiskQuads * 2 ** (q.density_retries || 0));
       await expect(page.locator('#quad-status')).toContainText(`tried up to ${tried} quads`);
       const suggest = Number((await page.locator('#quad-suggest').innerText()).match(/≈ (\d+)/)[1]);
       expect(suggest).toBeGreaterThan(tried);
@@ -245,7 +245,7 @@ if (have('hele_shaw.obj')) {
     await expect(page.locator('#quad-status')).toHaveAttribute('data-level', /^(fallback|holes)$/);
     const button = page.locator('#quad-suggest');
     const suggest = Number((await button.innerText()).match(/≈ (\d+)/)[1]);
-    expect(suggest).toBeGreaterThan(Math.round(150 * 1.5 ** (first.density_retries || 0)));
+    expect(suggest).toBeGreaterThan(Math.round(150 * 2 ** (first.density_retries || 0)));
     await button.click();
     await page.waitForFunction((g) => { const x = window.__metricframe.state; return x.busy === null && x.result?.report?.quads?.grid_spacing !== g; },
       first.grid_spacing, { timeout: 120_000, polling: 500 });
