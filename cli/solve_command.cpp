@@ -231,7 +231,7 @@ int runSolveCommand(int argc, char** argv) {
 
   if (!outQuads.empty() && !writeFile(outQuads, mf::quadMeshToObj(result.quads.quads)))
     return bad(outQuads, "cannot write the quad mesh");
-  if (!outUv.empty() && !writeFile(outUv, mf::uvMeshToObj(loaded.mesh, result.quads.map)))
+  if (!outUv.empty() && !writeFile(outUv, mf::uvMeshToObj(result.quads.refinedMesh ? *result.quads.refinedMesh : loaded.mesh, result.quads.map)))
     return bad(outUv, "cannot write the UV mesh");
   if (result.hasQuads) {
     const auto& q = result.quads.quality;

@@ -10,6 +10,7 @@
 #include "core/metric/metric_constraints.h"
 #include "core/metric/optimize_metric.h"
 #include "core/pipeline/design_field_constraints.h"
+#include "core/quads/refine_for_parameterization.h"
 
 namespace mf {
 
@@ -128,7 +129,54 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
       ParameterizeOptions po;
       po.target_quads = design.params.target_quads;
       po.quad_size = design.params.quad_size;
-      result.quads = quadrangulate(mesh, result.geometry, result.field, po, progress);
+      // Long edges against the grid cell (refine_for_parameterization.h): the mesh is refined, the
+      // metric copied to the children, the field constraints built again on the refined mesh (autos
+      // only: a design's own elements name input faces, so such a design keeps the input's frames,
+      // copied) and the field solved again there; the quads map back to the input's face ids.
+      const QuadSpacing spacing = quadSpacing(mesh, result.geometry, result.field, po, options.refine);
+      if (spacing.stripSpacing > 0) po.quad_size = spacing.stripSpacing;
+      if (spacing.refineEdge > 0) {
+        GeometryOptions rgo = geometryOptions;
+        RefinedForParameterization refined =
+            refineForParameterization(mesh, result.geometry, result.field, spacing.refineEdge, rgo);
+        if (!refined.status.ok()) return finish(refined.status);
+        const bool ownElements = !design.scales.empty() || !design.directions.empty() || !design.angles.empty() ||
+                                 !design.frames.empty() || !design.curves.empty();
+        FrameField field = std::move(refined.field);
+        if (!ownElements) {
+          Timer tRefine;
+          const int rF = static_cast<int>(refined.mesh.n_faces());
+          Metric m;
+          m.logG.resize(rF);
+          for (int t = 0; t < rF; ++t) {
+            const Mat2 Q = childBasis(result.geometry, refined.parent[t], refined.geometry, t);
+            m.logG[t] = Q.transpose() * result.metric.logG[refined.parent[t]] * Q;
+          }
+          Connection rc;
+          if (metricUsed) {
+            ConnectionResult c = metricConnection(refined.mesh, refined.geometry, m);
+            if (!c.status.ok()) return finish(c.status);
+            rc = std::move(c.connection);
+          } else {
+            rc = euclideanConnection(refined.geometry);
+          }
+          FieldConstraintsResult rcon = designFieldConstraints(refined.mesh, refined.geometry, design);
+          if (!rcon.status.ok()) return finish(rcon.status);
+          FieldResult rfield = solveField(refined.mesh, refined.geometry, rc, rcon.constraints, fieldOptions, progress);
+          if (!rfield.status.ok()) return finish(rfield.status);
+          field = std::move(rfield.field);
+          timings["refinement"] = tRefine.seconds();
+        }
+        po.target_quads.reset();
+        po.quad_size = spacing.h;  // the input's density (the default counts input faces)
+        result.quads = quadrangulate(refined.mesh, refined.geometry, field, po, progress);
+        if (result.quads.status.ok())
+          mapQuadsToInput(result.quads, refined.parent, std::make_shared<Mesh>(std::move(refined.mesh)));
+      } else {
+        result.quads = quadrangulate(mesh, result.geometry, result.field, po, progress);
+      }
+      result.quads.stripWidth = spacing.stripWidth;
+      result.quads.stripSpacing = spacing.stripSpacing;
       timings["parameterization"] = result.quads.parameterizationSeconds;
       timings["quads"] = result.quads.extractionSeconds;
       if (!result.quads.status.ok()) return finish(result.quads.status);
@@ -165,6 +213,9 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           {"density_retries", result.quads.densityRetries},
           {"dropped_iso_lines", result.quads.droppedIsoLines},
           {"work_capped", result.quads.workCapped},
+          {"refined_faces", result.quads.refinedFaces},
+          {"strip_width", result.quads.stripWidth},
+          {"strip_spacing", result.quads.stripSpacing},
       };
     }
     return finish(Status::success());

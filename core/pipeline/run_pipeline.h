@@ -24,6 +24,7 @@ namespace mf {
 struct PipelineOptions {
   bool metric = true;     // false: Euclidean metric (g = I), skip the metric stage
   bool quads = false;     // run parameterization and quad extraction
+  RefineOptions refine;   // quads: thin-strip default density and refinement for the parameterization (quadrangulate.h)
   Metric warmStart;       // a previous metric (same mesh) to start Gauss–Newton from; empty: start at g = ḡ
 };
 

@@ -1,5 +1,7 @@
 #include "core/quads/quadrangulate.h"
 
+#include "core/quads/refine_for_parameterization.h"
+
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
@@ -7,6 +9,7 @@
 #include <optional>
 #include <utility>
 #include <sstream>
+#include <memory>
 
 namespace mf {
 
@@ -48,7 +51,73 @@ std::tuple<int, std::size_t, std::size_t> outcome(const QuadExtractionResult& ex
   return {remeshed ? 3 : !ex.problems.empty() ? 2 : coarse ? 1 : 0, open, largest};
 }
 
+// The grid spacing parameterize() picks (its formula, on the input's frames): the default spacing the
+// thin-strip rule and the refinement are measured against.
 }  // namespace
+
+double defaultGridSpacing(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
+                          const ParameterizeOptions& options) {
+  const long nF = static_cast<long>(mesh.n_faces());
+  double paramArea = 0;
+  for (long t = 0; t < nF && t < static_cast<long>(field.frame.size()); ++t) {
+    Mat2 F;
+    F.col(0) = field.frame[t][0];
+    F.col(1) = field.frame[t][1];
+    paramArea += geometry.area[t] / std::abs(F.determinant());
+  }
+  if (options.quad_size) return *options.quad_size;
+  const long target = options.target_quads ? *options.target_quads
+                                           : std::max<long>(options.default_min_quads,
+                                                            nF / std::max<long>(1, options.default_faces_per_quad));
+  return std::sqrt(paramArea / static_cast<double>(target));
+}
+
+QuadSpacing quadSpacing(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
+                        const ParameterizeOptions& options, const RefineOptions& refineIn) {
+  const RefineOptions& refine = refineIn;
+  QuadSpacing q;
+  q.h = defaultGridSpacing(mesh, geometry, field, options);
+  if (!(q.h > 0) || !std::isfinite(q.h)) return q;
+  // Thin strips: with neither a density nor a cell size given, a cell at most 1/strip_cells of the
+  // width of the one-triangle strips between curves (when they cover at least strip_area_share of the
+  // surface), and at least the default / max_strip_refinement (≤ its square times the quads).
+  if (refine.thin_strips && !options.target_quads && !options.quad_size) {
+    const StripWidth strip = featureStripWidth(mesh, geometry, field);
+    q.stripWidth = strip.width;
+    if (strip.areaShare >= refine.strip_area_share && strip.width > 0 && strip.width / refine.strip_cells < q.h) {
+      q.h = std::max(q.h / refine.max_strip_refinement, strip.width / refine.strip_cells);
+      q.stripSpacing = q.h;
+    }
+  }
+  // Refinement: only when some edge is longer than trigger_cells cells; then every edge to max_edge_cells.
+  if (refine.max_edge_cells > 0 && longestEdge(mesh, geometry, field) > refine.trigger_cells * q.h)
+    q.refineEdge = refine.max_edge_cells * q.h;
+  return q;
+}
+
+void mapQuadsToInput(QuadrangulateResult& r, const FaceData<int>& parent, std::shared_ptr<const Mesh> refinedMesh) {
+  const int n = static_cast<int>(parent.size());
+  auto up = [&](int f) { return f >= 0 && f < n ? parent[f] : f; };
+  for (int& f : r.quads.sourceFace) f = up(f);
+  for (auto* list : {&r.problems, &r.repairs, &r.mapProblems})
+    for (QuadProblem& p : *list) {
+      std::vector<int> faces;
+      for (int f : p.faces)
+        if (std::find(faces.begin(), faces.end(), up(f)) == faces.end()) faces.push_back(up(f));
+      p.faces = std::move(faces);
+    }
+  for (int& f : r.map.flippedFaces) f = up(f);
+  std::sort(r.map.flippedFaces.begin(), r.map.flippedFaces.end());
+  r.map.flippedFaces.erase(std::unique(r.map.flippedFaces.begin(), r.map.flippedFaces.end()), r.map.flippedFaces.end());
+  r.parentFace = parent;
+  r.refinedMesh = std::move(refinedMesh);
+  int maxParent = -1;
+  for (int p : parent) maxParent = std::max(maxParent, p);
+  std::vector<int> count(maxParent + 1, 0);
+  for (int p : parent) ++count[p];
+  r.refinedFaces = 0;
+  for (int c : count) r.refinedFaces += c > 1;
+}
 
 QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
                                   const ParameterizeOptions& options, const ProgressCallback& progress,

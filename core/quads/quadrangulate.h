@@ -1,6 +1,7 @@
 // quadrangulate: frame field → cut graph → seamless integer-grid map → quad mesh → quality
 // (paper Sec. 5.1). The pipeline's last stage.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,17 @@
 #include "core/quads/quad_quality.h"
 
 namespace mf {
+
+// Before the cut graph (refine_for_parameterization.h). Measured on plate_holes (CLI, --auto
+// curvature,features,boundary): see docs/report-format.md `quads.refined_faces` / `strip_spacing`.
+struct RefineOptions {
+  double max_edge_cells = 1;    // refine to edges ≤ this many default cells (0: never refine, as before)
+  double trigger_cells = 8;     // ... only when some edge is longer than this many cells
+  bool thin_strips = true;      // default density (neither target_quads nor quad_size): cell ≤ strip width / strip_cells
+  double strip_cells = 2;
+  double strip_area_share = 0.05;     // ... when the strips cover at least this share of the area
+  double max_strip_refinement = 4;    // ... and the cell at least the default / this
+};
 
 struct QuadrangulateResult {
   Status status;
@@ -37,6 +49,11 @@ struct QuadrangulateResult {
   double maxIntegerResidual = 0;     // worst integer condition after rounding
   bool workCapped = false;           // a restart or density retry was skipped (ParameterizeOptions::max_factorizations)
   int densityRetries = 0;            // finer grids tried: holes left, a component remeshed or a patch over 10 % of the faces
+  int refinedFaces = 0;              // input faces split for the parameterization (0: the input mesh as is)
+  std::vector<int> parentFace;       // when refined: per refined face its input face
+  std::shared_ptr<const Mesh> refinedMesh;  // when refined: the mesh `map` and `parameterization` are on (else the input)
+  double stripWidth = 0;             // featureStripWidth's width (0: none, or not measured)
+  double stripSpacing = 0;           // the default cell the thin-strip rule set (0: the rule did not apply)
   ParameterizeResult parameterization;  // the kept attempt's diagnostics (its map moved to `map`), with the work
                                         // (solves, back-solves, analyses, timings) of every attempt summed
 };
@@ -45,7 +62,23 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
                                   const ParameterizeOptions& options, const ProgressCallback& progress = {},
                                   const ExtractQuadsOptions& extraction = {});
 
-// Wavefront OBJ texts: the quad mesh, and the input mesh with per-corner UVs (vt per corner).
+// The grid spacing h quadrangulate would use (parameterize's rule on these frames), lowered by the
+// thin-strip rule when neither a density nor a cell size is given; and the edge bound (frame units)
+// to refine to before the field is solved again for the parameterization (0: no refinement needed).
+struct QuadSpacing {
+  double h = 0;
+  double stripWidth = 0, stripSpacing = 0;  // see QuadrangulateResult
+  double refineEdge = 0;
+};
+QuadSpacing quadSpacing(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
+                        const ParameterizeOptions& options, const RefineOptions& refine = {});
+
+// A result computed on a refined mesh (refine_for_parameterization.h), its face ids (quad vertices'
+// faces, problem and repair lists, flipped faces) mapped to the input faces, deduplicated.
+void mapQuadsToInput(QuadrangulateResult& r, const FaceData<int>& parent, std::shared_ptr<const Mesh> refinedMesh);
+
+// Wavefront OBJ texts: the quad mesh, and the mesh with per-corner UVs (vt per corner): the input mesh,
+// or QuadrangulateResult::refinedMesh when the input was refined (the map lives on it).
 std::string quadMeshToObj(const QuadMesh& quads);
 std::string uvMeshToObj(const Mesh& mesh, const SeamlessMap& map);
 

@@ -1,0 +1,71 @@
+// refineForParameterization: the input mesh split finer for the integer-grid map, and the default
+// grid spacing of meshes with narrow strips between feature curves. Both run in quadrangulate before
+// the cut graph; the field, the metric and the singularities are those of the input.
+//
+// Why: the map is linear per triangle, and a triangle many grid cells long with tiny angles (a CAD
+// export's fan of slivers from a hole to a corner: plate_holes, min angle 0.024°, edges up to 254
+// against a default cell of 23) cannot bend it; extraction then finds almost no valid grid quad
+// there (plate_holes: 20 of ~250 asked; even at 12,000 asked only 2,104, and the repair remeshed the
+// whole component triangle by triangle). Split offline to edges ≤ 8 the same mesh came out as a clean
+// grid (3,611 quads at 4,000 asked, min scaled Jacobian 0.12).
+//
+// Refinement: conforming longest-edge bisection (Rivara), repeated: every pass splits the edges
+// longer than maxEdge that are the longest edge of one of their faces, at their midpoint, in every
+// face that holds them (a face holding several is split at its longest marked edge first, then its
+// children likewise), until no edge is longer than maxEdge. Children are coplanar with their parent
+// and keep its orientation. Every child keeps its parent face (`parent`). The input vertices keep
+// their indices; new vertices follow.
+//
+// Transfer: the frame field is constant per face, so a child's frame is its parent's, the same
+// tangent vectors written in the child's basis B̄ (its e1 is a rotation of the parent's e1 in their
+// common plane). Matchings: across an edge inside a parent the two frames are the same vectors and
+// the hinge rotation is exact, so r = 0; across a piece of a parent edge the parent edge's r
+// (negated mod 4 when the piece's halfedge 0 runs the other way). Hence every new vertex is regular
+// (a new vertex inside a parent edge sees the parent's r and its inverse; one inside a face sees
+// only zeros), every input vertex keeps its index, and the singularities, the index sum and the cut
+// graph's topology do not change. The refined geometry is computed afresh (computeGeometry, no
+// curvature tensor), and a piece of a parent feature edge is a feature edge (the quad stages read
+// `feature` and `boundary`; `curves`/`corner` are boundary-only on the refined mesh).
+#pragma once
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/field/solve_field.h"
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+
+namespace mf {
+
+struct RefinedForParameterization {
+  Status status;
+  Mesh mesh;
+  Geometry geometry;
+  FrameField field;              // frame, matching (when the input field has one), index, singularities
+  FaceData<int> parent;          // per refined face: the input face it lies in
+  int refinedFaces = 0;          // input faces that were split
+};
+
+// maxEdge in frame units (|F_parent⁻¹ d|, as longestEdge): the lengths the grid sees.
+RefinedForParameterization refineForParameterization(const Mesh& mesh, const Geometry& geometry,
+                                                     const FrameField& field, double maxEdge,
+                                                     const GeometryOptions& geometryOptions = {});
+
+// A per-face tensor (logG) or vector of `parent`'s B̄ written in `child`'s B̄ (coplanar faces): Qᵀ T Q, Qᵀ v.
+Mat2 childBasis(const Geometry& input, int parent, const Geometry& refined, int child);
+
+// The longest edge of the mesh in the parameter (|F_t⁻¹ d| over the faces t of edge d: frame units,
+// one grid cell = h of them).
+double longestEdge(const Mesh& mesh, const Geometry& geometry, const FrameField& field);
+
+// Width of the strips between feature / boundary curves one triangle wide (plate_holes' side walls:
+// each wall triangle has one edge on one rim and its third vertex on the other rim). A strip face has
+// exactly one curve edge and its opposite vertex on a curve that edge is not on; its width is that
+// vertex's height over the edge (2·area / edge length), in frame units (over √|det F_t|). Returns the area-weighted median of the
+// strip faces' widths and their share of the total area (0, 0 when there are none).
+struct StripWidth {
+  double width = 0;
+  double areaShare = 0;
+};
+StripWidth featureStripWidth(const Mesh& mesh, const Geometry& geometry, const FrameField& field);
+
+}  // namespace mf

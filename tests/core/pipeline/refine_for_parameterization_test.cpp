@@ -1,0 +1,120 @@
+// Refinement for the parameterization (core/quads/refine_for_parameterization.h) in the pipeline: a
+// flat square made of a fan of slivers (a few triangles many grid cells long with tiny angles, as a
+// CAD export's plate) gives the field-aligned grid; refinement keeps the singularities; a mesh whose
+// edges are short against the cell goes through unrefined.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include "core/field/connection.h"
+#include "core/pipeline/run_pipeline.h"
+#include "core/quads/cut_graph.h"
+#include "core/quads/refine_for_parameterization.h"
+#include "mesh_builders.h"
+
+namespace mf {
+namespace {
+
+// The square [0,10]² as a fan from its centre to n points on each side: 4n slivers 5–7 long with an
+// angle of ~360°/4n at the centre (n = 40: 2.25°).
+Mesh sliverFanSquare(int n) {
+  std::vector<Vec3> p{Vec3(5, 5, 0)};
+  for (int i = 0; i < n; ++i) p.emplace_back(10.0 * i / n, 0, 0);        // bottom, left to right
+  for (int i = 0; i < n; ++i) p.emplace_back(10, 10.0 * i / n, 0);       // right, bottom to top
+  for (int i = 0; i < n; ++i) p.emplace_back(10 - 10.0 * i / n, 10, 0);  // top, right to left
+  for (int i = 0; i < n; ++i) p.emplace_back(0, 10 - 10.0 * i / n, 0);   // left, top to bottom
+  std::vector<std::array<int, 3>> f;
+  const int m = 4 * n;
+  for (int k = 0; k < m; ++k) f.push_back({0, 1 + k, 1 + (k + 1) % m});
+  return test::makeMesh(p, f);
+}
+
+TEST(RefineForParameterization, SliverFanGivesTheGrid) {
+  const Mesh mesh = sliverFanSquare(40);
+  Design d;
+  d.autos.boundary = true;
+  d.params.target_quads = 400;  // h = 0.5: the slivers are 10–14 cells long
+  PipelineOptions o;
+  o.quads = true;
+  const PipelineResult r = runPipeline(mesh, d, o);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const auto& q = r.report["quads"];
+  EXPECT_GT(q["refined_faces"].get<int>(), 0);
+  EXPECT_TRUE(q["pure_quad"].get<bool>());
+  EXPECT_TRUE(r.quads.problems.empty());
+  for (const QuadProblem& p : r.quads.repairs) {
+    EXPECT_NE(p.kind, "remeshed_component");
+    for (int f : p.faces) EXPECT_LT(f, static_cast<int>(mesh.n_faces()));  // input face ids
+  }
+  // The grid at the density asked: a 10 × 10 square at h = 0.5 is ~400 quads (measured: 400, one
+  // repair patch of 94 quads at the centre, min scaled Jacobian 1.0). Unrefined, the map cannot bend
+  // inside the slivers and the grid is only clean after two density retries (1,600 quads).
+  EXPECT_GE(r.quads.quality.count, 320u);
+  EXPECT_LE(r.quads.quality.count, 560u);
+  EXPECT_EQ(q["density_retries"].get<int>(), 0) << q.dump();
+  EXPECT_LE(3 * r.quads.quality.repairedQuads, r.quads.quality.count) << q.dump();
+  for (int v : r.quads.quads.sourceFace) EXPECT_LT(v, static_cast<int>(mesh.n_faces()));
+  ASSERT_TRUE(r.quads.refinedMesh);
+  EXPECT_EQ(r.quads.map.uv.size(), r.quads.refinedMesh->n_faces());  // --out-uv exports the refined mesh
+}
+
+TEST(RefineForParameterization, KeepsSingularitiesAndFrames) {
+  // A field with singularities (icosphere: index sum 2, 8+ cones), refined to a third of its edges.
+  const Mesh mesh = test::icosphere(1.0, 2);
+  GeometryOptions go;
+  go.curvature_tensor = false;
+  const GeometryResult g = computeGeometry(mesh, go);
+  ASSERT_TRUE(g.status.ok());
+  const FieldResult fr = solveField(mesh, g.geometry, euclideanConnection(g.geometry), {}, FieldOptions{});
+  ASSERT_TRUE(fr.status.ok());
+  const CutGraphResult c0 = computeCutGraph(mesh, g.geometry, fr.field);
+  ASSERT_TRUE(c0.status.ok());
+  const RefinedForParameterization rf =
+      refineForParameterization(mesh, g.geometry, fr.field, longestEdge(mesh, g.geometry, fr.field) / 3, go);
+  ASSERT_TRUE(rf.status.ok()) << rf.status.message;
+  EXPECT_EQ(rf.refinedFaces, static_cast<int>(mesh.n_faces()));
+  EXPECT_GT(rf.mesh.n_faces(), 4 * mesh.n_faces());
+  EXPECT_LE(longestEdge(rf.mesh, rf.geometry, rf.field), longestEdge(mesh, g.geometry, fr.field) / 3 * (1 + 1e-12));
+  const CutGraphResult c1 = computeCutGraph(rf.mesh, rf.geometry, rf.field);
+  ASSERT_TRUE(c1.status.ok());
+  int sum0 = 0, sum1 = 0, n0 = 0;
+  for (int v = 0; v < static_cast<int>(mesh.n_vertices()); ++v) {
+    EXPECT_EQ(c1.cut.singularity[v], c0.cut.singularity[v]) << "vertex " << v;
+    sum0 += c0.cut.singularity[v];
+    n0 += c0.cut.singularity[v] != 0;
+  }
+  for (int v = 0; v < static_cast<int>(rf.mesh.n_vertices()); ++v) {
+    sum1 += c1.cut.singularity[v];
+    if (v >= static_cast<int>(mesh.n_vertices())) EXPECT_EQ(c1.cut.singularity[v], 0) << "new vertex " << v;
+  }
+  EXPECT_GT(n0, 0);
+  EXPECT_EQ(sum1, sum0);
+  // Children carry their parent's frame vectors (the same 3D tangent vectors).
+  for (int t = 0; t < static_cast<int>(rf.mesh.n_faces()); ++t) {
+    const int p = rf.parent[t];
+    for (int k = 0; k < 2; ++k) {
+      const Vec3 wp = fr.field.frame[p][k].x() * g.geometry.e1[p] + fr.field.frame[p][k].y() * g.geometry.e2[p];
+      const Vec3 wc = rf.field.frame[t][k].x() * rf.geometry.e1[t] + rf.field.frame[t][k].y() * rf.geometry.e2[t];
+      EXPECT_LT((wp - wc).norm(), 1e-9 * wp.norm());
+    }
+  }
+}
+
+TEST(RefineForParameterization, ShortEdgesGoThroughUnrefined) {
+  const Mesh mesh = test::planarGrid(10, 10, 20, 20);  // edges 0.5–0.7 against h = 1
+  Design d;
+  d.autos.boundary = true;
+  d.params.target_quads = 100;
+  PipelineOptions o;
+  o.quads = true;
+  const PipelineResult r = runPipeline(mesh, d, o);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_EQ(r.report["quads"]["refined_faces"].get<int>(), 0);
+  EXPECT_FALSE(r.quads.refinedMesh);
+  EXPECT_EQ(r.quads.map.uv.size(), mesh.n_faces());
+}
+
+}  // namespace
+}  // namespace mf
