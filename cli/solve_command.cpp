@@ -40,7 +40,7 @@ void printSolveUsage(std::FILE* out) {
                "  --target-quads N      quad density: about N quads (default #faces / 5, at least 100)\n"
                "  --quad-size H         or: grid spacing in world units for a unit frame\n"
                "  --out-quads Q.obj     write the quad mesh (implies --quads)\n"
-               "  --out-uv UV.obj       write the input mesh with per-corner UVs (implies --quads)\n"
+               "  --out-uv UV.obj       write the mesh with per-corner UVs: the input, or its refinement when quads.refined_faces > 0 (implies --quads)\n"
                "  --progress            print each stage's progress on stderr, a line per update (default:\n"
                "                        only when stderr is a terminal, rewritten in place)\n"
                "  --quiet               no progress, even on a terminal\n"

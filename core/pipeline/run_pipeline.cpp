@@ -136,6 +136,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
       const QuadSpacing spacing = quadSpacing(mesh, result.geometry, result.field, po, options.refine);
       if (spacing.stripSpacing > 0) po.quad_size = spacing.stripSpacing;
       if (spacing.refineEdge > 0) {
+        Timer tRefine;
         GeometryOptions rgo = geometryOptions;
         RefinedForParameterization refined =
             refineForParameterization(mesh, result.geometry, result.field, spacing.refineEdge, rgo);
@@ -144,7 +145,6 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
                                  !design.frames.empty() || !design.curves.empty();
         FrameField field = std::move(refined.field);
         if (!ownElements) {
-          Timer tRefine;
           const int rF = static_cast<int>(refined.mesh.n_faces());
           Metric m;
           m.logG.resize(rF);
@@ -165,8 +165,8 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           FieldResult rfield = solveField(refined.mesh, refined.geometry, rc, rcon.constraints, fieldOptions, progress);
           if (!rfield.status.ok()) return finish(rfield.status);
           field = std::move(rfield.field);
-          timings["refinement"] = tRefine.seconds();
         }
+        timings["refinement"] = tRefine.seconds();
         po.target_quads.reset();
         po.quad_size = spacing.h;  // the input's density (the default counts input faces)
         result.quads = quadrangulate(refined.mesh, refined.geometry, field, po, progress);
