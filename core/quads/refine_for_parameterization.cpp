@@ -195,7 +195,7 @@ StripWidth featureStripWidth(const Mesh& mesh, const Geometry& geometry, const F
   std::vector<int> edgeCurve(nE, -1);
   std::vector<std::vector<int>> vertexCurves(nV);
   for (int c = 0; c < static_cast<int>(geometry.curves.size()); ++c)
-    for (int h : geometry.curves[c].halfedges) {
+    for (int h : geometry.curves[c].boundary ? std::vector<int>{} : geometry.curves[c].halfedges) {
       Mesh::HalfedgeHandle hh(h);
       edgeCurve[mesh.edge_handle(hh).idx()] = c;
       for (int v : {mesh.from_vertex_handle(hh).idx(), mesh.to_vertex_handle(hh).idx()})

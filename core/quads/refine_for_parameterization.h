@@ -57,11 +57,15 @@ Mat2 childBasis(const Geometry& input, int parent, const Geometry& refined, int 
 // one grid cell = h of them).
 double longestEdge(const Mesh& mesh, const Geometry& geometry, const FrameField& field);
 
-// Width of the strips between feature / boundary curves one triangle wide (plate_holes' side walls:
+// Width of the strips between sharp feature curves one triangle wide (plate_holes' side walls:
 // each wall triangle has one edge on one rim and its third vertex on the other rim). A strip face has
 // exactly one curve edge and its opposite vertex on a curve that edge is not on; its width is that
 // vertex's height over the edge (2·area / edge length), in frame units (over √|det F_t|). Returns the area-weighted median of the
-// strip faces' widths and their share of the total area (0, 0 when there are none).
+// strip faces' widths and their share of the total area (0, 0 when there are none). Boundary curves
+// do not count: measured with them, loop_strip (a band between two boundary loops) went from 76 to
+// 240 quads and cat_head from 359 to 396 (Hausdorff 0.0256 → 0.0276), neither needing it; the walls
+// of a solid between two creases are what the default cell collapses (plate_holes: 12.7 thick
+// against a cell of 23, 320 iso-lines dropped).
 struct StripWidth {
   double width = 0;
   double areaShare = 0;
