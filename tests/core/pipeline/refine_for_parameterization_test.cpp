@@ -6,13 +6,16 @@
 
 #include <algorithm>
 #include <array>
+#include <string>
 #include <vector>
 
 #include "core/field/connection.h"
 #include "core/pipeline/run_pipeline.h"
 #include "core/quads/cut_graph.h"
 #include "core/quads/refine_for_parameterization.h"
+#include "core/mesh/load_mesh.h"
 #include "mesh_builders.h"
+#include "test_meshes.h"
 
 namespace mf {
 namespace {
@@ -58,6 +61,42 @@ TEST(RefineForParameterization, SliverFanGivesTheGrid) {
   for (int v : r.quads.quads.sourceFace) EXPECT_LT(v, static_cast<int>(mesh.n_faces()));
   ASSERT_TRUE(r.quads.refinedMesh);
   EXPECT_EQ(r.quads.map.uv.size(), r.quads.refinedMesh->n_faces());  // --out-uv exports the refined mesh
+}
+
+// The command on plate_holes (extended suite): a CAD plate whose top and bottom are fans of
+// slivers (min angle 0.024°, edges up to 254 against a default cell of 23) and whose walls are 12.7
+// thick. Before: 20 grid quads extracted, the whole mesh remeshed triangle by triangle (3,756 quads).
+// Now: refined, the field solved again there, the cell set by the walls; measured 989 quads, two
+// repairs of 104 quads, min scaled Jacobian 0.026, Hausdorff 0.017. Without ../shared/meshes the
+// sliver fan stands in (same assertions).
+TEST(RefineForParameterization, PlateHolesGivesTheGrid) {
+  Mesh mesh;
+  Design d;
+  std::string name = "sliver fan";
+  if (test::hasSharedMeshes()) {
+    auto loaded = loadMeshFromFile(test::sharedMeshesDir() + "/plate_holes.obj");
+    ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
+    mesh = loaded.mesh;
+    name = "plate_holes";
+    d.autos.curvature = d.autos.features = true;
+  } else {
+    mesh = sliverFanSquare(40);
+    d.params.target_quads = 400;
+  }
+  SCOPED_TRACE(name);
+  d.autos.boundary = true;
+  PipelineOptions o;
+  o.quads = true;
+  const PipelineResult r = runPipeline(mesh, d, o);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const auto& q = r.report["quads"];
+  EXPECT_GT(q["refined_faces"].get<int>(), 0);
+  EXPECT_TRUE(q["pure_quad"].get<bool>());
+  EXPECT_TRUE(q["manifold"].get<bool>());
+  EXPECT_TRUE(q["problems"].empty()) << q["problems"].dump();
+  for (const auto& p : q["repairs"])
+    EXPECT_NE(p["kind"].get<std::string>(), "remeshed_component") << p["message"].get<std::string>();
+  EXPECT_LT(q["repaired_quads"].get<double>(), 0.25 * q["count"].get<double>());
 }
 
 TEST(RefineForParameterization, KeepsSingularitiesAndFrames) {
