@@ -17,8 +17,13 @@
 
 namespace mf {
 
-// Before the cut graph (refine_for_parameterization.h). Measured on plate_holes (CLI, --auto
-// curvature,features,boundary): see docs/report-format.md `quads.refined_faces` / `strip_spacing`.
+// Before the cut graph (refine_for_parameterization.h; runPipeline applies them). Measured on
+// plate_holes (CLI, --auto curvature,features,boundary; before: the whole mesh remeshed, 3,756
+// quads): both rules on, edges to 1 cell: 989 quads, 2 repairs (104 quads), min scaled Jacobian
+// 0.026, Hausdorff 0.017, 13 s CPU; edges to 1.5 cells: remeshed again (18,438); no thin-strip rule:
+// remeshed (25,932). The other 13 shared meshes outside messy/ refine nothing (longest edge < 8
+// cells: skull 5.5, rockerarm 4.7) and keep their quads, except cat_head, whose crease strips set
+// the cell: 359 quads after 2 retries → 396 with none (Hausdorff 0.0256 → 0.0276).
 struct RefineOptions {
   double max_edge_cells = 1;    // refine to edges ≤ this many default cells (0: never refine, as before)
   double trigger_cells = 8;     // ... only when some edge is longer than this many cells
