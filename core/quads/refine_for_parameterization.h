@@ -1,6 +1,6 @@
 // refineForParameterization: the input mesh split finer for the integer-grid map, and the default
-// grid spacing of meshes with narrow strips between feature curves. Both run in quadrangulate before
-// the cut graph; the field, the metric and the singularities are those of the input.
+// grid spacing of meshes with narrow strips between feature curves. runPipeline applies both before
+// quadrangulate (quadSpacing, quadrangulate.h, decides); quadrangulate itself never refines.
 //
 // Why: the map is linear per triangle, and a triangle many grid cells long with tiny angles (a CAD
 // export's fan of slivers from a hole to a corner: plate_holes, min angle 0.024°, edges up to 254
@@ -23,9 +23,18 @@
 // (negated mod 4 when the piece's halfedge 0 runs the other way). Hence every new vertex is regular
 // (a new vertex inside a parent edge sees the parent's r and its inverse; one inside a face sees
 // only zeros), every input vertex keeps its index, and the singularities, the index sum and the cut
-// graph's topology do not change. The refined geometry is computed afresh (computeGeometry, no
-// curvature tensor), and a piece of a parent feature edge is a feature edge (the quad stages read
-// `feature` and `boundary`; `curves`/`corner` are boundary-only on the refined mesh).
+// graph's topology do not change (tested). The refined geometry is computed afresh (computeGeometry
+// with the caller's options: a piece of a feature edge has its parent's dihedral angle, an edge inside
+// a parent none, so the same curves are found), and a piece of a parent feature edge is kept a feature.
+//
+// Measured: copying the frames is not enough on plate_holes. The input's field is constant on each
+// 250-long sliver, so along a hole rim it turns with the rim across slivers that all meet at the
+// plate's corners, and the map folds there (features,boundary, 4,000 quads asked, edges ≤ 8.7:
+// remeshed component, 123,120 quads, against 3,611 clean when the field is solved on a similar
+// refinement; ours with the field solved again: 7,536 quads after one retry, 7 local repairs).
+// runPipeline therefore solves the field again on the refined mesh (autos rebuilt there; the metric
+// copied to the children); the copied field returned here is used as is only when a design has its
+// own elements (their face ids name input faces).
 #pragma once
 #include <vector>
 
