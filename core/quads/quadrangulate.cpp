@@ -1,34 +1,123 @@
 #include "core/quads/quadrangulate.h"
 
+#include "core/quads/refine_for_parameterization.h"
+
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <tuple>
 #include <optional>
 #include <utility>
 #include <sstream>
+#include <memory>
 
 namespace mf {
 
 namespace {
 
-// A map whose repair left holes open or had to remesh a whole component (each triangle split into
-// quads, valid but not the field-aligned grid) is tried again on a finer grid: a coarse grid has
-// fewer integer points than the singularities and curves need, and the folds it forces are its own.
-// Each retry asks for kRetryQuadFactor times the quads. The best attempt is kept: a clean one first,
-// then one with holes left open (reported) over a remeshed one, then the fewest faces around open
-// holes, then the earliest; the report says how many retries were made and the grid spacing kept.
-constexpr int kMaxDensityRetries = 2;
-constexpr double kRetryQuadFactor = 1.5;
+// A map whose repair left holes open, had to remesh a whole component (each triangle split into
+// quads, valid but not the field-aligned grid) or closed a region over more than
+// kCoarseRepairFraction of the faces with one patch is tried again on a finer grid: a coarse grid
+// has fewer integer points than the singularities and curves need, and the folds it forces are its
+// own. Each retry asks for kRetryQuadFactor times the quads (up to 8× after three), as long as the
+// work cap allows. The best attempt is kept: a clean one first, then one with a coarse patch, then
+// one with holes left open (reported), then a remeshed one; among equals the fewest faces around
+// open holes, then the smallest largest patch, then the earliest. The report says how many retries
+// were made and the grid spacing kept. Measured (CLI, --auto curvature,features,boundary, before →
+// after): hele_shaw, whose fingers and necks are a few default cells wide, left a 112-edge hole
+// open at 1.5² = 2.25× the default density and is clean at 4× (4,368 quads, largest patch 133
+// faces, 4.9 s CPU against 9.7 s); fandisk's one retry at 2× repairs 15 quads instead of 58
+// (Hausdorff 0.0068 against 0.0164); bob_small had one patch over 237 of its 500 faces (Hausdorff
+// 0.13 of the diagonal) at the default 100 quads and at 2× none over 50 (Hausdorff 0.039, min
+// scaled Jacobian 0.10 → 0.36); cat_head's largest patch 44 of 248 faces → 23 (Hausdorff 0.128 →
+// 0.026). 10 % is the share web/src/quad_status.js calls 'coarse' (there: of all patches together).
+constexpr int kMaxDensityRetries = 3;
+constexpr double kRetryQuadFactor = 2.0;
+constexpr double kCoarseRepairFraction = 0.1;
 
-// Lower is better: (0 clean | 1 holes left open | 2 a component remeshed, faces around open holes).
-std::pair<int, std::size_t> outcome(const QuadExtractionResult& ex) {
+// Lower is better: (0 clean | 1 clean but a repair patch over more than kCoarseRepairFraction of the
+// faces | 2 holes left open | 3 a component remeshed, then faces around open holes, then the largest
+// patch's faces).
+std::tuple<int, std::size_t, std::size_t> outcome(const QuadExtractionResult& ex, std::size_t faces) {
   bool remeshed = false;
-  for (const QuadProblem& p : ex.repairs) remeshed = remeshed || p.kind == "remeshed_component";
+  std::size_t largest = 0;
+  for (const QuadProblem& p : ex.repairs) {
+    remeshed = remeshed || p.kind == "remeshed_component";
+    largest = std::max(largest, p.count);
+  }
   std::size_t open = 0;
   for (const QuadProblem& p : ex.problems) open += p.count;
-  return {remeshed ? 2 : ex.problems.empty() ? 0 : 1, open};
+  const bool coarse = largest > kCoarseRepairFraction * static_cast<double>(faces);
+  return {remeshed ? 3 : !ex.problems.empty() ? 2 : coarse ? 1 : 0, open, largest};
 }
 
+// The grid spacing parameterize() picks (its formula, on the input's frames): the default spacing the
+// thin-strip rule and the refinement are measured against.
 }  // namespace
+
+double defaultGridSpacing(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
+                          const ParameterizeOptions& options) {
+  const long nF = static_cast<long>(mesh.n_faces());
+  double paramArea = 0;
+  for (long t = 0; t < nF && t < static_cast<long>(field.frame.size()); ++t) {
+    Mat2 F;
+    F.col(0) = field.frame[t][0];
+    F.col(1) = field.frame[t][1];
+    paramArea += geometry.area[t] / std::abs(F.determinant());
+  }
+  if (options.quad_size) return *options.quad_size;
+  const long target = options.target_quads ? *options.target_quads
+                                           : std::max<long>(options.default_min_quads,
+                                                            nF / std::max<long>(1, options.default_faces_per_quad));
+  return std::sqrt(paramArea / static_cast<double>(target));
+}
+
+QuadSpacing quadSpacing(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
+                        const ParameterizeOptions& options, const RefineOptions& refineIn) {
+  const RefineOptions& refine = refineIn;
+  QuadSpacing q;
+  q.h = defaultGridSpacing(mesh, geometry, field, options);
+  if (!(q.h > 0) || !std::isfinite(q.h)) return q;
+  // Thin strips: with neither a density nor a cell size given, a cell at most 1/strip_cells of the
+  // width of the one-triangle strips between curves (when they cover at least strip_area_share of the
+  // surface), and at least the default / max_strip_refinement (≤ its square times the quads).
+  if (refine.thin_strips && !options.target_quads && !options.quad_size) {
+    const StripWidth strip = featureStripWidth(mesh, geometry, field);
+    q.stripWidth = strip.width;
+    if (strip.areaShare >= refine.strip_area_share && strip.width > 0 && strip.width / refine.strip_cells < q.h) {
+      q.h = std::max(q.h / refine.max_strip_refinement, strip.width / refine.strip_cells);
+      q.stripSpacing = q.h;
+    }
+  }
+  // Refinement: only when some edge is longer than trigger_cells cells; then every edge to max_edge_cells.
+  if (refine.max_edge_cells > 0 && longestEdge(mesh, geometry, field) > refine.trigger_cells * q.h)
+    q.refineEdge = refine.max_edge_cells * q.h;
+  return q;
+}
+
+void mapQuadsToInput(QuadrangulateResult& r, const FaceData<int>& parent, std::shared_ptr<const Mesh> refinedMesh) {
+  const int n = static_cast<int>(parent.size());
+  auto up = [&](int f) { return f >= 0 && f < n ? parent[f] : f; };
+  for (int& f : r.quads.sourceFace) f = up(f);
+  for (auto* list : {&r.problems, &r.repairs, &r.mapProblems})
+    for (QuadProblem& p : *list) {
+      std::vector<int> faces;
+      for (int f : p.faces)
+        if (std::find(faces.begin(), faces.end(), up(f)) == faces.end()) faces.push_back(up(f));
+      p.faces = std::move(faces);
+    }
+  for (int& f : r.map.flippedFaces) f = up(f);
+  std::sort(r.map.flippedFaces.begin(), r.map.flippedFaces.end());
+  r.map.flippedFaces.erase(std::unique(r.map.flippedFaces.begin(), r.map.flippedFaces.end()), r.map.flippedFaces.end());
+  r.parentFace = parent;
+  r.refinedMesh = std::move(refinedMesh);
+  int maxParent = -1;
+  for (int p : parent) maxParent = std::max(maxParent, p);
+  std::vector<int> count(maxParent + 1, 0);
+  for (int p : parent) ++count[p];
+  r.refinedFaces = 0;
+  for (int c : count) r.refinedFaces += c > 1;
+}
 
 QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
                                   const ParameterizeOptions& options, const ProgressCallback& progress,
@@ -43,7 +132,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
   double paramSeconds = 0, extractSeconds = 0;
   int solves = 0;
   ParameterizeResult work;  // the attempts not kept: their work counters
-  std::optional<std::pair<int, std::size_t>> best;
+  std::optional<std::tuple<int, std::size_t, std::size_t>> best;
   for (int attempt = 0; attempt <= kMaxDensityRetries; ++attempt) {
     ParameterizeResult param = parameterize(mesh, geometry, cut.cut, attemptOptions, progress);
     if (!param.status.ok()) {
@@ -65,7 +154,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     extractSeconds += ex.seconds;
     r.densityRetries = attempt;
     const double h = param.gridSpacing;
-    const auto o = outcome(ex);
+    const auto o = outcome(ex, mesh.n_faces());
     if (!best || o < *best) {
       best = o;
       r.map = std::move(param.map);
@@ -85,7 +174,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     } else {
       addParameterizeWork(work, param);
     }
-    if (o.first == 0) break;
+    if (std::get<0>(o) == 0) break;
     // The work cap (ParameterizeOptions::max_factorizations): a retry costs about what this attempt did.
     if (attempt < kMaxDensityRetries && solves + attemptSolves > options.max_factorizations) {
       r.workCapped = true;
