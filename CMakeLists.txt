@@ -91,6 +91,15 @@ mf_module(mesh DEPS mf_common ${MF_OPENMESH})
 mf_module(geometry DEPS mf_mesh)
 mf_module(design DEPS mf_geometry)
 mf_module(metric DEPS mf_design mf_linalg)
+# GCC guards every complex product with a NaN/Inf check (C99 Annex G recovery) in front of its fast
+# path; the metric's anisotropy system is complex (z = p + iq) and its Jacobi CG is that product in
+# a loop. The metric's values are finite (non-finite input is refused before), so the recovery never
+# applies. Measured on igea's curvature row (bench_metric --runs 3, 4 pairs side by side under load):
+# 3.1–4.0 s → 2.5–3.1 s, the same final energy to 1e-16 relative. (That row still runs faster in
+# wasm, 2.3 s: not explained.)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(mf_metric PRIVATE -fcx-limited-range)
+endif()
 mf_module(field DEPS mf_geometry mf_linalg)       # takes a Connection (core/field/connection.h) as input
 mf_module(connection DEPS mf_metric mf_field)     # builds the g-connection the field stage reads
 mf_module(quads DEPS mf_field)

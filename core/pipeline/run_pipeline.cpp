@@ -3,6 +3,7 @@
 #include <cmath>
 #include <exception>
 #include <string>
+#include <utility>
 
 #include "core/common/timer.h"
 #include "core/mesh/mesh_topology.h"
@@ -129,13 +130,24 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
       ParameterizeOptions po;
       po.target_quads = design.params.target_quads;
       po.quad_size = design.params.quad_size;
-      // Long edges against the grid cell (refine_for_parameterization.h): the mesh is refined, the
-      // metric copied to the children, the field constraints built again on the refined mesh (autos
-      // only: a design's own elements name input faces, so such a design keeps the input's frames,
-      // copied) and the field solved again there; the quads map back to the input's face ids.
+      // Long edges against the grid cell (refine_for_parameterization.h): when the input mesh's own
+      // result is not clean (a component remeshed, holes left open, or a patch over a tenth of the
+      // faces) or needed a finer density than asked, the mesh is refined, the metric copied to the
+      // children, the field constraints built again on the refined mesh (autos only: a design's own
+      // elements name input faces, so such a design keeps the input's frames, copied) and the field
+      // solved again there; that result is kept only when it is better (quadOutcomeClass, then fewer
+      // density retries), its face ids mapped back to the input's. A fallback, not the first try: a
+      // fan of 24 slivers, 400 quads asked, is clean unrefined at once and needed 3 retries and 458
+      // repaired quads refined; a fan of 160 is clean unrefined only after 2 retries (1,600 quads)
+      // and refined at once (400).
       const QuadSpacing spacing = quadSpacing(mesh, result.geometry, result.field, po, options.refine);
       if (spacing.stripSpacing > 0) po.quad_size = spacing.stripSpacing;
-      if (spacing.refineEdge > 0) {
+      result.quads = quadrangulate(mesh, result.geometry, result.field, po, progress);
+      using Rank = std::pair<int, int>;  // (quadOutcomeClass, density retries): lower is better
+      const Rank inputRank = result.quads.status.ok()
+                                 ? Rank{quadOutcomeClass(result.quads, mesh.n_faces()), result.quads.densityRetries}
+                                 : Rank{0, 0};
+      if (spacing.refineEdge > 0 && inputRank > Rank{0, 0}) {
         Timer tRefine;
         GeometryOptions rgo = geometryOptions;
         RefinedForParameterization refined =
@@ -167,13 +179,19 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           field = std::move(rfield.field);
         }
         timings["refinement"] = tRefine.seconds();
-        po.target_quads.reset();
-        po.quad_size = spacing.h;  // the input's density (the default counts input faces)
-        result.quads = quadrangulate(refined.mesh, refined.geometry, field, po, progress);
-        if (result.quads.status.ok())
-          mapQuadsToInput(result.quads, refined.parent, std::make_shared<Mesh>(std::move(refined.mesh)));
-      } else {
-        result.quads = quadrangulate(mesh, result.geometry, result.field, po, progress);
+        ParameterizeOptions rpo = po;
+        rpo.target_quads.reset();
+        rpo.quad_size = spacing.h;  // the input's density (the default counts input faces)
+        QuadrangulateResult rq = quadrangulate(refined.mesh, refined.geometry, field, rpo, progress);
+        if (rq.status.ok() && Rank{quadOutcomeClass(rq, refined.mesh.n_faces()), rq.densityRetries} < inputRank) {
+          rq.parameterizationSeconds += result.quads.parameterizationSeconds;  // both attempts' work
+          rq.extractionSeconds += result.quads.extractionSeconds;
+          mapQuadsToInput(rq, refined.parent, std::make_shared<Mesh>(std::move(refined.mesh)));
+          result.quads = std::move(rq);
+        } else {
+          result.quads.parameterizationSeconds += rq.parameterizationSeconds;
+          result.quads.extractionSeconds += rq.extractionSeconds;
+        }
       }
       result.quads.stripWidth = spacing.stripWidth;
       result.quads.stripSpacing = spacing.stripSpacing;

@@ -106,9 +106,11 @@ struct ParameterizeOptions {
                                       // single back-solves, 1.67 s (one pass of 16 unit vectors ≈ 4.3 ms a column, one
                                       // back-solve 8.2 ms, on a 160k-unknown grid)
 #endif
-  bool keep_previous_factor = true;   // a stiffening round that folds more is undone by restoring the kept factor, K, b
-                                      // and y (false: re-assembled and factorized again, as before; same map). Costs a
-                                      // copy of the factor during the stiffening before rounding (igea: 160 MB)
+  bool keep_previous_factor = false;  // true: a stiffening round that folds more is undone by restoring the kept factor,
+                                      // K, b and y instead of re-assembling and factorizing again (igea 20k: one
+                                      // factorization fewer; costs a copy of the factor, 160 MB there). Off: the map is
+                                      // not the same — with it hele_shaw's 4× density retry left a 224-face hole open
+                                      // (RunPipeline.NarrowFingersGiveTheGridWithLocalRepairs), not understood yet
   bool resolve_after_rounding = false;  // after the last rounding, factorize once more even when the stiffening that
                                       // follows (the map folds) starts with a factorization (true: as before; same map)
   int threads = 2;                    // factorization threads (CholeskyOptions::threads; wasm always 1); same result on any

@@ -38,23 +38,24 @@ constexpr double kCoarseRepairFraction = 0.1;
 // Lower is better: (0 clean | 1 clean but a repair patch over more than kCoarseRepairFraction of the
 // faces | 2 holes left open | 3 a component remeshed, then faces around open holes, then the largest
 // patch's faces).
-std::tuple<int, std::size_t, std::size_t> outcome(const QuadExtractionResult& ex, std::size_t faces) {
+std::tuple<int, std::size_t, std::size_t> outcome(const std::vector<QuadProblem>& repairs,
+                                                  const std::vector<QuadProblem>& problems, std::size_t faces) {
   bool remeshed = false;
   std::size_t largest = 0;
-  for (const QuadProblem& p : ex.repairs) {
+  for (const QuadProblem& p : repairs) {
     remeshed = remeshed || p.kind == "remeshed_component";
     largest = std::max(largest, p.count);
   }
   std::size_t open = 0;
-  for (const QuadProblem& p : ex.problems) open += p.count;
+  for (const QuadProblem& p : problems) open += p.count;
   const bool coarse = largest > kCoarseRepairFraction * static_cast<double>(faces);
-  return {remeshed ? 3 : !ex.problems.empty() ? 2 : coarse ? 1 : 0, open, largest};
+  return {remeshed ? 3 : !problems.empty() ? 2 : coarse ? 1 : 0, open, largest};
 }
+
+}  // namespace
 
 // The grid spacing parameterize() picks (its formula, on the input's frames): the default spacing the
 // thin-strip rule and the refinement are measured against.
-}  // namespace
-
 double defaultGridSpacing(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
                           const ParameterizeOptions& options) {
   const long nF = static_cast<long>(mesh.n_faces());
@@ -105,6 +106,7 @@ void mapQuadsToInput(QuadrangulateResult& r, const FaceData<int>& parent, std::s
       for (int f : p.faces)
         if (std::find(faces.begin(), faces.end(), up(f)) == faces.end()) faces.push_back(up(f));
       p.faces = std::move(faces);
+      p.message += " (counted on the mesh refined for the parameterization)";
     }
   for (int& f : r.map.flippedFaces) f = up(f);
   std::sort(r.map.flippedFaces.begin(), r.map.flippedFaces.end());
@@ -117,6 +119,10 @@ void mapQuadsToInput(QuadrangulateResult& r, const FaceData<int>& parent, std::s
   for (int p : parent) ++count[p];
   r.refinedFaces = 0;
   for (int c : count) r.refinedFaces += c > 1;
+}
+
+int quadOutcomeClass(const QuadrangulateResult& r, std::size_t faces) {
+  return std::get<0>(outcome(r.repairs, r.problems, faces));
 }
 
 QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, const FrameField& field,
@@ -154,7 +160,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     extractSeconds += ex.seconds;
     r.densityRetries = attempt;
     const double h = param.gridSpacing;
-    const auto o = outcome(ex, mesh.n_faces());
+    const auto o = outcome(ex.repairs, ex.problems, mesh.n_faces());
     if (!best || o < *best) {
       best = o;
       r.map = std::move(param.map);

@@ -82,6 +82,11 @@ QuadSpacing quadSpacing(const Mesh& mesh, const Geometry& geometry, const FrameF
 // faces, problem and repair lists, flipped faces) mapped to the input faces, deduplicated.
 void mapQuadsToInput(QuadrangulateResult& r, const FaceData<int>& parent, std::shared_ptr<const Mesh> refinedMesh);
 
+// How clean a result is, lower is better (the density retries' ranking): 0 clean, 1 clean but one
+// repair patch over a tenth of `faces` (the faces of the mesh it was computed on), 2 holes left
+// open, 3 a component remeshed (each triangle split into quads).
+int quadOutcomeClass(const QuadrangulateResult& r, std::size_t faces);
+
 // Wavefront OBJ texts: the quad mesh, and the mesh with per-corner UVs (vt per corner): the input mesh,
 // or QuadrangulateResult::refinedMesh when the input was refined (the map lives on it).
 std::string quadMeshToObj(const QuadMesh& quads);

@@ -63,6 +63,26 @@ TEST(RefineForParameterization, SliverFanGivesTheGrid) {
   EXPECT_EQ(r.quads.map.uv.size(), r.quads.refinedMesh->n_faces());  // --out-uv exports the refined mesh
 }
 
+// Refinement is a fallback: a fan of 24 slivers (15° at the centre) at the same density is clean on
+// the input mesh at once, and refined it needed 3 retries and 458 repaired quads (measured), so the
+// input's result stays.
+TEST(RefineForParameterization, ACleanResultOnTheInputIsKept) {
+  const Mesh mesh = sliverFanSquare(6);
+  Design d;
+  d.autos.boundary = true;
+  d.params.target_quads = 400;
+  PipelineOptions o;
+  o.quads = true;
+  const PipelineResult r = runPipeline(mesh, d, o);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const auto& q = r.report["quads"];
+  EXPECT_EQ(q["refined_faces"].get<int>(), 0) << q.dump();
+  EXPECT_EQ(q["density_retries"].get<int>(), 0) << q.dump();
+  EXPECT_TRUE(r.quads.problems.empty());
+  EXPECT_FALSE(r.quads.refinedMesh);
+  EXPECT_EQ(r.quads.map.uv.size(), mesh.n_faces());
+}
+
 // The command on plate_holes (extended suite): a CAD plate whose top and bottom are fans of
 // slivers (min angle 0.024°, edges up to 254 against a default cell of 23) and whose walls are 12.7
 // thick. Before: 20 grid quads extracted, the whole mesh remeshed triangle by triangle (3,756 quads).

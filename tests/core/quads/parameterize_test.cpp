@@ -244,7 +244,7 @@ TEST(Parameterize, StiffeningUpdatesTheSystemInPlace) {
 }
 
 TEST(Parameterize, ReusedFactorsGiveTheSameMapWithFewerSolves) {
-  // The work saved by default against 46e1b5e's path (trial_block = 1, keep_previous_factor off,
+  // The work the reuse options save against 46e1b5e's path (trial_block = 1, keep_previous_factor off,
   // resolve_after_rounding on): a stiffening round undone from the kept factor, K, b and y is the
   // system the re-assembly and refactorization gave (up to the re-assembly's sums); when the
   // rounded map folds, the stiffening's first solve replaces the final re-solve; block and single
@@ -259,6 +259,7 @@ TEST(Parameterize, ReusedFactorsGiveTheSameMapWithFewerSolves) {
     now.iso_relaxation_rounds = before.iso_relaxation_rounds = 0;
     now.rounding_relaxation_rounds = before.rounding_relaxation_rounds = 0;
     now.trial_block = 16;
+    now.keep_previous_factor = true;  // off by default (parameterize.h), tested here
     before.trial_block = 1;
     before.keep_previous_factor = false;
     before.resolve_after_rounding = true;
