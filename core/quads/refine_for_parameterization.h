@@ -1,6 +1,8 @@
 // refineForParameterization: the input mesh split finer for the integer-grid map, and the default
-// grid spacing of meshes with narrow strips between feature curves. runPipeline applies both before
-// quadrangulate (quadSpacing, quadrangulate.h, decides); quadrangulate itself never refines.
+// grid spacing of meshes with narrow strips between feature curves. runPipeline applies the spacing
+// always and the refinement as a fallback: after quadrangulate on the input mesh, when that result
+// is not clean or needed a finer density and some edge is long (quadSpacing, quadrangulate.h), and
+// keeps the refined result only when it is better; quadrangulate itself never refines.
 //
 // Why: the map is linear per triangle, and a triangle many grid cells long with tiny angles (a CAD
 // export's fan of slivers from a hole to a corner: plate_holes, min angle 0.024°, edges up to 254
