@@ -56,7 +56,9 @@ constexpr double kInexactTol = 1e-3;
 // single-length P saturates (metric too short along d by > 1.6×: P² is concave there) every late
 // step was such a step and the energy fell linearly by a factor 0.87 per iteration: fandisk, features
 // + sizing, 50 iterations not converged (8.0 s CPU) → 16, converged (3.7 s), final energy 0.00168050
-// → 0.00168044 (lower), S_δ 25.46 → 25.45 %.
+// → 0.00168044 (lower), S_δ 25.46 → 25.45 %. Only for designs with single lengths (the saturation
+// it answers): on Fig. 8's design (scales + feature curves, no lengths) it slowed the creep instead,
+// 41 iterations converged at 0.00148412 → 50 not converged at 0.00148432.
 constexpr int kProjectedExtrapolations = 3;
 // kFrozenProbeInterval: see the header.
 // Energy at which the residuals are at rounding level of the log-metric (|r| ~ 1e-14): stop.
@@ -1716,7 +1718,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         // (kProjectedExtrapolations, see there); the damping update below judges the full step.
         const double Efull = En;
         double stretch = 1;
-        if (accepted && projected && alpha == 1 && options.extrapolate_projected) {
+        if (accepted && projected && alpha == 1 && options.extrapolate_projected && !constraints.lengths.empty()) {
           for (int k = 0; k < kProjectedExtrapolations; ++k) {
             const double a2 = 2 * stretch;
             const double E2 = incrementalLineSearch ? pb.energyOnLine(line, a2) : pb.energy(x + a2 * dx);

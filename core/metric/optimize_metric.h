@@ -45,7 +45,7 @@
 //    preconditioned CG on the projected matrix, which converges): a truncated Newton–CG iterate
 //    there made curvature + features designs creep for 50 iterations. Levenberg–Marquardt damping μ
 //    (gain-ratio update, against the model the step came from) on top. An accepted full projected
-//    step is also tried at 2, 4, 8 times its length while E keeps falling (extrapolate_projected;
+//    step is also tried at 2, 4, 8 times its length while E keeps falling (extrapolate_projected, designs with single lengths;
 //    the projected model is stiffer than E where terms had negative curvature clipped).
 //    Newton's system is solved in one of two ways (MetricNewtonSolver):
 //     - Full: the above on the whole 3#F matrix, a sparse factorization whenever a fresh one is needed.
@@ -133,7 +133,7 @@ struct MetricOptions {
   double cg_tolerance = 1e-7;     // CG stops at ‖∇E‖ ≤ cg_tolerance · ‖∇E(start)‖ (10× below gradient_tol)
   int cg_max_iterations = 3000;   // per block; then the direct factorization is used
   MetricNewtonSolver newton_solver = MetricNewtonSolver::Auto;  // Newton's linear systems (nonlinear designs)
-  bool extrapolate_projected = true;  // try accepted full projected steps doubled (optimize_metric.cpp)
+  bool extrapolate_projected = true;  // try accepted full projected steps doubled, designs with single lengths (optimize_metric.cpp)
 };
 
 struct MetricResult {
