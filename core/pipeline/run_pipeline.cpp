@@ -232,6 +232,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           {"dropped_iso_lines", result.quads.droppedIsoLines},
           {"work_capped", result.quads.workCapped},
           {"refined_faces", result.quads.refinedFaces},
+          {"map_faces", result.quads.refinedMesh ? result.quads.refinedMesh->n_faces() : mesh.n_faces()},
           {"strip_width", result.quads.stripWidth},
           {"strip_spacing", result.quads.stripSpacing},
       };

@@ -55,3 +55,15 @@ test('holes or problems are "holes", with the problems quoted', () => {
   assert.match(s.detail, /a hole of 938 edges stays open\./);
   assert.ok(s.suggestQuads > 0);
 });
+
+test('on a mesh refined for the parameterization the repair share is of the refined faces', () => {
+  // plate_holes (1,252 input faces): refined to 9,724 faces, two patches counted there (1,507 and 1,508).
+  const repairs = [{ kind: 'repaired_region', count: 1507 }, { kind: 'repaired_region', count: 1508 }];
+  const q = { ...base, count: 989, repairs, repaired_regions: 2, repaired_quads: 104, refined_faces: 388, map_faces: 9724 };
+  const s = quadStatus(q, 1252, null);
+  assert.equal(s.level, 'coarse');  // 3,015 of 9,724 faces: over a tenth
+  assert.match(s.title, /3015 of 9724 faces/);
+  const small = quadStatus({ ...q, repairs: [{ kind: 'repaired_region', count: 500 }] }, 1252, null);
+  assert.equal(small.level, 'repaired');  // 500 of 9,724: small; against the 1,252 input faces it read as coarse
+  assert.equal(quadStatus({ ...q, repairs: [{ kind: 'repaired_region', count: 500 }], map_faces: undefined }, 1252, null).level, 'coarse');
+});

@@ -24,6 +24,9 @@ export function quadStatus(q, faceCount, targetQuads) {
   const retries = Number.isInteger(q.density_retries) ? q.density_retries : 0;
   const tried = Math.round(target * kQuadRetryFactor ** retries);
   const suggest = roundNice(target * kQuadRetryFactor ** (retries + 1));
+  // Repair and remesh counts are faces of the mesh the map was computed on: the input, or its
+  // refinement for the parameterization (quads.map_faces, when the input had long slivers).
+  const countedFaces = Number.isInteger(q.map_faces) && q.map_faces > 0 ? q.map_faces : faceCount;
   const flags = `${q.pure_quad ? 'pure' : 'not pure'}, ${q.manifold ? 'manifold' : 'not manifold'}${q.closed ? ', closed' : ''}`;
   if (problems.length || !q.pure_quad || !q.manifold) {
     return { level: 'holes', title: 'not clean — holes or problems remain (charcoal)', suggestQuads: suggest,
@@ -31,16 +34,16 @@ export function quadStatus(q, faceCount, targetQuads) {
   }
   if (remeshed.length) {
     const faces = remeshed.reduce((t, r) => t + (r.count || 0), 0);
-    const all = faces >= faceCount;
-    return { level: 'fallback', title: `fallback — ${all ? 'the whole mesh' : `${faces} of ${faceCount} faces`} remeshed, not field-aligned`, suggestQuads: suggest,
+    const all = faces >= countedFaces;
+    return { level: 'fallback', title: `fallback — ${all ? 'the whole mesh' : `${faces} of ${countedFaces} faces`} remeshed, not field-aligned`, suggestQuads: suggest,
       detail: `The map had no valid grid quad left${all ? '' : ' there'}, so each triangle was split into 3 quads (${q.count} quads, ${flags}); ` +
         `it does not follow the field. The solver tried up to ${tried} quads${retries ? ` (${retries} finer grid${retries > 1 ? 's' : ''})` : ''}: ` +
         'try a finer density, or fewer or gentler constraints near the feature curves.' };
   }
   const patchFaces = repairs.reduce((t, r) => t + (r.kind === 'repaired_region' ? (r.count || 0) : 0), 0);
-  if (repairs.length && patchFaces > kSmallRepairShare * faceCount) {
+  if (repairs.length && patchFaces > kSmallRepairShare * countedFaces) {
     const far = Number.isFinite(q.hausdorff_rel) ? ` The quads are up to ${(100 * q.hausdorff_rel).toFixed(1)} % of the diagonal away from the input.` : '';
-    return { level: 'coarse', title: `field-aligned in part — repair patches replace ${patchFaces} of ${faceCount} faces (lime)`, suggestQuads: suggest,
+    return { level: 'coarse', title: `field-aligned in part — repair patches replace ${patchFaces} of ${countedFaces} faces (lime)`, suggestQuads: suggest,
       detail: `${q.count} quads, ${flags}; the ${q.repaired_quads} quads of the patches are coarser than the grid there.${far} ` +
         `The solver tried up to ${tried} quads: a finer density usually shrinks the patches.` };
   }
