@@ -4,7 +4,7 @@
 // mesh (metric + field, as the CLI does with the same --auto design); each variant then runs
 // quadrangulate() on it. One JSON line per mesh and variant:
 //   {"bench":"native","what":"quads_param","mesh":…,"variant":…,"param_s":…,"param_cpu_s":…,
-//    "work":{solves, analyses, back_solves, block_solves, kept_factor_reverts, stiffening_solves, restarts, fold_checks, eliminate_s,
+//    "work":{solves, analyses, back_solves, block_solves, stiffening_solves, restarts, fold_checks, eliminate_s,
 //            analyze_s, factorize_s, trial_s, fold_check_s, assemble_s},
 //    "quads":{count, pure_quad, manifold, closed, repaired_regions, repaired_quads, flipped_faces,
 //             min_scaled_jacobian, angle_deviation_deg, irregular_vertices, density_retries, singularities, …}}
@@ -54,10 +54,9 @@ bool variantOptions(const std::string& name, mf::ParameterizeOptions& o) {
     o.max_factorizations = 1 << 30;
     return true;
   }
-  if (name == "prev") {  // 46e1b5e's defaults: one back-solve per trial rounding, a stiffening round undone by
-                         // a factorization, one more factorization after the last rounding
+  if (name == "prev") {  // 46e1b5e's defaults: one back-solve per trial rounding, one more factorization after
+                         // the last rounding
     o.trial_block = 1;
-    o.keep_previous_factor = false;
     o.resolve_after_rounding = true;
     return true;
   }
@@ -91,7 +90,6 @@ bool variantOptions(const std::string& name, mf::ParameterizeOptions& o) {
       else if (key == "round_relax") o.rounding_relaxation_rounds = static_cast<int>(v);
       else if (key == "stiffen") o.stiffening_rounds = static_cast<int>(v);
       else if (key == "trial_block") o.trial_block = static_cast<int>(v);
-      else if (key == "keep_factor") o.keep_previous_factor = v != 0;
       else if (key == "resolve") o.resolve_after_rounding = v != 0;
       else return false;
     }
@@ -190,7 +188,7 @@ int main(int argc, char** argv) {
       nlohmann::json work = {
           {"solves", p.solves},           {"analyses", p.analyses},
           {"back_solves", p.backSolves},  {"block_solves", p.blockSolves},
-          {"kept_factor_reverts", p.keptFactorReverts}, {"stiffening_solves", p.stiffeningSolves},
+          {"stiffening_solves", p.stiffeningSolves},
           {"restarts", p.restarts},       {"fold_checks", p.foldChecks},
           {"batches", p.batches},         {"rejected_batches", p.rejectedBatches},
           {"batched_roundings", p.batchedRoundings}, {"batch_taken_back", p.batchTakenBack},

@@ -26,6 +26,16 @@ nlohmann::json meshJson(const Mesh& mesh) {
           {"euler_characteristic", topo.euler_characteristic}};
 }
 
+// The connection the field is smooth in: the Levi-Civita connection of g when the metric stage ran,
+// else the Euclidean one (g = ḡ). For the input mesh and for its refinement for the parameterization.
+ConnectionResult fieldConnection(const Mesh& mesh, const Geometry& geometry, const Metric& metric, bool metricUsed) {
+  if (metricUsed) return metricConnection(mesh, geometry, metric);
+  ConnectionResult r;
+  r.status = Status::success();
+  r.connection = euclideanConnection(geometry);
+  return r;
+}
+
 }  // namespace
 
 PipelineResult runPipeline(const Mesh& mesh, const Design& design, const PipelineOptions& options,
@@ -89,13 +99,9 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
     if (reportProgress(progress, "connection", 0, metricUsed ? "Levi-Civita connection of g" : "Euclidean connection"))
       return finish(Status::cancelled());
     Timer tConnection;
-    if (metricUsed) {
-      ConnectionResult connection = metricConnection(mesh, result.geometry, result.metric);
-      if (!connection.status.ok()) return finish(connection.status);
-      result.connection = std::move(connection.connection);
-    } else {
-      result.connection = euclideanConnection(result.geometry);
-    }
+    ConnectionResult connection = fieldConnection(mesh, result.geometry, result.metric, metricUsed);
+    if (!connection.status.ok()) return finish(connection.status);
+    result.connection = std::move(connection.connection);
     timings["connection"] = tConnection.seconds();
 
     // ------------------------------------------------------------ field
@@ -164,17 +170,11 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
             const Mat2 Q = childBasis(result.geometry, refined.parent[t], refined.geometry, t);
             m.logG[t] = Q.transpose() * result.metric.logG[refined.parent[t]] * Q;
           }
-          Connection rc;
-          if (metricUsed) {
-            ConnectionResult c = metricConnection(refined.mesh, refined.geometry, m);
-            if (!c.status.ok()) return finish(c.status);
-            rc = std::move(c.connection);
-          } else {
-            rc = euclideanConnection(refined.geometry);
-          }
+          ConnectionResult rc = fieldConnection(refined.mesh, refined.geometry, m, metricUsed);
+          if (!rc.status.ok()) return finish(rc.status);
           FieldConstraintsResult rcon = designFieldConstraints(refined.mesh, refined.geometry, design);
           if (!rcon.status.ok()) return finish(rcon.status);
-          FieldResult rfield = solveField(refined.mesh, refined.geometry, rc, rcon.constraints, fieldOptions, progress);
+          FieldResult rfield = solveField(refined.mesh, refined.geometry, rc.connection, rcon.constraints, fieldOptions, progress);
           if (!rfield.status.ok()) return finish(rfield.status);
           field = std::move(rfield.field);
         }

@@ -728,15 +728,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   // Stiffening (Bommes et al. 2009, Sec. 5): raise the weight of folded faces and their neighbours
   // and re-solve, until no face is folded or `rounds` re-solves are spent. The constraints (and the
   // integers already rounded) stay; only the distortion moves to where it does no harm.
-  // A round that folds more is undone (keep_previous_factor): K, b, y and — when later roundings
-  // will back-solve with it (factorNeeded) — the factor are restored from copies kept before the
-  // round, instead of assembling the old weights back and factorizing again (the same system, so
-  // the same map up to the rounding of the re-assembly; igea: one factorization of 12 saved).
-  SupernodalCholesky<double> keptChol(cholOptions);
-  SpMat keptK;
-  Eigen::VectorXd keptB, keptY;
-  std::vector<double> keptAssembled;
-  auto stiffen = [&](int rounds, bool factorNeeded) -> int {
+  auto stiffen = [&](int rounds) -> int {
     std::vector<int> folded = foldedFaces(P * y);
     for (int round = 0; round < rounds && !folded.empty(); ++round) {
       std::vector<char> bump(nF, 0);
@@ -745,16 +737,6 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
         for (auto ff : mesh.ff_range(Mesh::FaceHandle(t))) bump[ff.idx()] = 1;
       }
       std::vector<double> previous = stiffness;
-      // The kept y must be a fresh solve's (no pending low-rank roundings on top of it), and so the
-      // kept factor the one it solves.
-      const bool keep = options.keep_previous_factor && pendingVar.empty();
-      if (keep) {
-        if (factorNeeded) keptChol = chol;  // reuses the copy's storage after the first round
-        keptK = K;
-        keptB = b;
-        keptY = y;
-        keptAssembled = assembledStiffness;
-      }
       for (int t = 0; t < nF; ++t)
         if (bump[t]) stiffness[t] = std::min(stiffness[t] * kStiffenFactor, kMaxStiffness);
       assemble();
@@ -763,18 +745,6 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       std::vector<int> now = foldedFaces(P * y);
       if (now.size() > folded.size()) {  // stiffening made it worse: back to the previous weights
         stiffness = std::move(previous);
-        if (keep) {
-          if (factorNeeded) {
-            std::swap(chol, keptChol);
-            ++factorGeneration;
-          }
-          K.swap(keptK);
-          b.swap(keptB);
-          y.swap(keptY);
-          assembledStiffness.swap(keptAssembled);
-          ++result.keptFactorReverts;
-          break;
-        }
         assemble();
         if (!solveFull()) return -1;
         ++result.stiffeningSolves;
@@ -782,9 +752,6 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       }
       folded = std::move(now);
     }
-    keptChol = SupernodalCholesky<double>(cholOptions);  // the copies' memory back
-    keptK = SpMat();
-    keptB = keptY = Eigen::VectorXd();
     return static_cast<int>(folded.size());
   };
 
@@ -854,7 +821,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     ++again.restarts;
     return again;
   }
-  int folds = stiffen(options.stiffening_rounds, true);
+  int folds = stiffen(options.stiffening_rounds);
   if (folds < 0) return failed("stiffening");
 
   // Rounding (MIQ's greedy order: singular vertices first, then the unknown closest to an
@@ -1132,7 +1099,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   const bool stiffenAfterRounding = foldsAfterRounding && options.stiffening_rounds > 0;
   if ((options.resolve_after_rounding || !stiffenAfterRounding) && !solveFull()) return failed("after rounding");
   if (stiffenAfterRounding)
-    if (stiffen(options.stiffening_rounds, false) < 0) return failed("stiffening after rounding");
+    if (stiffen(options.stiffening_rounds) < 0) return failed("stiffening after rounding");
   result.foldingRoundings = foldingRoundings;
   result.solves = solves;
   result.backSolves = backSolves;
@@ -1196,7 +1163,6 @@ void addParameterizeWork(ParameterizeResult& into, const ParameterizeResult& fro
   into.solves += from.solves;
   into.backSolves += from.backSolves;
   into.blockSolves += from.blockSolves;
-  into.keptFactorReverts += from.keptFactorReverts;
   into.batches += from.batches;
   into.rejectedBatches += from.rejectedBatches;
   into.batchTakenBack += from.batchTakenBack;

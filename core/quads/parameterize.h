@@ -36,11 +36,11 @@
 // back (one more factorization) and rounded one at a time, fold-aware, later. Folded (or collapsed,
 // uv area below 1e-3 of the target) faces are stiffened and the rounded system re-solved (Bommes et
 // al. 2009, Sec. 5); K and b are linear in the stiffness, so a stiffening adds the changed faces'
-// parts into K's fixed pattern rather than forming PᵀHP again. A stiffening round that folds more is
-// undone from copies of K, b, y and the factor kept before it (keep_previous_factor), and a rounded
-// map that folds is not solved afresh twice — once after the last rounding, once by the first
-// stiffening round (resolve_after_rounding) — on igea at 20k quads 12 factorizations → 10, the map
-// the same up to the solves' rounding. Whatever folds remain is reported in SeamlessMap::flippedFaces.
+// parts into K's fixed pattern rather than forming PᵀHP again. A rounded map that folds is not
+// solved afresh twice — once after the last rounding, once by the first stiffening round
+// (resolve_after_rounding). (Undoing a stiffening round that folds more from a kept copy of the
+// factor, instead of refactorizing, saved one more factorization on igea but changed hele_shaw's
+// 4× density retry into a 224-face open hole; removed.) Whatever folds remain is reported in SeamlessMap::flippedFaces.
 //
 // Work cap (max_factorizations): on a scan with ~1,000 singularities (dragon) the cut graph is a
 // tree whose seam translations are sums over whole subtrees of cones (Kirchhoff at its junctions),
@@ -106,11 +106,6 @@ struct ParameterizeOptions {
                                       // single back-solves, 1.67 s (one pass of 16 unit vectors ≈ 4.3 ms a column, one
                                       // back-solve 8.2 ms, on a 160k-unknown grid)
 #endif
-  bool keep_previous_factor = false;  // true: a stiffening round that folds more is undone by restoring the kept factor,
-                                      // K, b and y instead of re-assembling and factorizing again (igea 20k: one
-                                      // factorization fewer; costs a copy of the factor, 160 MB there). Off: the map is
-                                      // not the same — with it hele_shaw's 4× density retry left a 224-face hole open
-                                      // (RunPipeline.NarrowFingersGiveTheGridWithLocalRepairs), not understood yet
   bool resolve_after_rounding = false;  // after the last rounding, factorize once more even when the stiffening that
                                       // follows (the map folds) starts with a factorization (true: as before; same map)
   int threads = 2;                    // factorization threads (CholeskyOptions::threads; wasm always 1); same result on any
@@ -129,7 +124,6 @@ struct ParameterizeResult {
   int solves = 0;               // numeric factorizations of the reduced system (the expensive solves)
   int backSolves = 0;           // trial responses K⁻¹e_i used (one per single rounding)
   int blockSolves = 0;          // passes over the factor that solved them (trial_block at a time; = backSolves with 1)
-  int keptFactorReverts = 0;    // stiffening rounds undone from the kept factor (keep_previous_factor) instead of a solve
   int batches = 0;              // batch roundings tried (each one factorization)
   int rejectedBatches = 0;      // of them, partly undone (members whose neighbourhood folded more: one more factorization)
   int batchTakenBack = 0;       // integers taken back out of batches (then rounded one at a time)

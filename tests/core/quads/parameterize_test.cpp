@@ -243,15 +243,13 @@ TEST(Parameterize, StiffeningUpdatesTheSystemInPlace) {
   EXPECT_GT(stiffened, 0);  // else the test compared nothing but one assembly
 }
 
-TEST(Parameterize, ReusedFactorsGiveTheSameMapWithFewerSolves) {
-  // The work the reuse options save against 46e1b5e's path (trial_block = 1, keep_previous_factor off,
-  // resolve_after_rounding on): a stiffening round undone from the kept factor, K, b and y is the
-  // system the re-assembly and refactorization gave (up to the re-assembly's sums); when the
-  // rounded map folds, the stiffening's first solve replaces the final re-solve; block and single
-  // back-solves solve the same systems. So: the same decisions and the same map within kExact,
-  // with exactly one factorization fewer per undone round and at most one fewer at the end.
+TEST(Parameterize, BlockedTrialSolvesAndNoDoubleResolveGiveTheSameMap) {
+  // The work the reuse options save against 46e1b5e's path (trial_block = 1, resolve_after_rounding
+  // on): when the rounded map folds, the stiffening's first solve replaces the final re-solve; block
+  // and single back-solves solve the same systems. So: the same decisions and the same map within
+  // kExact, with at most one factorization fewer, at the end.
   // Relaxation restarts are off (their runs would add their own solves).
-  int reverts = 0, blockSaved = 0, compared = 0;
+  int blockSaved = 0, compared = 0;
   for (const Case& c : cases()) {
     SCOPED_TRACE(c.name);
     ParameterizeOptions now, before;
@@ -259,9 +257,7 @@ TEST(Parameterize, ReusedFactorsGiveTheSameMapWithFewerSolves) {
     now.iso_relaxation_rounds = before.iso_relaxation_rounds = 0;
     now.rounding_relaxation_rounds = before.rounding_relaxation_rounds = 0;
     now.trial_block = 16;
-    now.keep_previous_factor = true;  // off by default (parameterize.h), tested here
     before.trial_block = 1;
-    before.keep_previous_factor = false;
     before.resolve_after_rounding = true;
     auto a = parameterize(c.mesh, c.geometry, c.cut, now);
     auto b = parameterize(c.mesh, c.geometry, c.cut, before);
@@ -270,24 +266,21 @@ TEST(Parameterize, ReusedFactorsGiveTheSameMapWithFewerSolves) {
     EXPECT_EQ(a.backSolves, b.backSolves);
     EXPECT_EQ(b.blockSolves, b.backSolves);  // one back-solve per single rounding
     EXPECT_LE(a.blockSolves, a.backSolves);
-    EXPECT_EQ(b.keptFactorReverts, 0);
     // The final re-solve is saved when the rounded map folds (the stiffening re-solves first).
-    const int savedFinal = b.solves - a.keptFactorReverts - a.solves;
+    const int savedFinal = b.solves - a.solves;
     EXPECT_TRUE(savedFinal == 0 || savedFinal == 1) << savedFinal;
     if (savedFinal == 1) EXPECT_GT(a.stiffeningSolves, 0);
-    EXPECT_EQ(a.stiffeningSolves, b.stiffeningSolves - a.keptFactorReverts);
+    EXPECT_EQ(a.stiffeningSolves, b.stiffeningSolves);
     EXPECT_EQ(a.map.flippedFaces.size(), b.map.flippedFaces.size());
     ASSERT_EQ(a.map.uv.size(), b.map.uv.size());
     double maxDiff = 0;
     for (std::size_t t = 0; t < a.map.uv.size(); ++t)
       for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - b.map.uv[t][k]).norm());
     EXPECT_LT(maxDiff, kExact);
-    reverts += a.keptFactorReverts;
     blockSaved += a.backSolves - a.blockSolves;
     ++compared;
   }
-  std::printf("  reused factors: %d cases, %d stiffening rounds undone from the kept factor, %d back-solve passes saved\n",
-              compared, reverts, blockSaved);
+  std::printf("  blocked trial solves: %d cases, %d back-solve passes saved\n", compared, blockSaved);
   EXPECT_GT(blockSaved, 0);  // the blocks served several roundings
   EXPECT_GE(compared, 1);
 }
