@@ -405,8 +405,11 @@ class Session {
     out.set("timings", timings);
   }
 
-  // The quad mesh and the per-corner uv, reordered from faceCorners order to fv_range order.
-  static void appendQuadArrays(val& out, const Mesh& m, const QuadrangulateResult& q) {
+  // The quad mesh and the per-corner uv, reordered from faceCorners order to fv_range order. The
+  // map lives on the input mesh, or on its refinement for the parameterization (long slivers split:
+  // QuadrangulateResult::refinedMesh); then that mesh comes along as uvMesh {positions, indices,
+  // parentFace: per refined face its input face}, and uv is per corner of its faces.
+  static void appendQuadArrays(val& out, const Mesh& input, const QuadrangulateResult& q) {
     std::vector<float> positions;
     positions.reserve(3 * q.quads.positions.size());
     for (const Vec3& p : q.quads.positions)
@@ -415,6 +418,8 @@ class Session {
     quads.reserve(4 * q.quads.quads.size());
     for (const auto& quad : q.quads.quads)
       for (int v : quad) quads.push_back(static_cast<std::uint32_t>(v));
+    const bool refined = q.refinedMesh && q.refinedMesh.get() != &input;
+    const Mesh& m = refined ? *q.refinedMesh : input;
     std::vector<float> uv(6 * m.n_faces(), 0.0f);
     if (q.map.uv.size() == m.n_faces()) {
       for (auto f : m.faces()) {
@@ -429,6 +434,22 @@ class Session {
           ++k;
         }
       }
+    }
+    if (refined && q.parentFace.size() == m.n_faces()) {
+      std::vector<float> meshPositions;
+      meshPositions.reserve(3 * m.n_vertices());
+      for (auto v : m.vertices())
+        for (int k = 0; k < 3; ++k) meshPositions.push_back(static_cast<float>(m.point(v)[k]));
+      std::vector<std::uint32_t> indices;
+      indices.reserve(3 * m.n_faces());
+      for (auto f : m.faces())
+        for (auto v : m.fv_range(f)) indices.push_back(static_cast<std::uint32_t>(v.idx()));
+      std::vector<std::uint32_t> parent(q.parentFace.begin(), q.parentFace.end());
+      val uvMesh = val::object();
+      uvMesh.set("positions", copyToJs(meshPositions));
+      uvMesh.set("indices", copyToJs(indices));
+      uvMesh.set("parentFace", copyToJs(parent));
+      out.set("uvMesh", uvMesh);
     }
     out.set("quadPositions", copyToJs(positions));
     out.set("quadIndices", copyToJs(quads));

@@ -30,7 +30,7 @@ namespace {
 // (Hausdorff 0.0068 against 0.0164); bob_small had one patch over 237 of its 500 faces (Hausdorff
 // 0.13 of the diagonal) at the default 100 quads and at 2× none over 50 (Hausdorff 0.039, min
 // scaled Jacobian 0.10 → 0.36); cat_head's largest patch 44 of 248 faces → 23 (Hausdorff 0.128 →
-// 0.026). 10 % is the share web/src/quad_status.js calls 'coarse' (there: of all patches together).
+// 0.026). web/src/quad_status.js calls a result 'coarse' by the same rule (the largest patch).
 constexpr int kMaxDensityRetries = 3;
 constexpr double kRetryQuadFactor = 2.0;
 constexpr double kCoarseRepairFraction = 0.1;

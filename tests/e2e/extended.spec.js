@@ -221,7 +221,7 @@ if (have('fandisk.off')) {
 }
 
 // The quad status's "Solve with Quads ≈ N" button, on a mesh whose coarse grid cannot be the field's:
-// hele_shaw's fingers are narrower than a cell at 150 quads, so the solver's grids (150, then ×1.5 per
+// hele_shaw's fingers are narrower than a cell at 150 quads, so the solver's grids (150, then ×2 per
 // retry) fold and it falls back to the remesh. The button must set the density it names, solve again
 // with quads, and give a finer grid (a smaller spacing h: h ∝ 1/√N for the same metric).
 if (have('hele_shaw.obj')) {
@@ -257,6 +257,49 @@ if (have('hele_shaw.obj')) {
     expect(second.pure_quad).toBe(true);
     report('hele_shaw fallback', `150 → ${first.count} quads (${first.density_retries} retries); button ≈ ${suggest} → ${second.count} quads, ` +
       `status ${await page.locator('#quad-status').getAttribute('data-level')}`);
+    expect(errors).toEqual([]);
+  });
+}
+
+// A result whose map lives on a refinement of the input (plate_holes: its top and bottom are fans of
+// slivers the map cannot bend in, so the solver splits them for the parameterization). The
+// checkerboard is drawn on the refined mesh, the UV export writes that mesh (as the CLI's --out-uv),
+// and a click on the checker view still picks an input face.
+if (have('plate_holes.obj')) {
+  test('a map on the refined mesh: checkerboard, UV export and picking', async ({ page }) => {
+    test.setTimeout(240_000);
+    const errors = collectErrors(page);
+    await openApp(page, '?mesh=cube');
+    const { state: s0 } = await loadShared(page, 'plate_holes.obj');
+    const F = s0.mesh.faces;
+    await page.getByLabel('Curvature (principal directions)').check();
+    await page.getByLabel('Feature curves').check();
+    await page.getByLabel('Quads (parameterize + extract)').check();
+    await page.getByRole('button', { name: 'Solve', exact: true }).click();
+    await page.waitForFunction(() => { const x = window.__metricframe.state; return x.busy === null && (x.result || x.error); },
+      null, { timeout: 200_000, polling: 500 });
+    const s = await state(page);
+    expect(s.error, 'the solve succeeds').toBeNull();
+    const q = s.result.report.quads;
+    expect(q.refined_faces, 'the input was refined for the parameterization').toBeGreaterThan(0);
+    expect(s.result.uv_on_refined_mesh).toBe(true);
+    expect(s.result.uv_faces, 'uv per corner of the refined faces').toBe(q.map_faces);
+    expect(q.map_faces).toBeGreaterThan(F);
+    // The uv is the map's, not zeros: integer iso-lines cross the surface, so the corners span many cells.
+    expect(s.result.uv_span, 'the uv spans several grid cells').toBeGreaterThan(4);
+    await page.selectOption('#surface-mode', 'checker');
+    expect((await state(page)).surfaceMode).toBe('checker');
+    await page.screenshot({ path: 'tests/e2e/screenshots/plate_holes-checker.png' });
+    // Picking on the refined surface names an input face.
+    // (At face 0's centroid on screen: a face of the input is there, face 0 or one in front of it.)
+    const face = await page.evaluate(() => { const p = window.__metricframe.faceScreenPosition(0); return window.__metricframe.faceAt(p.x, p.y); });
+    expect(face, 'the model is under face 0\'s centroid').not.toBeNull();
+    expect(Number.isInteger(face) && face >= 0 && face < F, `face ${face} is an input face`).toBe(true);
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click('#export-uv')]);
+    const text = fs.readFileSync(await download.path(), 'utf8');
+    expect(text.split('\n').filter((l) => l.startsWith('f ')).length).toBe(q.map_faces);
+    expect(text.split('\n').filter((l) => l.startsWith('vt ')).length).toBe(3 * q.map_faces);
+    report('plate_holes refined map', `${F} → ${q.map_faces} faces for the map, ${q.count} quads, status ${await page.locator('#quad-status').getAttribute('data-level')}`);
     expect(errors).toEqual([]);
   });
 }

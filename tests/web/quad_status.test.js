@@ -24,13 +24,25 @@ test('patches over a large part of the surface are "coarse", with a finer densit
   const repairs = [{ kind: 'repaired_region', count: 12332 }, { kind: 'repaired_region', count: 96 }];
   const s = quadStatus({ ...base, count: 1746, repairs, repaired_regions: 2, repaired_quads: 114, hausdorff_rel: 0.307 }, 24984, null);
   assert.equal(s.level, 'coarse');
-  assert.match(s.title, /12428 of 24984 faces/);
+  assert.match(s.title, /2 repair patches replace 12428 of 24984 faces, the largest 12332/);
   assert.match(s.detail, /30\.7 % of the diagonal/);
   assert.equal(s.suggestQuads, 10000);  // 4,997 × 2, two digits
   // At a tenth of the faces or less the patches are small: "repaired", nothing suggested.
   const small = quadStatus({ ...base, repairs: [{ kind: 'repaired_region', count: 100 }], repaired_regions: 1, repaired_quads: 9 }, 1000, null);
   assert.equal(small.level, 'repaired');
   assert.equal(small.suggestQuads, null);
+});
+
+test('"coarse" is the solver\'s rule: one patch over a tenth of the faces, not many small ones together', () => {
+  // hele_shaw at the default density (5,355 faces): 35 patches, together 646 quads over 1,200 faces
+  // (22 %), the largest 133 faces (2.5 %): each about a cell across, so "repaired".
+  const many = Array.from({ length: 35 }, (_, i) => ({ kind: 'repaired_region', count: i === 0 ? 133 : 31 }));
+  const s = quadStatus({ ...base, count: 4368, repairs: many, repaired_regions: 35, repaired_quads: 646 }, 5355, null);
+  assert.equal(s.level, 'repaired');
+  assert.equal(s.suggestQuads, null);
+  // One patch just over a tenth: "coarse"; just under: "repaired".
+  assert.equal(quadStatus({ ...base, repairs: [{ kind: 'repaired_region', count: 536 }] }, 5355, null).level, 'coarse');
+  assert.equal(quadStatus({ ...base, repairs: [{ kind: 'repaired_region', count: 535 }] }, 5355, null).level, 'repaired');
 });
 
 test('a remeshed component is the fallback; the suggestion is one 2× step past the retries', () => {
@@ -62,7 +74,7 @@ test('on a mesh refined for the parameterization the repair share is of the refi
   const q = { ...base, count: 989, repairs, repaired_regions: 2, repaired_quads: 104, refined_faces: 388, map_faces: 9724 };
   const s = quadStatus(q, 1252, null);
   assert.equal(s.level, 'coarse');  // 3,015 of 9,724 faces: over a tenth
-  assert.match(s.title, /3015 of 9724 faces/);
+  assert.match(s.title, /3015 of 9724 faces, the largest 1508/);
   const small = quadStatus({ ...q, repairs: [{ kind: 'repaired_region', count: 500 }] }, 1252, null);
   assert.equal(small.level, 'repaired');  // 500 of 9,724: small; against the 1,252 input faces it read as coarse
   assert.equal(quadStatus({ ...q, repairs: [{ kind: 'repaired_region', count: 500 }], map_faces: undefined }, 1252, null).level, 'coarse');

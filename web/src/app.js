@@ -363,6 +363,7 @@ export class App {
         },
         quads: answer.quadIndices && quads ? { positions: answer.quadPositions, indices: answer.quadIndices } : null,
         uv: answer.uv || null,
+        uvMesh: answer.uvMesh || null,   // the refined mesh uv is on, when the solver refined the input
       };
       lap('read');
       await nextTask();
@@ -371,7 +372,7 @@ export class App {
       lap('field');
       await nextTask();
       t = performance.now();
-      this.viewer.setSolveLayers({ metricAxes: answer.metricAxes, quadPositions: answer.quadPositions, quadIndices: answer.quadIndices, uv: answer.uv,
+      this.viewer.setSolveLayers({ metricAxes: answer.metricAxes, quadPositions: answer.quadPositions, quadIndices: answer.quadIndices, uv: answer.uv, uvMesh: answer.uvMesh,
         quadIssues: quads ? quadIssueFaces(report.quads) : null });
       lap('layers');
       await nextTask();
@@ -439,7 +440,9 @@ export class App {
   exportUv() {
     const uv = this.result && this.result.uv;
     if (!uv) { this.showError('No parameterization yet: turn on “Quads” and solve.'); return; }
-    download(this.doc, uvObj(this.mesh.positions, this.mesh.indices, uv, this.mesh.name), `${baseName(this.mesh.name)}-uv.obj`);
+    // As the CLI's --out-uv: the mesh the map is on, the refined one when the solver refined the input.
+    const on = this.result.uvMesh || this.mesh;
+    download(this.doc, uvObj(on.positions, on.indices, uv, this.mesh.name), `${baseName(this.mesh.name)}-uv.obj`);
     this.exports++;
   }
 
@@ -953,7 +956,7 @@ export class App {
         report: JSON.parse(JSON.stringify(r.report || {})),
         energy_history: r.energyHistory.slice(), timings: { ...r.timings },
         has_metric: !!r.metricAxes, quad_count: r.quads ? r.quads.indices.length / 4 : null,
-        has_uv: !!r.uv, draw_ms: this.drawTimes ? { ...this.drawTimes } : null } : null,
+        has_uv: !!r.uv, uv_faces: r.uv ? r.uv.length / 6 : null, uv_span: r.uv ? uvSpan(r.uv) : null, uv_on_refined_mesh: !!r.uvMesh, draw_ms: this.drawTimes ? { ...this.drawTimes } : null } : null,
       frames: this.viewer.frames,
       frameLog: this.viewer.frameLog.slice(-60),
       standInFaces: this.viewer.standInFaces,
@@ -1077,3 +1080,12 @@ function fmt(x) { return typeof x === 'number' && !Number.isInteger(x) ? String(
 function nextTask() { return new Promise((resolve) => { const c = new MessageChannel(); c.port1.onmessage = () => resolve(); c.port2.postMessage(null); }); }
 function sentence(text) { return /[.!?]$/.test(text) ? text : `${text}.`; }
 function messageOf(e) { return (e && e.message) || String(e); }
+
+// The largest extent of a per-corner uv array over u and v: how many grid cells the map spans.
+function uvSpan(uv) {
+  let u0 = Infinity, u1 = -Infinity, v0 = Infinity, v1 = -Infinity;
+  for (let i = 0; i + 1 < uv.length; i += 2) {
+    u0 = Math.min(u0, uv[i]); u1 = Math.max(u1, uv[i]); v0 = Math.min(v0, uv[i + 1]); v1 = Math.max(v1, uv[i + 1]);
+  }
+  return uv.length ? Math.max(u1 - u0, v1 - v0) : 0;
+}

@@ -4,7 +4,7 @@ import * as THREE from 'three';
 import { kPalette, kIndexColors, kIndexColorsBeyond } from './palette.js';
 
 export const kMaxGlyphs = 20000;     // above this many faces, every k-th face gets a glyph (GPU and clutter)
-const kGlyphScale = 0.36;            // glyph arm length / local mean edge length: neighbours' arms do not touch
+const kGlyphScale = 0.36;            // glyph arm length / the face's size (mesh_info.js): neighbours' arms do not touch
 const kSphereScale = 0.5;            // singularity radius / mean edge length: visible, inside its face ring
 const kSphereMaxRel = 0.012;         // …but at most this fraction of the bbox diagonal (coarse meshes)
 
@@ -36,9 +36,9 @@ export function buildFieldGlyphs(info, vectors, N) {
   const scale = kGlyphScale * Math.sqrt(stride);
   let o = 0;
   for (let f = 0; f < F; f += stride) {
-    const h = info.edgeLength[f] * scale;
+    const h = info.faceSize[f] * scale;
     const nx = info.normals[3 * f], ny = info.normals[3 * f + 1], nz = info.normals[3 * f + 2];
-    const lift = 0.02 * info.edgeLength[f];
+    const lift = 0.02 * info.faceSize[f];
     const cx = info.centroids[3 * f] + lift * nx;
     const cy = info.centroids[3 * f + 1] + lift * ny;
     const cz = info.centroids[3 * f + 2] + lift * nz;

@@ -1,4 +1,5 @@
-// Per-face display data of a loaded mesh: centroids, unit normals, mean edge lengths, bounding box.
+// Per-face display data of a loaded mesh: centroids, unit normals, mean edge lengths, drawing sizes,
+// bounding box.
 // Used to place glyphs and arrows and to project drawn directions onto face planes; no solver logic.
 //   positions: Float32Array #V·3, indices: Uint32Array #F·3 (as returned by SolverClient.loadMesh)
 
@@ -8,6 +9,11 @@ export function computeMeshInfo(positions, indices) {
   const centroids = new Float32Array(faceCount * 3);
   const normals = new Float32Array(faceCount * 3);
   const edgeLength = new Float32Array(faceCount);   // mean of the face's three edge lengths
+  // The size a glyph drawn at the face's centroid may take: the edge of the equilateral triangle of
+  // the face's area, at most its mean edge. The same as the mean edge on a well-shaped face; on a
+  // sliver (plate_holes' fans: 254 long, 0.024° angles) the mean edge is its length, and glyphs that
+  // long stuck out of the model as spikes.
+  const faceSize = new Float32Array(faceCount);
   const min = [Infinity, Infinity, Infinity];
   const max = [-Infinity, -Infinity, -Infinity];
   for (let v = 0; v < vertexCount; v++) {
@@ -37,11 +43,12 @@ export function computeMeshInfo(positions, indices) {
     const l = (Math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z) + Math.sqrt(e2x * e2x + e2y * e2y + e2z * e2z)
       + Math.sqrt((cx - bx) ** 2 + (cy - by) ** 2 + (cz - bz) ** 2)) / 3;
     edgeLength[f] = l;
+    faceSize[f] = Math.min(l, Math.sqrt((2 * nl) / Math.sqrt(3)));   // area nl/2 = (√3/4)·a²
     edgeSum += l;
   }
   const diag = Math.hypot(max[0] - min[0], max[1] - min[1], max[2] - min[2]);
   return {
-    faceCount, vertexCount, centroids, normals, edgeLength,
+    faceCount, vertexCount, centroids, normals, edgeLength, faceSize,
     meanEdge: faceCount ? edgeSum / faceCount : 0,
     bbox: { min, max, diag },
   };

@@ -7,10 +7,13 @@
 const kAutoQuadsFacesPerQuad = 5;   // the solver's default density: #quads ≈ #faces / 5, at least 100
 const kAutoQuadsMin = 100;          //   (ParameterizeOptions default_faces_per_quad, default_min_quads)
 const kQuadRetryFactor = 2;         // the solver retries a failed or coarse grid with 2× the quads (quadrangulate.cpp)
-// Repair patches over more than this share of the input faces are not "small": a patch is filled from
-// its hole's loop, so over a large region its quads are far coarser than the grid (dragon at the
-// default density: one patch of 92 quads over 12,332 of 24,984 faces, the head flattened, Hausdorff
-// 31 % of the diagonal). Then the panel says so and offers a finer density.
+// A repair patch over more than this share of the faces is not "small": a patch is filled from its
+// hole's loop, so over a large region its quads are far coarser than the grid (dragon at the default
+// density: one patch of 92 quads over 12,332 of 24,984 faces, the head flattened, Hausdorff 31 % of
+// the diagonal). Then the panel says so and offers a finer density. The rule is the solver's own
+// (quadrangulate.cpp, kCoarseRepairFraction: the largest single patch, the one it retries on): many
+// small patches together (hele_shaw's 35 in its narrow necks, each under 1 % of the faces) stay
+// "repaired", since each is about a grid cell or two across.
 const kSmallRepairShare = 0.1;
 
 // The quad mesh's state for the result panel: {level 'ok' | 'repaired' | 'coarse' | 'fallback' | 'holes', title,
@@ -40,10 +43,14 @@ export function quadStatus(q, faceCount, targetQuads) {
         `it does not follow the field. The solver tried up to ${tried} quads${retries ? ` (${retries} finer grid${retries > 1 ? 's' : ''})` : ''}: ` +
         'try a finer density, or fewer or gentler constraints near the feature curves.' };
   }
-  const patchFaces = repairs.reduce((t, r) => t + (r.kind === 'repaired_region' ? (r.count || 0) : 0), 0);
-  if (repairs.length && patchFaces > kSmallRepairShare * countedFaces) {
+  const patchSizes = repairs.filter((r) => r.kind === 'repaired_region').map((r) => r.count || 0);
+  const patchFaces = patchSizes.reduce((t, n) => t + n, 0);
+  const largestPatch = patchSizes.reduce((m, n) => Math.max(m, n), 0);
+  if (repairs.length && largestPatch > kSmallRepairShare * countedFaces) {
     const far = Number.isFinite(q.hausdorff_rel) ? ` The quads are up to ${(100 * q.hausdorff_rel).toFixed(1)} % of the diagonal away from the input.` : '';
-    return { level: 'coarse', title: `field-aligned in part — repair patches replace ${patchFaces} of ${countedFaces} faces (lime)`, suggestQuads: suggest,
+    const which = patchSizes.length > 1 ? `${patchSizes.length} repair patches replace ${patchFaces} of ${countedFaces} faces, the largest ${largestPatch}`
+      : `a repair patch replaces ${patchFaces} of ${countedFaces} faces`;
+    return { level: 'coarse', title: `field-aligned in part — ${which} (lime)`, suggestQuads: suggest,
       detail: `${q.count} quads, ${flags}; the ${q.repaired_quads} quads of the patches are coarser than the grid there.${far} ` +
         `The solver tried up to ${tried} quads: a finer density usually shrinks the patches.` };
   }

@@ -172,7 +172,7 @@ export class Viewer {
     if (this.warmObjects) return;
     // The real builders on a one-face stand-in, so materials and attributes (hence program keys) match.
     const one = { faceCount: 1, vertexCount: 3, centroids: new Float32Array(3), normals: new Float32Array([0, 0, 1]),
-      edgeLength: new Float32Array([1]), meanEdge: 1, bbox: { min: [0, 0, 0], max: [1, 1, 1], diag: 1 } };
+      edgeLength: new Float32Array([1]), faceSize: new Float32Array([1]), meanEdge: 1, bbox: { min: [0, 0, 0], max: [1, 1, 1], diag: 1 } };
     const face = (withColor, withUv) => {
       const g = new THREE.BufferGeometry();
       g.setAttribute('position', new THREE.BufferAttribute(new Float32Array([0, 0, 0, 1, 0, 0, 0, 1, 0]), 3));
@@ -409,11 +409,18 @@ export class Viewer {
 
   // ---- solve layers ---------------------------------------------------------------------------
 
-  // {metricAxes?, quadPositions?, quadIndices?, uv?} from a solve; absent parts clear their layer.
+  // {metricAxes?, quadPositions?, quadIndices?, uv?, uvMesh?} from a solve; absent parts clear their layer.
+  // uv is per corner of the input's faces, or of uvMesh's {positions, indices, parentFace} when the
+  // solver refined the input for the parameterization (the checker is then drawn on that mesh).
   // quadIssues: {repaired: face ids, problems: face ids} of the input mesh, from report.quads.
-  setSolveLayers({ metricAxes, quadPositions, quadIndices, uv, quadIssues } = {}) {
+  setSolveLayers({ metricAxes, quadPositions, quadIndices, uv, uvMesh, quadIssues } = {}) {
     for (const g of [this.ellipseGroup, this.quadLineGroup, this.quadSolidGroup, this.quadIssueGroup]) disposeChildren(g);
-    this.uv = uv || null;
+    if (this.surfaceMode === 'checker' && this.uvMesh) this.setSurfaceMode('plain');
+    if (this.uvGeom) { this.uvGeom.dispose(); this.uvGeom = null; }
+    const validUvMesh = uvMesh && uvMesh.indices && uvMesh.positions && uvMesh.parentFace
+      && uvMesh.parentFace.length === uvMesh.indices.length / 3 && uv && uv.length === 2 * uvMesh.indices.length;
+    this.uvMesh = validUvMesh ? uvMesh : null;
+    this.uv = uv && (validUvMesh || !uvMesh) ? uv : null;
     if (!this.info) return;
     if (metricAxes && metricAxes.length === 6 * this.info.faceCount) this.ellipseGroup.add(buildMetricEllipses(this.info, metricAxes));
     if (quadPositions && quadIndices && quadIndices.length) {
@@ -462,15 +469,41 @@ export class Viewer {
     return flat;
   }
 
+  // The checker's surface when the map lives on a refinement of the input (uvMesh): its own per-corner
+  // copy with per-face normals, built once per solve.
+  uvGeometry() {
+    if (this.uvGeom) return this.uvGeom;
+    const { positions, indices } = this.uvMesh;
+    const F = indices.length / 3;
+    const flatPos = new Float32Array(9 * F), flatNormal = new Float32Array(9 * F);
+    const a = new THREE.Vector3(), b = new THREE.Vector3(), c = new THREE.Vector3();
+    for (let f = 0; f < F; f++) {
+      for (let k = 0; k < 3; k++) {
+        const v = 3 * indices[3 * f + k], o = 9 * f + 3 * k;
+        flatPos[o] = positions[v]; flatPos[o + 1] = positions[v + 1]; flatPos[o + 2] = positions[v + 2];
+      }
+      a.fromArray(flatPos, 9 * f); b.fromArray(flatPos, 9 * f + 3).sub(a); c.fromArray(flatPos, 9 * f + 6).sub(a);
+      b.cross(c).normalize();
+      for (let k = 0; k < 3; k++) b.toArray(flatNormal, 9 * f + 3 * k);
+    }
+    const flat = new THREE.BufferGeometry();
+    flat.setAttribute('position', new THREE.BufferAttribute(flatPos, 3));
+    flat.setAttribute('normal', new THREE.BufferAttribute(flatNormal, 3));
+    this.uvGeom = flat;
+    return flat;
+  }
+
   setSurfaceMode(mode, colors = null) {
     if (!this.surface) return false;
     const F = this.info.faceCount;
+    const uvFaces = this.uvMesh ? this.uvMesh.indices.length / 3 : F;   // the faces uv is on
     if (this.surface.material !== this.plainMaterial) this.surface.material.dispose();
     this.surface.material = this.plainMaterial;
     this.surface.geometry = this.indexedGeometry;
     this.surfaceMode = 'plain';
-    const geom = (mode === 'heatmap' && colors && colors.length === 3 * F) || (mode === 'checker' && this.uv && this.uv.length === 6 * F)
-      ? this.flatGeometry() : this.indexedGeometry;
+    const checker = mode === 'checker' && this.uv && this.uv.length === 6 * uvFaces;
+    const geom = checker && this.uvMesh ? this.uvGeometry()
+      : (mode === 'heatmap' && colors && colors.length === 3 * F) || checker ? this.flatGeometry() : this.indexedGeometry;
     this.surface.geometry = geom;
     if (mode === 'heatmap' && colors && colors.length === 3 * F) {
       const c = new Float32Array(9 * F);
@@ -482,10 +515,10 @@ export class Viewer {
       this.surface.material = new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.9, metalness: 0, flatShading: true,
         side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 });
       this.surfaceMode = 'heatmap';
-    } else if (mode === 'checker' && this.uv && this.uv.length === 6 * F) {
+    } else if (checker) {
       // One grid unit = one checker square: the 2×2 texture repeats every 2 units.
-      const uv = new Float32Array(6 * F);
-      for (let i = 0; i < 6 * F; i++) uv[i] = this.uv[i] / 2;
+      const uv = new Float32Array(6 * uvFaces);
+      for (let i = 0; i < 6 * uvFaces; i++) uv[i] = this.uv[i] / 2;
       geom.setAttribute('uv', new THREE.BufferAttribute(uv, 2));
       this.checker ??= checkerTexture();
       this.surface.material = new THREE.MeshStandardMaterial({ map: this.checker, roughness: 0.9, metalness: 0, flatShading: true,
@@ -568,8 +601,8 @@ export class Viewer {
   // Everything drawn goes, with its GPU resources.
   clear() {
     if (this.surface && this.surface.material !== this.plainMaterial) this.plainMaterial.dispose();
-    for (const g of [this.indexedGeometry, this.flatGeom]) if (g && (!this.surface || g !== this.surface.geometry)) g.dispose();
-    this.indexedGeometry = null; this.flatGeom = null;
+    for (const g of [this.indexedGeometry, this.flatGeom, this.uvGeom]) if (g && (!this.surface || g !== this.surface.geometry)) g.dispose();
+    this.indexedGeometry = null; this.flatGeom = null; this.uvGeom = null; this.uvMesh = null;
     if (this.proxy) { this.proxy.geometry.dispose(); this.meshGroup.remove(this.proxy); this.proxy = null; }
     if (this.proxyFinest) { this.proxyFinest.dispose(); this.proxyFinest = null; }
     this.moving = false;
@@ -588,7 +621,10 @@ export class Viewer {
     if (!this.surface) return null;
     this.raycaster.setFromCamera(this.ndc(clientX, clientY), this.camera);
     const hit = this.raycaster.intersectObject(this.surface, false)[0];
-    return hit ? { face: hit.faceIndex, point: hit.point.toArray() } : null;
+    if (!hit) return null;
+    // On the refined mesh of a checker view, a face id is the refined face's: its input face is picked.
+    const face = this.uvGeom && this.surface.geometry === this.uvGeom ? this.uvMesh.parentFace[hit.faceIndex] : hit.faceIndex;
+    return { face, point: hit.point.toArray() };
   }
 
   // Where the eye ray through a client position meets the plane of face f (null if parallel/behind).
@@ -686,14 +722,14 @@ function buildHandles(points, radius, selectedPoint) {
 
 // A stand-in of F faces (unit frames on a strip) for warming the builders' loops up.
 function syntheticFaces(F) {
-  const centroids = new Float32Array(3 * F), normals = new Float32Array(3 * F), edgeLength = new Float32Array(F).fill(1);
+  const centroids = new Float32Array(3 * F), normals = new Float32Array(3 * F), edgeLength = new Float32Array(F).fill(1), faceSize = edgeLength;
   const axes = new Float32Array(6 * F), vectors = new Float32Array(12 * F);
   for (let f = 0; f < F; f++) {
     centroids[3 * f] = f; normals[3 * f + 2] = 1;
     axes[6 * f] = 1 + (f % 7) / 7; axes[6 * f + 4] = 0.5;
     for (let k = 0; k < 4; k++) { vectors[12 * f + 3 * k] = Math.cos(k * Math.PI / 2); vectors[12 * f + 3 * k + 1] = Math.sin(k * Math.PI / 2); }
   }
-  return { faceCount: F, vertexCount: 3 * F, centroids, normals, edgeLength, meanEdge: 1, axes, vectors,
+  return { faceCount: F, vertexCount: 3 * F, centroids, normals, edgeLength, faceSize, meanEdge: 1, axes, vectors,
     bbox: { min: [0, 0, 0], max: [F, 1, 1], diag: F } };
 }
 

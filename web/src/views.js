@@ -7,7 +7,7 @@ import { glyphStride } from './field_view.js';
 import { kPalette } from './palette.js';
 
 const kEllipseSegments = 20;
-const kEllipseScale = 0.42;      // median major semi-axis on screen / local mean edge length
+const kEllipseScale = 0.42;      // median major semi-axis on screen / the face's size (mesh_info.js)
 const kEllipseMaxRel = 3;        // no ellipse larger than this many median ellipses (clutter)
 const kCos = Array.from({ length: kEllipseSegments + 1 }, (_, i) => Math.cos((2 * Math.PI * i) / kEllipseSegments));
 const kSin = Array.from({ length: kEllipseSegments + 1 }, (_, i) => Math.sin((2 * Math.PI * i) / kEllipseSegments));
@@ -19,7 +19,7 @@ export function buildMetricEllipses(info, axes) {
   const F = info.faceCount;
   const stride = glyphStride(F);
   const majors = [];
-  for (let f = 0; f < F; f += stride) majors.push(Math.hypot(axes[6 * f], axes[6 * f + 1], axes[6 * f + 2]) / (info.edgeLength[f] || 1));
+  for (let f = 0; f < F; f += stride) majors.push(Math.hypot(axes[6 * f], axes[6 * f + 1], axes[6 * f + 2]) / (info.faceSize[f] || 1));
   majors.sort((a, b) => a - b);
   const median = majors[majors.length >> 1] || 1;
   const scale = kEllipseScale * Math.sqrt(stride) / median;
@@ -27,7 +27,7 @@ export function buildMetricEllipses(info, axes) {
   const pos = new Float32Array(count * kEllipseSegments * 2 * 3);
   let o = 0;
   for (let f = 0; f < F; f += stride) {
-    const h = info.edgeLength[f];
+    const h = info.faceSize[f];
     const lift = 0.03 * h;
     const c = [0, 1, 2].map((k) => info.centroids[3 * f + k] + lift * info.normals[3 * f + k]);
     let s = scale * h;
