@@ -277,7 +277,9 @@ class Session {
   //    initial; empty without a metric stage), timings {stage: seconds} (report.timings_s),
   //    and with options.quads: quadPositions Float32Array #QV·3, quadIndices Uint32Array #Q·4,
   //    uv Float32Array #F·6 (per corner, in the index buffer's fv_range order: corner k of face t
-  //    is the vertex indices[3t + k])}.
+  //    is the vertex indices[3t + k]), and when the input was refined for the parameterization
+  //    (report quads.refined_faces > 0) uvMesh {positions Float32Array #V'·3, indices Uint32Array
+  //    #F'·3, parentFace Uint32Array #F'}: the mesh the map is on, uv then #F'·6 on its faces}.
   // options.warm_start: start Gauss–Newton from this session's previous metric (same mesh).
   // onProgress(stage, fraction, message) is called synchronously; a truthy return cancels.
   val solve(const std::string& designJson, const std::string& optionsJson, const val& onProgress) {

@@ -170,7 +170,7 @@ export class MetricframeViewer extends HTMLElement {
       const sv = r.singularityVertices || [], si = r.singularityIndices || [];
       const singularities = Array.from(sv, (x, i) => ({ vertex: x, index: si[i], position: [positions[3 * x], positions[3 * x + 1], positions[3 * x + 2]] }));
       v.setField({ symmetry: r.symmetry, vectors: r.vectors, singularities });
-      v.setSolveLayers({ metricAxes: r.metricAxes, quadPositions: r.quadPositions, quadIndices: r.quadIndices, uv: r.uv });
+      v.setSolveLayers({ metricAxes: r.metricAxes, quadPositions: r.quadPositions, quadIndices: r.quadIndices, uv: r.uv, uvMesh: r.uvMesh });
       v.setConstraints((this.#design.directions || []).map((d, i) => ({ id: i + 1, kind: 'direction', face: d.face, direction: d.direction })), null);
       if (view === 'metric') {
         v.setVisibility({ glyphs: false, ellipses: true, singularities: false });
