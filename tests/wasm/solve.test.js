@@ -91,4 +91,45 @@ describe('solve()', () => {
     }
     assert.throws(() => fresh.solve(emptyDesign), /disposed/);
   });
+
+  // A map on a refinement of the input: the square [0,10]² as a fan of 160 slivers from its centre
+  // (10–14 grid cells long at 400 quads: the solver splits them for the parameterization, as
+  // tests/core/pipeline/refine_for_parameterization_test.cpp measures). The answer then carries the
+  // refined mesh, and uv is per corner of its faces.
+  test('a result on the refined mesh comes with uvMesh: positions, indices, parent faces', () => {
+    const n = 40, points = ['v 5 5 0'], faces = [];
+    for (let i = 0; i < n; i++) points.push(`v ${10 * i / n} 0 0`);
+    for (let i = 0; i < n; i++) points.push(`v 10 ${10 * i / n} 0`);
+    for (let i = 0; i < n; i++) points.push(`v ${10 - 10 * i / n} 10 0`);
+    for (let i = 0; i < n; i++) points.push(`v 0 ${10 - 10 * i / n} 0`);
+    for (let k = 0; k < 4 * n; k++) faces.push(`f 1 ${2 + k} ${2 + (k + 1) % (4 * n)}`);
+    const F = 4 * n;
+    mf.loadMesh(new TextEncoder().encode(`${points.join('\n')}\n${faces.join('\n')}\n`), 'sliver-fan.obj');
+    const r = mf.solve({ ...emptyDesign, auto: { boundary: true }, parameters: { target_quads: 400 } }, { quads: true });
+    const q = r.report.quads;
+    assert.ok(q.refined_faces > 0, 'the input was refined');
+    assert.ok(r.uvMesh, 'uvMesh is there');
+    const Fr = r.uvMesh.indices.length / 3;
+    assert.equal(Fr, q.map_faces);
+    assert.ok(Fr > F);
+    assert.equal(r.uv.length, 6 * Fr, 'uv per corner of the refined faces');
+    assert.equal(r.uvMesh.parentFace.length, Fr);
+    const V = r.uvMesh.positions.length / 3;
+    for (const v of r.uvMesh.indices) assert.ok(v < V);
+    for (const f of r.uvMesh.parentFace) assert.ok(f < F, 'parents are input faces');
+    // Every input face has a child, and the refined faces cover the input's area (bisection keeps it: 100).
+    assert.equal(new Set(r.uvMesh.parentFace).size, F);
+    let area = 0;
+    const P = r.uvMesh.positions, I = r.uvMesh.indices;
+    for (let t = 0; t < Fr; t++) {
+      const [a, b, c] = [I[3 * t], I[3 * t + 1], I[3 * t + 2]];
+      area += 0.5 * Math.abs((P[3 * b] - P[3 * a]) * (P[3 * c + 1] - P[3 * a + 1]) - (P[3 * c] - P[3 * a]) * (P[3 * b + 1] - P[3 * a + 1]));
+    }
+    assert.ok(Math.abs(area - 100) < 1e-3, `area ${area}`);   // float32 positions of size ≤ 10: ~1e-6 relative per face
+    // The map is there: at h = 0.5 the square spans ~20 cells in u or v.
+    let lo = Infinity, hi = -Infinity;
+    for (let i = 0; i < r.uv.length; i += 2) { lo = Math.min(lo, r.uv[i]); hi = Math.max(hi, r.uv[i]); }
+    assert.ok(hi - lo > 10, `uv span ${hi - lo}`);
+  });
 });
+
