@@ -142,20 +142,53 @@ std::vector<double> chordCurvature(const Mesh& mesh, const FeatureCurve& fc, dou
     }
     return std::clamp(l, sMin, sMax);
   };
+  // The joints in edge i's window, in increasing j (the order of the sums, so the result does not
+  // depend on how they were found): those with arc distance ≤ half from the edge's midpoint, found
+  // by bisection on the sorted joint positions (at[j] increases with j), and edge i's own joints.
+  // A window is a few chords long, so the cost is O(n log n + Σ window) per curve, not O(n · joints).
+  std::vector<int> window;
+  auto collect = [&](int i, double mid, double half) {
+    window.clear();
+    auto within = [&](int j) {
+      double dist = std::abs(at[j] - mid);
+      if (fc.closed) dist = std::min(dist, total - dist);
+      return dist <= half;
+    };
+    auto addRange = [&](double lo, double hi) {  // candidates with at ∈ [lo, hi], widened by a rounding margin
+      const double margin = 1e-12 * (total + std::abs(mid) + half);
+      auto first = std::lower_bound(at.begin(), at.end(), lo - margin);
+      auto last = std::upper_bound(at.begin(), at.end(), hi + margin);
+      for (auto it = first; it < last; ++it) window.push_back(static_cast<int>(it - at.begin()));
+    };
+    if (fc.closed && 2 * half >= total) {
+      for (int j = 0; j < nJ; ++j) window.push_back(j);
+    } else {
+      addRange(mid - half, mid + half);
+      if (fc.closed) {  // the window wrapped past either end of the arc parameter
+        addRange(mid - half + total, mid + half + total);
+        addRange(mid - half - total, mid + half - total);
+      }
+    }
+    if (i < nJ) window.push_back(i);                  // the joint at edge i's end
+    if (i > 0) window.push_back(i - 1);               // … and at its start
+    else if (fc.closed) window.push_back(nJ - 1);
+    std::sort(window.begin(), window.end());
+    window.erase(std::unique(window.begin(), window.end()), window.end());
+    const int own0 = i < nJ ? i : -1, own1 = i > 0 ? i - 1 : (fc.closed ? nJ - 1 : -1);
+    window.erase(std::remove_if(window.begin(), window.end(),
+                                [&](int j) { return j != own0 && j != own1 && !within(j); }),
+                 window.end());
+  };
   for (int i = 0; i < n; ++i) {
     const double mid = 0.5 * (start[i] + start[i + 1]);
     double half = 0;  // window half-width beyond edge i's own two joints
     double k = 0;
     for (int pass = 0; pass < kChordIterations; ++pass) {
+      collect(i, mid, half);
       double sumTau = 0, sumShare = 0;
-      for (int j = 0; j < nJ; ++j) {
-        double dist = std::abs(at[j] - mid);
-        if (fc.closed) dist = std::min(dist, total - dist);
-        const bool own = (j == i) || ((j + 1) % n == i && (fc.closed || j + 1 < n));  // edge i's joints
-        if (own || dist <= half) {
-          sumTau += tau[j];
-          sumShare += share[j];
-        }
+      for (int j : window) {
+        sumTau += tau[j];
+        sumShare += share[j];
       }
       const double kNew = sumShare > 0 ? sumTau / sumShare : 0.0;
       const double halfNew = 0.5 * lengthOf(kNew);
