@@ -13,6 +13,94 @@
 
 namespace mf {
 
+namespace {
+
+using Sym3 = std::array<double, 6>;  // symmetric 3×3: (00, 01, 02, 11, 12, 22)
+
+// The ball walk on the local (spatially ordered) copy of the mesh: the faces within `rings` vertex
+// rings of face i, then every face sharing a vertex with a face already taken whose centroid lies
+// within √radius2 of i's (curvature_tensor.h). Stamps instead of clearing: each walk gets two
+// fresh vertex stamps (ring vertices; vertices whose faces were tried) and one face stamp.
+class BallWalker {
+ public:
+  BallWalker(const std::vector<Vec3>& centroid, const std::vector<std::array<int, 3>>& faceVertices,
+             const std::vector<int>& vfStart, const std::vector<int>& vfFaces)
+      : centroid_(centroid), faceVertices_(faceVertices), vfStart_(vfStart), vfFaces_(vfFaces),
+        faceStamp_(centroid.size(), -1), vertexStamp_(vfStart.size() - 1, -1) {}
+
+  // The faces of i's ball into `faces` (cleared first), i first.
+  void walk(int i, int rings, double radius2, std::vector<int>& faces) {
+    const int stamp = walks_++;
+    const int ringStamp = 2 * stamp, ballStamp = 2 * stamp + 1;
+    ring_.clear();
+    faces.clear();
+    for (int v : faceVertices_[i]) {
+      vertexStamp_[v] = ringStamp;
+      ring_.push_back(v);
+    }
+    for (int k = 0; k < rings; ++k) {
+      nextRing_.clear();
+      for (int vi : ring_) {
+        for (int j = vfStart_[vi]; j < vfStart_[vi + 1]; ++j) {
+          const int g = vfFaces_[j];
+          if (faceStamp_[g] == stamp) continue;
+          faceStamp_[g] = stamp;
+          faces.push_back(g);
+          if (k + 1 < rings)
+            for (int w : faceVertices_[g])
+              if (vertexStamp_[w] != ringStamp) {
+                vertexStamp_[w] = ringStamp;
+                nextRing_.push_back(w);
+              }
+        }
+      }
+      ring_.swap(nextRing_);
+    }
+    // The geodesic ball: from every face of B so far, faces sharing a vertex whose centroid is
+    // within `radius` of i's (B stays connected, so it does not jump across a thin gap).
+    if (radius2 > 0) {
+      const Vec3 c = centroid_[i];
+      for (std::size_t q = 0; q < faces.size(); ++q) {
+        for (int w : faceVertices_[faces[q]]) {
+          if (vertexStamp_[w] == ballStamp) continue;
+          vertexStamp_[w] = ballStamp;
+          for (int j = vfStart_[w]; j < vfStart_[w + 1]; ++j) {
+            const int g = vfFaces_[j];
+            if (faceStamp_[g] == stamp) continue;
+            if ((centroid_[g] - c).squaredNorm() > radius2) continue;
+            faceStamp_[g] = stamp;
+            faces.push_back(g);
+          }
+        }
+      }
+    }
+  }
+
+ private:
+  const std::vector<Vec3>& centroid_;
+  const std::vector<std::array<int, 3>>& faceVertices_;
+  const std::vector<int>& vfStart_;
+  const std::vector<int>& vfFaces_;
+  std::vector<int> faceStamp_, vertexStamp_, ring_, nextRing_;
+  int walks_ = 0;
+};
+
+// Wendland-type weight of the interpolation, (1 − q²)² for q = distance / support < 1: smooth,
+// with zero slope where it ends, so a seed fades in and out of a face's estimate.
+double seedWeight(double q2) { return q2 < 1 ? (1 - q2) * (1 - q2) : 0.0; }
+
+// The seeded interpolation (curvature_tensor.h): seeds a quarter radius apart, each reaching the
+// faces within 1.5 seed spacings, used when the spacing is at least one mean edge (igea at the
+// design's radius: 6.5 edges per radius; skull, 3.5, and every smaller shared mesh keep every
+// face's own ball). Measured on igea against every face's own ball (bench_curvature), |Δk| over
+// the 95th percentile of |k|: p50 0.013, p90 0.052 (support 2: 0.018, 0.070; spacing 1/3: 0.026,
+// 0.10), where the same ball at a 5 % larger radius differs by p50 0.016, p90 0.064.
+constexpr double kSeedSpacingPerRadius = 0.25;
+constexpr double kMinSeedSpacingEdges = 1.0;
+constexpr double kSupportPerSeedSpacing = 1.5;
+
+}  // namespace
+
 CurvatureTensorResult computeCurvatureTensor(const Mesh& mesh, const Geometry& geometry,
                                              const CurvatureTensorOptions& options) {
   using Mat3 = Eigen::Matrix3d;
@@ -37,20 +125,23 @@ CurvatureTensorResult computeCurvatureTensor(const Mesh& mesh, const Geometry& g
 
     // Per face: M_f = ½ Σ_{interior e ⊂ f} β(e)|e| ē ēᵀ.
     std::vector<Mat3> M(nF, Mat3::Zero());
+    double edgeLengthSum = 0;
     for (auto f : mesh.faces()) {
       const int t = f.idx();
       for (auto h : mesh.fh_range(f)) {
         const int e = mesh.edge_handle(h).idx();
-        if (geometry.boundary[e]) continue;
         const auto& pa = mesh.point(mesh.from_vertex_handle(h));
         const auto& pb = mesh.point(mesh.to_vertex_handle(h));
         const Vec3 d(pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]);
         const double l = d.norm();
+        edgeLengthSum += l;
+        if (geometry.boundary[e]) continue;
         if (!(l > 0)) continue;
         // β|e| ē ēᵀ = (β/|e|) d dᵀ
         M[t] += (0.5 * geometry.dihedral[e] / l) * (d * d.transpose());
       }
     }
+    const double meanEdgeLength = nF ? edgeLengthSum / (3.0 * static_cast<double>(nF)) : 0;
 
     r.curvature.assign(nF, PrincipalCurvature{});
     // The walks below visit every face of every ball (~175 faces per face on skull, ~370 on igea
@@ -125,81 +216,128 @@ CurvatureTensorResult computeCurvatureTensor(const Mesh& mesh, const Geometry& g
       for (std::size_t i = 0; i < nF; ++i)
         for (int v : faceVertices[i]) vfFaces[fill[v]++] = static_cast<int>(i);
     }
-    std::vector<int> faceStamp(nF, -1), vertexStamp(nLocalV, -1);
-    std::vector<int> ring, nextRing, faces;
-    for (std::size_t ii = 0; ii < nF; ++ii) {
-      const int i = static_cast<int>(ii);
-      const int t = order[ii];
-      // B: faces within `rings` vertex rings.
-      ring.clear();
-      faces.clear();
-      for (int v : faceVertices[i]) {
-        vertexStamp[v] = i;
-        ring.push_back(v);
-      }
-      for (int k = 0; k < options.rings; ++k) {
-        nextRing.clear();
-        for (int vi : ring) {
-          for (int j = vfStart[vi]; j < vfStart[vi + 1]; ++j) {
-            const int g = vfFaces[j];
-            if (faceStamp[g] == i) continue;
-            faceStamp[g] = i;
-            faces.push_back(g);
-            if (k + 1 < options.rings)
-              for (int w : faceVertices[g])
-                if (vertexStamp[w] != i) {
-                  vertexStamp[w] = i;
-                  nextRing.push_back(w);
-                }
-          }
-        }
-        ring.swap(nextRing);
-      }
-      // The geodesic ball: from every face of B so far, faces sharing a vertex whose centroid is
-      // within `radius` of t's (B stays connected, so it does not jump across a thin gap).
-      if (radius2 > 0) {
-        const Vec3 c = centroid[i];
-        const int ballStamp = i + static_cast<int>(nF);  // vertices whose faces were tried for this ball
-        for (std::size_t q = 0; q < faces.size(); ++q) {
-          for (int w : faceVertices[faces[q]]) {
-            if (vertexStamp[w] == ballStamp) continue;
-            vertexStamp[w] = ballStamp;
-            for (int j = vfStart[w]; j < vfStart[w + 1]; ++j) {
-              const int g = vfFaces[j];
-              if (faceStamp[g] == i) continue;
-              if ((centroid[g] - c).squaredNorm() > radius2) continue;
-              faceStamp[g] = i;
-              faces.push_back(g);
-            }
-          }
-        }
-      }
+    BallWalker walker(centroid, faceVertices, vfStart, vfFaces);
+    std::vector<int> faces;
+
+    // T(B)·|B| and |B| of local face i's ball, from its definition.
+    auto ballTensor = [&](int i, Sym3& T) {
+      walker.walk(i, options.rings, radius2, faces);
       std::array<double, 7> sum{};
       for (int g : faces)
         for (int k = 0; k < 7; ++k) sum[k] += measure[g][k];
-      Mat3 T;
-      T << sum[0], sum[1], sum[2], sum[1], sum[3], sum[4], sum[2], sum[4], sum[5];
       const double areaB = sum[6];
+      for (int k = 0; k < 6; ++k) T[k] = areaB > 0 ? sum[k] / areaB : 0.0;
+      return areaB > 0;
+    };
+    // Local face i's principal curvatures from the 3D tensor T: projected onto its plane, in B̄_t.
+    auto principal = [&](int i, const Sym3& t6) {
+      const int t = order[i];
+      Mat3 T;
+      T << t6[0], t6[1], t6[2], t6[1], t6[3], t6[4], t6[2], t6[4], t6[5];
+      const Vec3& e1 = geometry.e1[t];
+      const Vec3& e2 = geometry.e2[t];
+      Mat2 S;
+      S(0, 0) = e1.dot(T * e1);
+      S(1, 1) = e2.dot(T * e2);
+      S(0, 1) = S(1, 0) = 0.5 * (e1.dot(T * e2) + e2.dot(T * e1));
+      Eigen::SelfAdjointEigenSolver<Mat2> es(S);
+      const Vec2 lambda = es.eigenvalues();  // ascending
+      const Vec2 v0 = es.eigenvectors().col(0), v1 = es.eigenvectors().col(1);
+      // Eigenvector of eigenvalue λ = direction of the other principal curvature (value λ).
       PrincipalCurvature pc;
-      if (areaB > 0) {
-        T /= areaB;
-        // Projection onto the face plane, in B̄_t coordinates.
-        const Vec3& e1 = geometry.e1[t];
-        const Vec3& e2 = geometry.e2[t];
-        Mat2 S;
-        S(0, 0) = e1.dot(T * e1);
-        S(1, 1) = e2.dot(T * e2);
-        S(0, 1) = S(1, 0) = 0.5 * (e1.dot(T * e2) + e2.dot(T * e1));
-        Eigen::SelfAdjointEigenSolver<Mat2> es(S);
-        const Vec2 lambda = es.eigenvalues();  // ascending
-        const Vec2 v0 = es.eigenvectors().col(0), v1 = es.eigenvectors().col(1);
-        // Eigenvector of eigenvalue λ = direction of the other principal curvature (value λ).
-        pc.kmin = lambda(0);
-        pc.kmax = lambda(1);
-        pc.dmin = v1.normalized();
-        pc.dmax = v0.normalized();
+      pc.kmin = lambda(0);
+      pc.kmax = lambda(1);
+      pc.dmin = v1.normalized();
+      pc.dmax = v0.normalized();
+      return pc;
+    };
+
+    // Seeds and interpolation (curvature_tensor.h): when the ball is many edges wide, the ball
+    // estimate is evaluated at seed faces about `spacing` apart and interpolated in between.
+    const double spacing = kSeedSpacingPerRadius * options.radius;
+    const bool interpolate = options.interpolate && radius2 > 0 && spacing >= kMinSeedSpacingEdges * meanEdgeLength;
+    if (!interpolate) {
+      Sym3 T;
+      for (std::size_t i = 0; i < nF; ++i)
+        if (ballTensor(static_cast<int>(i), T)) r.curvature[order[i]] = principal(static_cast<int>(i), T);
+      return r;
+    }
+    // Seeds: in the local (spatial) order, a face no earlier seed's ball of radius `spacing`
+    // reached becomes a seed. So every face lies in the `spacing` ball of some seed, and the
+    // seeds are at least `spacing` apart.
+    const double spacing2 = spacing * spacing;
+    std::vector<char> covered(nF, 0);
+    std::vector<int> seeds;
+    for (std::size_t ii = 0; ii < nF; ++ii) {
+      if (covered[ii]) continue;
+      const int i = static_cast<int>(ii);
+      seeds.push_back(i);
+      walker.walk(i, options.rings, spacing2, faces);
+      for (int g : faces) covered[g] = 1;
+    }
+    // Interpolation by weighted linear least squares (moving least squares): each face fits
+    // T(u) ≈ T₀ + u₁ T₁ + u₂ T₂ to the seeds' tensors, u the seed's centroid offset in the face's
+    // plane (B̄_t), weights seedWeight(|offset|²/support²) over the seeds whose ball of radius
+    // `support` (geodesic, as B) reaches the face, and takes T₀. Linear precision: a tensor that
+    // varies linearly is reproduced, so the error is second order in the seed distance, where a
+    // weighted average (partition of unity) would have a first-order one wherever the seeds
+    // around a face are lopsided. The fit falls back to that weighted average when the seeds do
+    // not span the plane (their weighted covariance has an eigenvalue below (spacing/4)²), and to
+    // the face's own ball when no seed reaches it (a ring face farther than `support`).
+    const double support = kSupportPerSeedSpacing * spacing, support2 = support * support;
+    // Per face: Σw, Σw u₁, Σw u₂, Σw u₁², Σw u₁u₂, Σw u₂², then Σw T, Σw u₁ T, Σw u₂ T (6 each).
+    constexpr int kAcc = 24;
+    std::vector<double> acc(nF * kAcc, 0.0);
+    Sym3 T;
+    for (int s : seeds) {
+      if (!ballTensor(s, T)) continue;
+      walker.walk(s, options.rings, support2, faces);
+      const Vec3 cs = centroid[s];
+      for (int g : faces) {
+        const Vec3 d = cs - centroid[g];
+        const double w = seedWeight(d.squaredNorm() / support2);
+        if (!(w > 0)) continue;
+        const int t = order[g];
+        const double u1 = d.dot(geometry.e1[t]), u2 = d.dot(geometry.e2[t]);
+        double* a = &acc[static_cast<std::size_t>(g) * kAcc];
+        a[0] += w;
+        a[1] += w * u1;
+        a[2] += w * u2;
+        a[3] += w * u1 * u1;
+        a[4] += w * u1 * u2;
+        a[5] += w * u2 * u2;
+        for (int k = 0; k < 6; ++k) {
+          a[6 + k] += w * T[k];
+          a[12 + k] += w * u1 * T[k];
+          a[18 + k] += w * u2 * T[k];
+        }
       }
-      r.curvature[t] = pc;
+    }
+    const double minVariance = 0.0625 * spacing2;  // (spacing/4)²
+    for (std::size_t ii = 0; ii < nF; ++ii) {
+      const int i = static_cast<int>(ii);
+      const double* a = &acc[ii * kAcc];
+      if (!(a[0] > 0)) {
+        if (ballTensor(i, T)) r.curvature[order[i]] = principal(i, T);
+        continue;
+      }
+      // Weighted means ū, T̄ and covariances C = cov(u, u), cov(u, T); T₀ = T̄ − ūᵀ C⁻¹ cov(u, T).
+      const double W = a[0], m1 = a[1] / W, m2 = a[2] / W;
+      const double c11 = a[3] / W - m1 * m1, c12 = a[4] / W - m1 * m2, c22 = a[5] / W - m2 * m2;
+      const double half = 0.5 * (c11 + c22), dev = std::sqrt(0.25 * (c11 - c22) * (c11 - c22) + c12 * c12);
+      const bool linear = half - dev >= minVariance;
+      double g1 = 0, g2 = 0;  // ūᵀ C⁻¹
+      if (linear) {
+        const double det = c11 * c22 - c12 * c12;
+        g1 = (m1 * c22 - m2 * c12) / det;
+        g2 = (m2 * c11 - m1 * c12) / det;
+      }
+      for (int k = 0; k < 6; ++k) {
+        const double mean = a[6 + k] / W;
+        const double cov1 = a[12 + k] / W - m1 * mean, cov2 = a[18 + k] / W - m2 * mean;
+        T[k] = mean - (g1 * cov1 + g2 * cov2);
+      }
+      r.curvature[order[i]] = principal(i, T);
     }
   } catch (const std::exception& e) {
     r.status = Status::internal(std::string("computeCurvatureTensor: ") + e.what());

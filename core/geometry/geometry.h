@@ -43,7 +43,7 @@ struct GeometryOptions {
   double corner_angle_deg = 45;    // a curve vertex where the curve turns more than this is a corner
   bool detect_features = true;     // false: only boundary edges become curves
   bool curvature_tensor = true;    // false: `curvature` left empty (only automatic curvature constraints read it)
-  double curvature_radius_rel = 0.02;  // curvature tensor neighbourhood: geodesic ball of this × bboxDiagonal, at least one ring (0: one ring; curvature_tensor.h); = AutoConstraints' (the design's). Callers that never read `curvature` set curvature_tensor = false instead (igea: the ball is ~3 s)
+  double curvature_radius_rel = 0.02;  // curvature tensor neighbourhood: geodesic ball of this × bboxDiagonal, at least one ring (0: one ring; curvature_tensor.h); = AutoConstraints' (the design's). Callers that never read `curvature` set curvature_tensor = false instead (igea: ~0.6 s with the seeded interpolation, ~2.7 s with every face's own ball)
 };
 
 // One polyline of feature or boundary edges, oriented: halfedges[i] is followed by halfedges[i+1]

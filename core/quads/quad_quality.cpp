@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
-#include <unordered_map>
+#include <utility>
+#include <vector>
 
 namespace mf {
 
@@ -32,53 +34,153 @@ double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const 
   return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
 }
 
-// Uniform grid of triangles for nearest-distance queries.
+// Uniform grid of triangles for nearest-distance queries: the cells a triangle's bounding box
+// overlaps each list it, in one array ordered by cell (CSR) with an open-addressing table from
+// cell to its range. The cell is the triangles' mean bounding-box extent, so a cell holds a few
+// triangles and a query near the surface finds its nearest ones in the first ring of cells.
+// Before: one cell per diag/∛#triangles (~60 triangles of a 268,686-face scan in a cell, and at
+// least the 27 cells around a query searched), in an unordered_map of vectors.
 class TriangleGrid {
  public:
-  TriangleGrid(std::vector<std::array<Vec3, 3>> tris) : tris_(std::move(tris)) {
+  explicit TriangleGrid(std::vector<std::array<Vec3, 3>> tris) : tris_(std::move(tris)) {
     lo_ = Vec3::Constant(1e300);
     Vec3 hi = Vec3::Constant(-1e300);
-    for (auto& t : tris_)
-      for (auto& v : t) lo_ = lo_.cwiseMin(v), hi = hi.cwiseMax(v);
-    double diag = (hi - lo_).norm();
-    cell_ = std::max(diag / std::cbrt(std::max<double>(1, tris_.size())) , 1e-12 * std::max(diag, 1.0));
+    double extentSum = 0;
+    for (auto& t : tris_) {
+      const Vec3 a = t[0].cwiseMin(t[1]).cwiseMin(t[2]), b = t[0].cwiseMax(t[1]).cwiseMax(t[2]);
+      lo_ = lo_.cwiseMin(a);
+      hi = hi.cwiseMax(b);
+      extentSum += (b - a).maxCoeff();
+    }
+    if (tris_.empty()) return;
+    const double diag = (hi - lo_).norm();
+    // At least diag / 2¹⁸ per cell, so cell coordinates stay small and the grid at most ~2⁵⁴ cells.
+    cell_ = std::max({extentSum / static_cast<double>(tris_.size()), diag * 0x1p-18, 1e-12 * std::max(diag, 1.0)});
+    maxRing_ = static_cast<long>(std::ceil(diag / cell_)) + 1;
+    // (cell, triangle) pairs sorted by cell → CSR.
+    std::vector<std::pair<std::uint64_t, int>> pairs;
+    pairs.reserve(tris_.size() * 4);
     for (std::size_t i = 0; i < tris_.size(); ++i) {
-      Vec3 a = tris_[i][0].cwiseMin(tris_[i][1]).cwiseMin(tris_[i][2]);
-      Vec3 b = tris_[i][0].cwiseMax(tris_[i][1]).cwiseMax(tris_[i][2]);
-      auto ka = key(a), kb = key(b);
+      const auto& t = tris_[i];
+      auto ka = key(t[0].cwiseMin(t[1]).cwiseMin(t[2])), kb = key(t[0].cwiseMax(t[1]).cwiseMax(t[2]));
       for (long x = ka[0]; x <= kb[0]; ++x)
         for (long y = ka[1]; y <= kb[1]; ++y)
-          for (long z = ka[2]; z <= kb[2]; ++z) cells_[hash(x, y, z)].push_back(static_cast<int>(i));
+          for (long z = ka[2]; z <= kb[2]; ++z) pairs.emplace_back(pack(x, y, z), static_cast<int>(i));
+    }
+    std::sort(pairs.begin(), pairs.end());
+    std::size_t cells = 0;
+    for (std::size_t k = 0; k < pairs.size(); ++k) cells += k == 0 || pairs[k].first != pairs[k - 1].first;
+    std::size_t capacity = 16;
+    while (capacity < 2 * cells) capacity *= 2;
+    slotKey_.assign(capacity, kEmpty);
+    slotStart_.assign(capacity, 0);
+    slotEnd_.assign(capacity, 0);
+    triangles_.resize(pairs.size());
+    for (std::size_t k = 0; k < pairs.size();) {
+      std::size_t end = k;
+      while (end < pairs.size() && pairs[end].first == pairs[k].first) {
+        triangles_[end] = pairs[end].second;
+        ++end;
+      }
+      std::size_t slot = mix(pairs[k].first) & (capacity - 1);
+      while (slotKey_[slot] != kEmpty) slot = (slot + 1) & (capacity - 1);
+      slotKey_[slot] = pairs[k].first;
+      slotStart_[slot] = static_cast<int>(k);
+      slotEnd_[slot] = static_cast<int>(end);
+      k = end;
     }
   }
-  double distance(const Vec3& p) const {
+
+  // The distance from p to the nearest triangle; or, as soon as some triangle is within `enough`,
+  // that triangle's distance (≤ enough: the caller only needs to know it is not above).
+  double distance(const Vec3& p, double enough = -1) const {
     if (tris_.empty()) return 0;
-    auto k = key(p);
+    const auto k = key(p);
     double best = 1e300;
-    for (long ring = 0; ring < 1000; ++ring) {
-      for (long x = k[0] - ring; x <= k[0] + ring; ++x)
-        for (long y = k[1] - ring; y <= k[1] + ring; ++y)
-          for (long z = k[2] - ring; z <= k[2] + ring; ++z) {
-            if (std::max({std::abs(x - k[0]), std::abs(y - k[1]), std::abs(z - k[2])}) != ring) continue;
-            auto it = cells_.find(hash(x, y, z));
-            if (it == cells_.end()) continue;
-            for (int i : it->second) best = std::min(best, pointTriangleDistance(p, tris_[i][0], tris_[i][1], tris_[i][2]));
-          }
-      if (best <= ring * cell_) break;  // every cell beyond this ring is farther than `best`
+    auto visit = [&](long x, long y, long z) {
+      const std::uint64_t c = pack(x, y, z);
+      for (std::size_t slot = mix(c) & (slotKey_.size() - 1);; slot = (slot + 1) & (slotKey_.size() - 1)) {
+        if (slotKey_[slot] == kEmpty) return false;
+        if (slotKey_[slot] != c) continue;
+        for (int j = slotStart_[slot]; j < slotEnd_[slot]; ++j) {
+          const auto& t = tris_[triangles_[j]];
+          best = std::min(best, pointTriangleDistance(p, t[0], t[1], t[2]));
+        }
+        return best <= enough;
+      }
+    };
+    // The query's offset inside its own cell: after ring r, every unsearched point is at least
+    // r·cell + (the offset to the nearest wall of its own cell) away.
+    double wall = 1e300;
+    for (int a = 0; a < 3; ++a) {
+      const double u = (p[a] - lo_[a]) / cell_ - static_cast<double>(k[a]);
+      wall = std::min({wall, u, 1 - u});
+    }
+    wall = std::max(0.0, wall) * cell_;
+    // Rings beyond the grid's extent (from p's cell) hold nothing new: past maxRing_ of the
+    // nearest grid cell every cell is empty.
+    long outside = 0;
+    for (int a = 0; a < 3; ++a) outside = std::max({outside, -k[a], k[a] - maxRing_});
+    const long lastRing = outside + maxRing_;
+    // Far from every triangle (more than kMaxRings cells: a stray sample of a broken mesh), the
+    // rings would cost more than a pass over all triangles.
+    if (lastRing > kMaxRings) {
+      for (long ring = 0; ring <= kMaxRings; ++ring) {
+        if (searchRing(k, ring, visit)) return best;
+        if (best <= static_cast<double>(ring) * cell_ + wall) return best;
+      }
+      for (const auto& t : tris_) {
+        best = std::min(best, pointTriangleDistance(p, t[0], t[1], t[2]));
+        if (best <= enough) return best;
+      }
+      return best;
+    }
+    for (long ring = 0; ring <= lastRing; ++ring) {
+      if (searchRing(k, ring, visit)) return best;
+      if (best <= static_cast<double>(ring) * cell_ + wall) break;  // every cell beyond this ring is farther than `best`
     }
     return best;
   }
 
  private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+  static constexpr long kMaxRings = 16;
+  // The cells at Chebyshev distance `ring` from cell k; true as soon as `visit` says enough.
+  template <class Visit>
+  static bool searchRing(const std::array<long, 3>& k, long ring, Visit& visit) {
+    for (long x = k[0] - ring; x <= k[0] + ring; ++x)
+      for (long y = k[1] - ring; y <= k[1] + ring; ++y) {
+        if (std::abs(x - k[0]) == ring || std::abs(y - k[1]) == ring) {
+          for (long z = k[2] - ring; z <= k[2] + ring; ++z)
+            if (visit(x, y, z)) return true;
+        } else if (visit(x, y, k[2] - ring) || visit(x, y, k[2] + ring)) {
+          return true;
+        }
+      }
+    return false;
+  }
   std::array<long, 3> key(const Vec3& p) const {
     return {long(std::floor((p.x() - lo_.x()) / cell_)), long(std::floor((p.y() - lo_.y()) / cell_)),
             long(std::floor((p.z() - lo_.z()) / cell_))};
   }
-  static long long hash(long x, long y, long z) { return (x * 73856093LL) ^ (y * 19349663LL) ^ (z * 83492791LL); }
+  // 21 bits per coordinate, offset so that the rings around a query outside the box stay distinct.
+  static std::uint64_t pack(long x, long y, long z) {
+    auto u = [](long v) { return static_cast<std::uint64_t>(v + (1L << 20)) & 0x1fffff; };
+    return u(x) | u(y) << 21 | u(z) << 42;
+  }
+  static std::uint64_t mix(std::uint64_t c) {  // splitmix64's finaliser
+    c ^= c >> 30;
+    c *= 0xbf58476d1ce4e5b9ULL;
+    c ^= c >> 27;
+    c *= 0x94d049bb133111ebULL;
+    return c ^ (c >> 31);
+  }
   std::vector<std::array<Vec3, 3>> tris_;
   Vec3 lo_;
-  double cell_;
-  std::unordered_map<long long, std::vector<int>> cells_;
+  double cell_ = 1;
+  long maxRing_ = 0;
+  std::vector<std::uint64_t> slotKey_;
+  std::vector<int> slotStart_, slotEnd_, triangles_;
 };
 
 double angleBetween(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
@@ -171,10 +273,12 @@ QuadQuality measureQuadQuality(const Mesh& mesh, const Geometry& geometry, const
   }
   double h = 0;
   if (!output.empty()) {
-    TriangleGrid in(input), out(output);
-    for (auto v : mesh.vertices()) h = std::max(h, out.distance(P(v)));
+    // A sample whose distance cannot raise the maximum so far stops at the first triangle within
+    // it (TriangleGrid::distance's `enough`): the maximum is the same, to the last bit.
+    TriangleGrid in(std::move(input)), out(std::move(output));
+    for (auto v : mesh.vertices()) h = std::max(h, out.distance(P(v), h));
     for (const auto& f : q.quads)
-      h = std::max(h, in.distance(0.25 * (q.positions[f[0]] + q.positions[f[1]] + q.positions[f[2]] + q.positions[f[3]])));
+      h = std::max(h, in.distance(0.25 * (q.positions[f[0]] + q.positions[f[1]] + q.positions[f[2]] + q.positions[f[3]]), h));
   }
   r.hausdorffRel = geometry.bboxDiagonal > 0 ? h / geometry.bboxDiagonal : 0;
   return r;

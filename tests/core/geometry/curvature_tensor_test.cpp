@@ -245,6 +245,7 @@ TEST(CurvatureTensor, BallInSpatialOrderIsTheBallOfTheDefinition) {
   for (double radius : {0.25, 0.9}) {
     CurvatureTensorOptions o;
     o.radius = radius;
+    o.interpolate = false;  // every face's own ball (the seeded interpolation is tested below)
     CurvatureTensorResult r = computeCurvatureTensor(mesh, g.geometry, o);
     ASSERT_TRUE(r.status.ok()) << r.status.message;
     double kScale = 0, worst = 0;
@@ -258,6 +259,82 @@ TEST(CurvatureTensor, BallInSpatialOrderIsTheBallOfTheDefinition) {
     }
     std::printf("[ball r = %.2f] max |k| %.3f, largest tensor difference to the definition %.2e\n", radius, kScale, worst);
     EXPECT_LT(worst, 1e-12 * kScale) << "radius " << radius;
+  }
+}
+
+// Torus (R = 1 around z, tube radius a = 0.4), nU × nV vertices, each quad split along a diagonal;
+// vertices moved along the tube's normal by `noise` · a · (uniform in [−½, ½]).
+Mesh torus(int nU, int nV, double noise) {
+  const double R = 1, a = 0.4;
+  std::vector<Vec3> points;
+  std::uint64_t s = 11;
+  auto next = [&s] {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(s >> 11) * 0x1.0p-53;
+  };
+  for (int i = 0; i < nU; ++i)
+    for (int j = 0; j < nV; ++j) {
+      const double u = 2 * kPi * i / nU, v = 2 * kPi * j / nV, rho = a * (1 + noise * (next() - 0.5));
+      points.emplace_back((R + rho * std::cos(v)) * std::cos(u), (R + rho * std::cos(v)) * std::sin(u), rho * std::sin(v));
+    }
+  std::vector<std::array<int, 3>> faces;
+  auto id = [&](int i, int j) { return ((i + nU) % nU) * nV + (j + nV) % nV; };
+  for (int i = 0; i < nU; ++i)
+    for (int j = 0; j < nV; ++j) {
+      faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return test::makeMesh(points, faces);
+}
+
+TEST(CurvatureTensor, SeededInterpolationIsAsAccurateAsEveryFacesBall) {
+  // A ball many edges wide is evaluated at seed faces a quarter radius apart and interpolated
+  // (curvature_tensor.h). Against the torus's exact principal curvatures (1/a around the tube,
+  // cos v / (R + a cos v) around the axis), the interpolated tensor must be as accurate as the
+  // balls it interpolates: its mean and 95th-percentile errors within 10 % of theirs plus 1 % of
+  // 1/a. The estimator's own error here is its O(r) bias (clean torus) and its noise ~σ_β h/r
+  // (vertices moved by ±1 % of a, ~15 % of an edge); the interpolation smooths at the seeds' spacing, below r, so it
+  // adds a second-order bias (the linear fit) and removes part of the noise. Radius 0.25 on a
+  // 240 × 96 grid: edges ≈ 0.026, r ≈ 9.5 edges, ~720 faces per ball.
+  for (double noise : {0.0, 0.02}) {
+    SCOPED_TRACE(noise);
+    Mesh mesh = torus(240, 96, noise);
+    GeometryOptions noTensor;
+    noTensor.curvature_tensor = false;
+    GeometryResult g = computeGeometry(mesh, noTensor);
+    ASSERT_TRUE(g.status.ok()) << g.status.message;
+    CurvatureTensorOptions exactOptions, seededOptions;
+    exactOptions.radius = seededOptions.radius = 0.25;
+    exactOptions.interpolate = false;
+    const CurvatureTensorResult exact = computeCurvatureTensor(mesh, g.geometry, exactOptions);
+    const CurvatureTensorResult seeded = computeCurvatureTensor(mesh, g.geometry, seededOptions);
+    ASSERT_TRUE(exact.status.ok() && seeded.status.ok());
+    std::vector<double> exactError, seededError;
+    int identical = 0;
+    for (auto f : mesh.faces()) {
+      const int t = f.idx();
+      const Vec3 c = g.geometry.centroid[t];
+      const double rxy = std::hypot(c.x(), c.y());
+      const double v = std::atan2(c.z(), rxy - 1);
+      const double kAxis = std::cos(v) / (1 + 0.4 * std::cos(v)), kTube = 1 / 0.4;
+      const double kmin = std::min(kAxis, kTube), kmax = std::max(kAxis, kTube);
+      const auto& e = exact.curvature[t];
+      const auto& s = seeded.curvature[t];
+      exactError.push_back(std::max(std::abs(e.kmin - kmin), std::abs(e.kmax - kmax)));
+      seededError.push_back(std::max(std::abs(s.kmin - kmin), std::abs(s.kmax - kmax)));
+      identical += s.kmin == e.kmin && s.kmax == e.kmax;
+    }
+    auto mean = [](const std::vector<double>& x) { return std::accumulate(x.begin(), x.end(), 0.0) / x.size(); };
+    auto p95 = [](std::vector<double> x) {
+      std::sort(x.begin(), x.end());
+      return x[x.size() * 95 / 100];
+    };
+    std::printf("[seeded, noise %.2f] error to the exact curvature: every face's ball mean %.4f p95 %.4f, "
+                "seeded mean %.4f p95 %.4f (1/a = 2.5)\n",
+                noise, mean(exactError), p95(exactError), mean(seededError), p95(seededError));
+    EXPECT_LT(identical, static_cast<int>(mesh.n_faces()) / 2) << "the seeded path did not run";
+    EXPECT_LE(mean(seededError), 1.1 * mean(exactError) + 0.025);
+    EXPECT_LE(p95(seededError), 1.1 * p95(exactError) + 0.025);
   }
 }
 
