@@ -38,6 +38,10 @@ for row in "${METRIC_ROWS[@]}"; do
   node --no-experimental-fetch bench/wasm_bench_metric.mjs --runs 3 --warmup 1 --auto "$autos" "$mesh" >> build/bench/metric_wasm.jsonl || true
 done
 node bench/compare_metric.mjs build/bench/metric_native.jsonl build/bench/metric_wasm.jsonl
+if [ -d "$M" ]; then
+  echo "== curvature tensor: every face's own ball vs the seeded interpolation (native, side by side)"
+  run $B/bench_curvature --runs 3 "$M/skull.obj" "$M/igea.obj"
+fi
 echo "== g-connection (native)";           run $B/bench_connection "${FIELD_MESHES[@]}"
 echo "== quadrangulation, full pipeline: native and wasm (node) side by side"
 run $B/bench_quads --targets 5000,20000 "${QUAD_MESHES[@]}" > build/bench/quads_native.jsonl || true
