@@ -11,6 +11,8 @@
 #include "core/metric/metric_constraints.h"
 #include "core/metric/optimize_metric.h"
 #include "core/pipeline/design_field_constraints.h"
+#include "core/pipeline/scan_denoising.h"
+#include "core/geometry/smooth_mesh.h"
 #include "core/quads/refine_for_parameterization.h"
 
 namespace mf {
@@ -127,6 +129,58 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
         {"eigen_iterations", field.iterations},
         {"alignment_error_max_deg", field.alignmentErrorMaxRad * 180 / kPi},
     };
+
+    // ------------------------------------------------------------ scan denoising
+    // (scan_denoising.h) The density the quads will ask for: the design's, else parameterize's default.
+    const ScanDenoisingOptions& denoiseOptions = options.denoise;
+    if (denoiseOptions.iterations > 0 && denoiseOptions.min_noise_turns_per_quad > 0) {
+      Timer tDenoise;
+      const ParameterizeOptions defaults;
+      const long F = static_cast<long>(mesh.n_faces());
+      const double quads =
+          design.params.target_quads ? static_cast<double>(*design.params.target_quads)
+          : design.params.quad_size  ? result.geometry.totalArea / (*design.params.quad_size * *design.params.quad_size)
+                                     : static_cast<double>(std::max(defaults.default_min_quads,
+                                                                    F / std::max<long>(1, defaults.default_faces_per_quad)));
+      const std::vector<Vec3> smoothedPositions = taubinSmoothedPositions(mesh, denoiseOptions.iterations);
+      const ScanNoise noise = measureScanNoise(mesh, result.geometry, smoothedPositions, quads);
+      if (noise.turnsPerQuad > denoiseOptions.min_noise_turns_per_quad) {
+        Mesh smoothed = mesh;
+        for (auto v : smoothed.vertices()) {
+          const Vec3& x = smoothedPositions[v.idx()];
+          smoothed.set_point(v, Mesh::Point(x.x(), x.y(), x.z()));
+        }
+        PipelineOptions sub = options;
+        sub.quads = false;
+        sub.denoise.iterations = 0;
+        PipelineResult s = runPipeline(smoothed, design, sub, progress);
+        if (s.status.code == StatusCode::Cancelled) return finish(s.status);
+        nlohmann::json denoise = {{"iterations", denoiseOptions.iterations},
+                                  {"noise_turns_per_quad", noise.turnsPerQuad},
+                                  {"singularities_input", result.field.singularities.size()},
+                                  {"kept", false}};
+        if (s.status.ok() && s.hasField) {
+          TransferredField moved = transferFieldToInput(mesh, result.geometry, s.geometry, s.field, s.connection, s.metric);
+          if (moved.status.ok() && moved.field.singularities.size() < result.field.singularities.size()) {
+            result.field = std::move(moved.field);
+            result.connection = std::move(moved.connection);
+            if (metricUsed) result.metric = std::move(moved.metric);
+            replaceFeatureCurves(result.geometry, s.geometry);
+            if (s.report.contains("metric")) result.report["metric"] = s.report["metric"];
+            nlohmann::json fieldReport = s.report["field"];
+            int boundary = 0;
+            for (const Singularity& sg : result.field.singularities) boundary += sg.boundary;
+            fieldReport["singularities"] = result.field.singularities.size();
+            fieldReport["boundary_singularities"] = boundary;
+            fieldReport["index_sum"] = static_cast<double>(result.field.indexSum) / result.field.symmetry;
+            result.report["field"] = fieldReport;
+            denoise["kept"] = true;
+          }
+        }
+        result.report["field"]["denoise"] = denoise;
+      }
+      timings["denoise"] = tDenoise.seconds();
+    }
 
     // ------------------------------------------------------------ quads
     if (options.quads) {

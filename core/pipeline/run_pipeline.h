@@ -21,11 +21,19 @@
 
 namespace mf {
 
+// Scan denoising (scan_denoising.h): the design on a Taubin-smoothed copy when the noise carries
+// more curvature than the quad grid resolves.
+struct ScanDenoisingOptions {
+  int iterations = 5;                      // Taubin pairs of the smoothed copy (0: never denoise)
+  double min_noise_turns_per_quad = 0.08;  // denoise when measureScanNoise's turnsPerQuad exceeds this
+};
+
 struct PipelineOptions {
   bool metric = true;     // false: Euclidean metric (g = I), skip the metric stage
   bool quads = false;     // run parameterization and quad extraction
   RefineOptions refine;   // quads: thin-strip default density and refinement for the parameterization (quadrangulate.h)
   Metric warmStart;       // a previous metric (same mesh) to start Gauss–Newton from; empty: start at g = ḡ
+  ScanDenoisingOptions denoise;
 };
 
 struct PipelineResult {

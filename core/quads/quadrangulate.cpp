@@ -148,6 +148,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
     paramSeconds += param.seconds;
     solves += param.solves;
     const int attemptSolves = param.solves;
+    const int attemptRuns = 1 + param.restarts;  // the first run and its restarts (iso / rounding relaxation)
     if (reportProgress(progress, "quads", 0.0, attempt ? "extracting (finer grid)" : "extracting")) {
       r.status = Status::cancelled();
       return r;
@@ -181,8 +182,13 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
       addParameterizeWork(work, param);
     }
     if (std::get<0>(o) == 0) break;
-    // The work cap (ParameterizeOptions::max_factorizations): a retry costs about what this attempt did.
-    if (attempt < kMaxDensityRetries && solves + attemptSolves > options.max_factorizations) {
+    // The work cap (ParameterizeOptions::max_factorizations): a retry costs at least one run of this
+    // attempt (its restarts are skipped within the retry once they would pass the cap, parameterize.h).
+    // Counting the whole attempt instead (restarts included) skipped the retry of the Taubin-smoothed
+    // dragon (bench_quads_param, default density: 98 factorizations in 4 runs, 62 left of 160, a
+    // patch over 3,878 of 24,984 faces kept); now the retry runs (135 in all, 9,071 quads, kept).
+    const int runSolves = (attemptSolves + attemptRuns - 1) / attemptRuns;
+    if (attempt < kMaxDensityRetries && solves + runSolves > options.max_factorizations) {
       r.workCapped = true;
       break;
     }
