@@ -142,9 +142,16 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           : design.params.quad_size  ? result.geometry.totalArea / (*design.params.quad_size * *design.params.quad_size)
                                      : static_cast<double>(std::max(defaults.default_min_quads,
                                                                     F / std::max<long>(1, defaults.default_faces_per_quad)));
-      const std::vector<Vec3> smoothedPositions = taubinSmoothedPositions(mesh, denoiseOptions.iterations);
-      const ScanNoise noise = measureScanNoise(mesh, result.geometry, smoothedPositions, quads);
-      if (noise.turnsPerQuad > denoiseOptions.min_noise_turns_per_quad) {
+      // The smoothing removes at most all of Σ|K|: below the gate with all of it (igea 0.009, skull
+      // 0.017 quarter turns per quad), no smoothing is needed to know.
+      double inputCurvature = 0;
+      for (auto v : mesh.vertices())
+        if (!mesh.is_boundary(v)) inputCurvature += std::abs(result.geometry.angleDefect[v.idx()]);
+      const bool mayBeNoisy = inputCurvature / (kPi / 2) / quads > denoiseOptions.min_noise_turns_per_quad;
+      const std::vector<Vec3> smoothedPositions =
+          mayBeNoisy ? taubinSmoothedPositions(mesh, denoiseOptions.iterations) : std::vector<Vec3>{};
+      const ScanNoise noise = mayBeNoisy ? measureScanNoise(mesh, result.geometry, smoothedPositions, quads) : ScanNoise{};
+      if (mayBeNoisy && noise.turnsPerQuad > denoiseOptions.min_noise_turns_per_quad) {
         Mesh smoothed = mesh;
         for (auto v : smoothed.vertices()) {
           const Vec3& x = smoothedPositions[v.idx()];
