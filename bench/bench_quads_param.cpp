@@ -19,6 +19,8 @@
 // so with --threads 1 it is comparable under load; wall time is printed beside it.
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstring>
 #include <sstream>
@@ -91,6 +93,8 @@ bool variantOptions(const std::string& name, mf::ParameterizeOptions& o) {
       else if (key == "stiffen") o.stiffening_rounds = static_cast<int>(v);
       else if (key == "trial_block") o.trial_block = static_cast<int>(v);
       else if (key == "resolve") o.resolve_after_rounding = v != 0;
+      else if (key == "low_rank") o.low_rank_stiffening = v != 0;
+      else if (key == "low_rank_columns") o.low_rank_max_columns = static_cast<int>(v);
       else return false;
     }
     return true;
@@ -156,6 +160,7 @@ int main(int argc, char** argv) {
       continue;
     }
     const double fieldSeconds = tField.seconds();
+    std::vector<std::array<mf::Vec2, 3>> firstUV;  // the first variant's map, to compare the others with
     for (const std::string& variant : variants) {
       mf::ParameterizeOptions options;
       variantOptions(variant, options);
@@ -195,6 +200,8 @@ int main(int argc, char** argv) {
           {"eliminate_s", p.eliminateSeconds}, {"analyze_s", p.analyzeSeconds},
           {"factorize_s", p.factorizeSeconds}, {"trial_s", p.trialSeconds},
           {"fold_check_s", p.foldCheckSeconds}, {"assemble_s", p.assembleSeconds},
+          {"low_rank_solves", p.lowRankSolves}, {"low_rank_columns", p.lowRankColumns},
+          {"low_rank_s", p.lowRankSeconds}, {"low_rank_residual", p.lowRankResidual},
           {"free_variables", p.freeVariables}, {"free_integers", p.freeIntegers},
           {"iso_line_edges", p.isoLineEdges}, {"relaxed_iso_lines", p.relaxedIsoLines},
           {"elimination_terms", p.eliminationTerms}, {"longest_expression", p.longestExpression},
@@ -202,6 +209,16 @@ int main(int argc, char** argv) {
       };
       std::size_t open = 0;
       for (const auto& pr : q.problems) open += pr.count;
+      // The largest uv difference (grid cells) from the first variant's map, when both are on the same faces.
+      double uvDiff = -1;
+      if (firstUV.empty()) {
+        firstUV = q.map.uv;
+      } else if (firstUV.size() == q.map.uv.size()) {
+        uvDiff = 0;
+        for (std::size_t t = 0; t < firstUV.size(); ++t)
+          for (int k = 0; k < 3; ++k) uvDiff = std::max(uvDiff, (firstUV[t][k] - q.map.uv[t][k]).norm());
+      }
+      work["uv_max_diff_vs_first"] = uvDiff;
       nlohmann::json quads = {
           {"count", q.quality.count},
           {"pure_quad", q.quality.pureQuad},

@@ -673,13 +673,9 @@ typename SupernodalCholesky<Scalar>::Vector SupernodalCholesky<Scalar>::solve(co
 }
 
 template <typename Scalar>
-typename SupernodalCholesky<Scalar>::DenseMatrix SupernodalCholesky<Scalar>::solveMany(const DenseMatrix& B) const {
-  const int r = static_cast<int>(B.cols());
-  if (!factorized_ || B.rows() != n_) return DenseMatrix::Constant(n_, r, Scalar(std::numeric_limits<double>::quiet_NaN()));
-  using RowMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+void SupernodalCholesky<Scalar>::forwardInPlace(RowMatrix& X) const {
   using PanelMap = Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>;
-  RowMatrix X(n_, r);  // rows: the permuted unknowns (row-wise gathers and scatters are contiguous)
-  for (int k = 0; k < n_; ++k) X.row(k) = B.row(iperm_[k]);
+  const int r = static_cast<int>(X.cols());
   const int S = supernodes();
   int maxRows = 0;
   for (int s = 0; s < S; ++s) maxRows = std::max(maxRows, rowStart_[s + 1] - rowStart_[s]);
@@ -700,6 +696,16 @@ typename SupernodalCholesky<Scalar>::DenseMatrix SupernodalCholesky<Scalar>::sol
       for (int i = cols; i < m; ++i) X.row(rows[i]) -= V.row(i - cols);
     }
   }
+}
+
+template <typename Scalar>
+void SupernodalCholesky<Scalar>::backwardInPlace(RowMatrix& X) const {
+  using PanelMap = Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>;
+  const int r = static_cast<int>(X.cols());
+  const int S = supernodes();
+  int maxRows = 0;
+  for (int s = 0; s < S; ++s) maxRows = std::max(maxRows, rowStart_[s + 1] - rowStart_[s]);
+  RowMatrix V(maxRows, r);
   for (int s = S - 1; s >= 0; --s) {  // Lᴴ (P X) = Y
     const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
     const int* rows = rowIndex_.data() + rowStart_[s];
@@ -711,6 +717,37 @@ typename SupernodalCholesky<Scalar>::DenseMatrix SupernodalCholesky<Scalar>::sol
     }
     P.topRows(cols).template triangularView<Eigen::Lower>().adjoint().solveInPlace(Xs);
   }
+}
+
+template <typename Scalar>
+typename SupernodalCholesky<Scalar>::DenseMatrix SupernodalCholesky<Scalar>::solveMany(const DenseMatrix& B) const {
+  const int r = static_cast<int>(B.cols());
+  if (!factorized_ || B.rows() != n_) return DenseMatrix::Constant(n_, r, Scalar(std::numeric_limits<double>::quiet_NaN()));
+  RowMatrix X(n_, r);  // rows: the permuted unknowns (row-wise gathers and scatters are contiguous)
+  for (int k = 0; k < n_; ++k) X.row(k) = B.row(iperm_[k]);
+  forwardInPlace(X);
+  backwardInPlace(X);
+  DenseMatrix out(n_, r);
+  for (int k = 0; k < n_; ++k) out.row(iperm_[k]) = X.row(k);
+  return out;
+}
+
+template <typename Scalar>
+typename SupernodalCholesky<Scalar>::DenseMatrix SupernodalCholesky<Scalar>::forwardMany(const DenseMatrix& B) const {
+  const int r = static_cast<int>(B.cols());
+  if (!factorized_ || B.rows() != n_) return DenseMatrix::Constant(n_, r, Scalar(std::numeric_limits<double>::quiet_NaN()));
+  RowMatrix X(n_, r);
+  for (int k = 0; k < n_; ++k) X.row(k) = B.row(iperm_[k]);
+  forwardInPlace(X);
+  return DenseMatrix(X);
+}
+
+template <typename Scalar>
+typename SupernodalCholesky<Scalar>::DenseMatrix SupernodalCholesky<Scalar>::backwardMany(const DenseMatrix& Y) const {
+  const int r = static_cast<int>(Y.cols());
+  if (!factorized_ || Y.rows() != n_) return DenseMatrix::Constant(n_, r, Scalar(std::numeric_limits<double>::quiet_NaN()));
+  RowMatrix X = Y;
+  backwardInPlace(X);
   DenseMatrix out(n_, r);
   for (int k = 0; k < n_; ++k) out.row(iperm_[k]) = X.row(k);
   return out;

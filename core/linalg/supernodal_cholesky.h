@@ -104,6 +104,13 @@ class SupernodalCholesky {
   // columns, dense products instead of one triangular solve per column). Requires factorize().
   using DenseMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   DenseMatrix solveMany(const DenseMatrix& B) const;
+  // solveMany's two halves, for low-rank corrections that need only L⁻¹ of a few sparse columns
+  // (Woodbury's Uᵀ A⁻¹ U = (L⁻¹ΠU)ᵀ(L⁻¹ΠU) with the factorisation Π A Πᵀ = L Lᴴ): forwardMany(B) =
+  // L⁻¹ Π B, its rows in pivot order (a sparse column stays zero off its elimination-tree paths, and
+  // the supernodes it does not reach are skipped); backwardMany(Y) = Πᵀ L⁻ᴴ Y, rows in the original
+  // order. backwardMany(forwardMany(B)) is solveMany(B), bitwise.
+  DenseMatrix forwardMany(const DenseMatrix& B) const;
+  DenseMatrix backwardMany(const DenseMatrix& Y) const;
 
   int rows() const { return n_; }
   bool factorized() const { return factorized_; }
@@ -116,6 +123,9 @@ class SupernodalCholesky {
 
  private:
   Status analyze(const SparseMatrix& A, const std::vector<Vec3>* coordinates);
+  using RowMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  void forwardInPlace(RowMatrix& X) const;   // X ← L⁻¹ X (rows in pivot order)
+  void backwardInPlace(RowMatrix& X) const;  // X ← L⁻ᴴ X
 
   int n_ = 0;
   std::vector<int> iperm_;        // iperm_[k]: original index of the k-th pivot

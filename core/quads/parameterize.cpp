@@ -35,6 +35,13 @@ constexpr int kMaxRoundingReach = 2;
 // triple product: the in-place update is taken while it touches fewer than 1/kSearchCost of the
 // entries the whole product would.
 constexpr double kSearchCost = 4;
+// A low-rank re-solve whose relative residual ‖r − K y‖/‖r‖ is above kLowRankResidual gets steps
+// of iterative refinement, at most kLowRankRefinements; above kLowRankAccepted after them, the
+// system is factorized instead (ParameterizeOptions::low_rank_stiffening). A factorization's own
+// solve leaves ~1e-15 here.
+constexpr double kLowRankResidual = 1e-13;
+constexpr int kLowRankRefinements = 3;
+constexpr double kLowRankAccepted = 1e-12;
 // Feature edges this many vertex rings around a face folded in the continuous map lose their
 // iso-line constraint (ParameterizeOptions::iso_relaxation_rounds): the fold's own ring, and one
 // more so that the freed curve piece can turn away from the field's incompatible stretch.
@@ -512,7 +519,8 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   // stiffening rounds) is added face by face (Pᵀ_t H_t P_t over those faces' P rows) into K's fixed
   // pattern instead of forming the sparse triple product again (ParameterizeOptions::incremental_assembly).
   using RowMajorSpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
-  std::vector<double> assembledStiffness;  // the s_t that K and b hold
+  std::vector<double> assembledStiffness;  // the s_t that K and b hold (kept for the incremental assembly)
+  std::vector<double> systemStiffness;     // the same, whichever way K was assembled (the low-rank re-solves' reference)
   std::vector<double> faceCost;            // per face: entries of K its update touches (see assemble)
   double totalFaceCost = 0;
   RowMajorSpMat Prow;                      // P by rows, for the face updates
@@ -590,6 +598,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
           ok = addFace(t, geometry.area[t] * (stiffness[t] - assembledStiffness[t]));
       if (ok) {
         assembledStiffness = stiffness;
+        systemStiffness = stiffness;
         return true;
       }
       assembledStiffness.clear();  // a missing entry (never seen): assemble from scratch below
@@ -627,6 +636,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       if (Prow.rows() == 0) Prow = RowMajorSpMat(P);
       assembledStiffness = stiffness;
     }
+    systemStiffness = stiffness;
     return true;
   };
   if (!assemble()) {
@@ -650,6 +660,19 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   int solves = 0, backSolves = 0;
   int factorGeneration = 0;  // changes whenever chol holds another factor (the trial block cache checks it)
   Status solveStatus;
+  // What chol factorizes: A0, the system of factoredStiffness with factoredFixed fixed. A low-rank
+  // re-solve (solveLowRank) leaves chol as it is and y the solution of the current system, so
+  // factorIsCurrent is false until the next factorization; whoever solves with chol itself (the
+  // trial roundings) factorizes first (ensureFactor).
+  std::vector<double> factoredStiffness;
+  std::vector<char> factoredFixed;
+  bool factorIsCurrent = false;
+  // The Woodbury correction's columns since the last factorization: lowRankX[k] is the wedge
+  // coordinate x_i whose row of P (fixed unknowns left out) is U's column k; lowRankW = Uᵀ A0⁻¹ U.
+  std::vector<int> lowRankX;
+  std::vector<int> lowRankColumn(options.low_rank_stiffening ? nXw : 0, -1);
+  std::vector<std::vector<std::pair<int, double>>> lowRankV;  // L⁻¹ΠU, sparse columns (pivot-order rows)
+  Eigen::MatrixXd lowRankW;                                    // VᵀV = Uᵀ A0⁻¹ U
   auto solveFull = [&]() -> bool {
     Timer tSolve;
     struct AddTime {
@@ -688,7 +711,15 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     solveStatus = chol.factorize(A);
     ++solves;
     ++factorGeneration;
+    factorIsCurrent = false;
     if (!solveStatus.ok()) return false;
+    factoredStiffness = systemStiffness;
+    factoredFixed = fixed;
+    factorIsCurrent = true;
+    for (int i : lowRankX) lowRankColumn[i] = -1;
+    lowRankX.clear();
+    lowRankV.clear();
+    lowRankW.resize(0, 0);
     Eigen::VectorXd sol = chol.solve(rhsA);
     if (!sol.allFinite()) {
       solveStatus = Status::internal("parameterization solve gave non-finite values");
@@ -701,6 +732,140 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     pendingD.clear();
     return true;
   };
+  // Low-rank re-solve (ParameterizeOptions::low_rank_stiffening): since the last factorization only
+  // some faces' stiffness changed (no unknown was fixed or freed), so the system is A0 + U D Uᵀ with
+  // U's columns the changed faces' rows of P (their wedge coordinates x_i; entries on the free
+  // unknowns only, the fixed ones' rows and columns stay A0's diagonal) and D = Σ_t Δw_t H_t on those
+  // coordinates (K and b are linear in the stiffness, see assemble). With the factor Π A0 Πᵀ = L Lᵀ,
+  // V = L⁻¹ Π U and W = VᵀV = Uᵀ A0⁻¹ U, Woodbury's identity in the form that needs no D⁻¹ (D is
+  // singular: each H_t has the constants in its kernel) reads
+  //     (A0 + U D Uᵀ) y = r  ⇔  y = Πᵀ L⁻ᵀ (f − V s),  f = L⁻¹ Π r,  (I + D W) s = D Vᵀ f.
+  // V needs forward halves only (forwardMany, trial_block columns per pass), and a column of U (one
+  // to a few entries) stays zero off its elimination-tree paths, so V is kept sparse (igea: ~3,300
+  // nonzeros a column of 268,700) and grown, with W, as the stiffened set grows; a re-solve is then
+  // one forward and one backward pass over the factor whatever the rank. One step of iterative
+  // refinement (the residual with the current K) follows when the relative residual is above
+  // kLowRankResidual: W carries A0's tiny gauge-spring eigenvalues (A0⁻¹ ~1e8/mean diagonal on the
+  // charts' translations), which D's kernel cancels only up to rounding (hele_shaw: 4e-8 before,
+  // 1e-16 after; igea 2e-15 without it). False when it does not apply or stays inaccurate (no factor, pending single
+  // roundings, another fixed set, more than low_rank_max_columns columns): the caller factorizes.
+  auto solveLowRank = [&]() -> bool {
+    if (!options.low_rank_stiffening || !chol.factorized() || !pendingVar.empty() || fixed != factoredFixed) return false;
+    Timer tLow;
+    struct AddTime {
+      Timer& t;
+      double& into;
+      ~AddTime() { into += t.seconds(); }
+    } addLow{tLow, result.lowRankSeconds};
+    std::vector<int> changed;
+    for (int t = 0; t < nF; ++t)
+      if (systemStiffness[t] != factoredStiffness[t]) changed.push_back(t);
+    std::vector<int> fresh;  // wedge coordinates new to U
+    for (int t : changed)
+      for (int a = 0; a < 2; ++a)
+        for (int c = 0; c < 3; ++c) {
+          const int i = uvar(t, c, a);
+          if (lowRankColumn[i] < 0) lowRankColumn[i] = static_cast<int>(lowRankX.size() + fresh.size()), fresh.push_back(i);
+        }
+    const int nOld = static_cast<int>(lowRankX.size()), nNew = static_cast<int>(fresh.size()), nAll = nOld + nNew;
+    if (nAll > options.low_rank_max_columns) {
+      for (int i : fresh) lowRankColumn[i] = -1;
+      return false;
+    }
+    if (Prow.rows() == 0) Prow = RowMajorSpMat(P);
+    // V = L⁻¹ Π U for the new columns (forward halves only: a column of U has one to a few entries,
+    // so it stays zero off their elimination-tree paths and most supernodes are skipped), kept
+    // sparse; W = VᵀV grows by the new columns' inner products.
+    std::vector<std::vector<std::pair<int, double>>> V = lowRankV;
+    V.resize(nAll);
+    Eigen::MatrixXd Wn(nAll, nAll);
+    Wn.topLeftCorner(nOld, nOld) = lowRankW;
+    const int block = std::max(1, options.trial_block);
+    for (int start = 0; start < nNew; start += block) {
+      const int end = std::min(nNew, start + block), width = end - start;
+      Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nY, width);
+      for (int k = start; k < end; ++k)
+        for (RowMajorSpMat::InnerIterator it(Prow, fresh[k]); it; ++it)
+          if (!fixed[it.col()]) B(it.col(), k - start) = it.value();
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> F = chol.forwardMany(B);
+      result.lowRankColumns += width;
+      for (int k = start; k < end; ++k) {
+        auto& v = V[nOld + k];
+        for (int row = 0; row < nY; ++row)
+          if (F(row, k - start) != 0) v.push_back({row, F(row, k - start)});
+      }
+      // W(q, new) = V_qᵀ F for every column so far (the new ones' own sparse lists included; the
+      // block's own inner products come out twice, once each way: the same sums, kept from its row q).
+      for (int q = 0; q < nOld + end; ++q) {
+        Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(width);
+        for (auto [row, val] : V[q]) sum.noalias() += val * F.row(row);
+        for (int k = start; k < end; ++k)
+          if (q < nOld + start || q <= nOld + k) Wn(q, nOld + k) = Wn(nOld + k, q) = sum[k - start];
+      }
+    }
+    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nAll, nAll);
+    for (int t : changed) {
+      Eigen::Matrix3d Ht;
+      std::array<Vec2, 3> rt;
+      facePart(t, Ht, rt);
+      const double delta = geometry.area[t] * (systemStiffness[t] - factoredStiffness[t]);
+      for (int a = 0; a < 2; ++a)
+        for (int c = 0; c < 3; ++c)
+          for (int d = 0; d < 3; ++d) D(lowRankColumn[uvar(t, c, a)], lowRankColumn[uvar(t, d, a)]) += delta * Ht(c, d);
+    }
+    const Eigen::PartialPivLU<Eigen::MatrixXd> capacitance(Eigen::MatrixXd::Identity(nAll, nAll) + D * Wn);
+    // A'⁻¹ v = Πᵀ L⁻ᴴ (f − V s) with f = L⁻¹ Π v and (I + D W) s = D Vᵀ f: one forward and one
+    // backward pass over the factor, whatever the rank.
+    auto applyInverse = [&](const Eigen::VectorXd& v) {
+      Eigen::MatrixXd f = chol.forwardMany(v);
+      if (nAll > 0 && !changed.empty()) {
+        Eigen::VectorXd g(nAll);
+        for (int q = 0; q < nAll; ++q) {
+          double sum = 0;
+          for (auto [row, val] : V[q]) sum += val * f(row, 0);
+          g[q] = sum;
+        }
+        const Eigen::VectorXd sq = capacitance.solve(D * g);
+        for (int q = 0; q < nAll; ++q)
+          for (auto [row, val] : V[q]) f(row, 0) -= val * sq[q];
+      }
+      return Eigen::VectorXd(chol.backwardMany(f).col(0));
+    };
+    Eigen::VectorXd yFixed = Eigen::VectorXd::Zero(nY);
+    for (int j = 0; j < nY; ++j)
+      if (fixed[j]) yFixed[j] = y[j];
+    Eigen::VectorXd r = b - K * yFixed;
+    for (int j = 0; j < nY; ++j)
+      if (fixed[j]) r[j] = 0;  // A0 is diagonal there: zero in, zero out, the free part untouched
+    auto residual = [&](const Eigen::VectorXd& sol) {
+      Eigen::VectorXd res = r - K * sol;
+      for (int j = 0; j < nY; ++j)
+        if (fixed[j]) res[j] = 0;
+      return res;
+    };
+    Eigen::VectorXd sol = applyInverse(r);
+    const double rNorm = std::max(r.norm(), 1e-300);
+    double rel = residual(sol).norm() / rNorm;
+    for (int step = 0; step < kLowRankRefinements && rel > kLowRankResidual; ++step) {
+      sol += applyInverse(residual(sol));
+      rel = residual(sol).norm() / rNorm;
+    }
+    if (!sol.allFinite() || !(rel <= kLowRankAccepted)) {  // not as accurate as a factorization's: make one
+      for (int i : fresh) lowRankColumn[i] = -1;
+      return false;
+    }
+    result.lowRankResidual = std::max(result.lowRankResidual, rel);
+    for (int j = 0; j < nY; ++j)
+      if (!fixed[j]) y[j] = sol[j];
+    lowRankX.insert(lowRankX.end(), fresh.begin(), fresh.end());
+    lowRankV = std::move(V);
+    lowRankW = std::move(Wn);
+    factorIsCurrent = changed.empty();
+    ++result.lowRankSolves;
+    return true;
+  };
+  // The factor of the current system, for whoever solves with chol itself (the trial roundings).
+  auto ensureFactor = [&]() { return factorIsCurrent || solveFull(); };
   auto failed = [&](const std::string& when) {
     result.status = Status::internal("parameterization " + when + ": " + solveStatus.message);
     return result;
@@ -740,14 +905,18 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       for (int t = 0; t < nF; ++t)
         if (bump[t]) stiffness[t] = std::min(stiffness[t] * kStiffenFactor, kMaxStiffness);
       assemble();
-      if (!solveFull()) return -1;
-      ++result.stiffeningSolves;
+      if (!solveLowRank()) {
+        if (!solveFull()) return -1;
+        ++result.stiffeningSolves;
+      }
       std::vector<int> now = foldedFaces(P * y);
       if (now.size() > folded.size()) {  // stiffening made it worse: back to the previous weights
         stiffness = std::move(previous);
         assemble();
-        if (!solveFull()) return -1;
-        ++result.stiffeningSolves;
+        if (!solveLowRank()) {
+          if (!solveFull()) return -1;
+          ++result.stiffeningSolves;
+        }
         break;
       }
       folded = std::move(now);
@@ -996,6 +1165,10 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       continue;
     }
     const int i = candidates.front().second;
+    if (!factorIsCurrent) {  // the stiffening before rounding re-solved with a low-rank correction
+      if (!ensureFactor()) return failed("rounding");
+      xw = P * y;
+    }
     open[i] = 0;
     --openCount;
     Timer tTrial;
@@ -1177,6 +1350,10 @@ void addParameterizeWork(ParameterizeResult& into, const ParameterizeResult& fro
   into.eliminateSeconds += from.eliminateSeconds;
   into.analyzeSeconds += from.analyzeSeconds;
   into.foldCheckSeconds += from.foldCheckSeconds;
+  into.lowRankSolves += from.lowRankSolves;
+  into.lowRankColumns += from.lowRankColumns;
+  into.lowRankSeconds += from.lowRankSeconds;
+  into.lowRankResidual = std::max(into.lowRankResidual, from.lowRankResidual);
   into.workCapped = into.workCapped || from.workCapped;
 }
 

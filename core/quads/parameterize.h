@@ -42,6 +42,21 @@
 // factor, instead of refactorizing, saved one more factorization on igea but changed hele_shaw's
 // 4× density retry into a 224-face open hole; removed.) Whatever folds remain is reported in SeamlessMap::flippedFaces.
 //
+// Low-rank stiffening (low_rank_stiffening): a stiffening round changes K by U D Uᵀ, U the stiffened
+// faces' rows of P (a few columns per face), so it is re-solved with the kept factor and Woodbury's
+// correction instead of a factorization, as long as the columns accumulated since the last one stay
+// within low_rank_max_columns; the trial roundings that need the factor of the current system
+// factorize first. Where the time goes, igea at 20k quads (268,700 unknowns, 17.4 GFlop and 19.9 M
+// entries per factorization, ~0.75 s CPU on 2 threads): folds before rounding 57 → 23 → 13 → 16
+// (undone), one factorization each (their changes need 334, 100, 142 columns: 142 cost 3.2 s CPU,
+// above the two factorizations they would save), 2 refactorizations while rounding (refactor_every),
+// then the rounded map's folds 7 → 2 → 1 → 1 → 0: the first re-solve is the factorization the end of
+// rounding needs anyway, the other three are low-rank (26, 6 and 12 new columns, 0.25 + 0.08 +
+// 0.10 s CPU against ~0.7 s each): 11 → 8 factorizations, the map within 1.5e-12 of a cell of the
+// refactorized one, the same quads. A column costs ~7 ms CPU (mostly its forward pass through the
+// dense top of the factor, one thread), a factorization ~100 columns' CPU but, on its 2 threads,
+// ~55 columns' wall time: so the cap is 64.
+//
 // Work cap (max_factorizations): on a scan with ~1,000 singularities (dragon) the cut graph is a
 // tree whose seam translations are sums over whole subtrees of cones (Kirchhoff at its junctions),
 // so wedge coordinates along a seam near the root depend on ~1,000 free integers, K holds a dense
@@ -109,6 +124,11 @@ struct ParameterizeOptions {
   bool resolve_after_rounding = false;  // after the last rounding, factorize once more even when the stiffening that
                                       // follows (the map folds) starts with a factorization (true: as before; same map)
   int threads = 2;                    // factorization threads (CholeskyOptions::threads; wasm always 1); same result on any
+  bool low_rank_stiffening = true;    // a stiffening round re-solves with the kept factor and a Woodbury correction for the
+                                      // stiffened faces (K changes by U D Uᵀ, U = those faces' rows of P) instead of
+                                      // factorizing (false: one factorization per round, as before; same map up to rounding)
+  int low_rank_max_columns = 64;      // refactorize instead once U would have more columns than this (accumulated since the
+                                      // last factorization); see the header comment for the measurements
 };
 
 struct ParameterizeResult {
@@ -154,6 +174,10 @@ struct ParameterizeResult {
   double factorFlops = 0;       // its multiply-adds (SupernodalCholesky::factorFlops)
   int isoLineEdges = 0;         // feature / boundary edges made integer iso-lines
   bool workCapped = false;      // a restart was skipped by ParameterizeOptions::max_factorizations
+  int lowRankSolves = 0;        // stiffening re-solves made with the kept factor and a Woodbury correction (not in solves)
+  int lowRankColumns = 0;       // columns A⁻¹U solved for them (new stiffened wedge coordinates, summed)
+  double lowRankSeconds = 0;    // of the time: in those re-solves (their passes over the factor and the small system)
+  double lowRankResidual = 0;   // largest relative residual ‖r − K y‖/‖r‖ of a low-rank re-solve (after its refinement)
 };
 
 ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,

@@ -228,5 +228,31 @@ TEST(SupernodalCholesky, UnitRightHandSidesSolveExactly) {
   EXPECT_EQ(chol.solve(Eigen::VectorXd::Zero(n)).norm(), 0.0);  // every supernode skipped
 }
 
+// The halves of solveMany (the parameterization's low-rank re-solves use them): backwardMany after
+// forwardMany is solveMany bitwise (the same operations in the same order), and the forward halves
+// of two columns give their A⁻¹ inner product, (L⁻¹Πb)ᵀ(L⁻¹Πc) = bᵀ A⁻¹ c — to the solves' rounding,
+// ~κ·1e-16 relative with κ ≤ 8.05/0.05 here. A unit column's forward half is zero on the pivots
+// before its own (L⁻¹ is lower triangular).
+TEST(SupernodalCholesky, ForwardAndBackwardHalvesComposeToTheSolve) {
+  const Sparse<double> A = gridLaplacian<double>(30, 2, 5e-2, 17);
+  SupernodalCholesky<double> chol;
+  ASSERT_TRUE(chol.compute(A).ok());
+  const int n = static_cast<int>(A.rows());
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, 3);
+  B(n / 4, 0) = 1;
+  B(n / 2, 1) = 1;
+  B(n - 3, 1) = -0.5;
+  for (int i = 0; i < n; ++i) B(i, 2) = std::sin(0.1 * i);
+  const Eigen::MatrixXd F = chol.forwardMany(B);
+  const Eigen::MatrixXd X = chol.backwardMany(F);
+  const Eigen::MatrixXd Y = chol.solveMany(B);
+  EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0);
+  const Eigen::MatrixXd gram = F.transpose() * F, inner = B.transpose() * Y;
+  EXPECT_LT((gram - inner).norm(), 1e-12 * inner.norm());
+  int zerosBefore = 0;
+  for (int k = 0; k < n; ++k) zerosBefore += F(k, 0) == 0.0;
+  EXPECT_GT(zerosBefore, 0);
+}
+
 }  // namespace
 }  // namespace mf

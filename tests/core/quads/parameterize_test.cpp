@@ -243,6 +243,52 @@ TEST(Parameterize, StiffeningUpdatesTheSystemInPlace) {
   EXPECT_GT(stiffened, 0);  // else the test compared nothing but one assembly
 }
 
+TEST(Parameterize, LowRankStiffeningMatchesRefactorizing) {
+  // A stiffening round changes K by U D Uᵀ (U: the stiffened faces' rows of P), so re-solving with
+  // the kept factor and Woodbury's correction solves the same system a fresh factorization does.
+  // Both are backward stable and the low-rank solve is refined until its relative residual
+  // ‖r − K y‖/‖r‖ is ~1e-16 (the refactorized one's order), so the two maps differ by at most
+  // cond(K)·(residuals)·|y| — with cond ≲ 1e8 (the gauge spring) and |uv| ≲ 1e3 that is kExact, and
+  // in practice far less. Same decisions (same fold counts) then follow. Meshes whose map folds
+  // exercise the stiffening, before and after rounding.
+  int lowRank = 0, compared = 0;
+  double worst = 0;
+  for (const Case& c : cases())
+  for (long target : {300L, 600L}) {
+    SCOPED_TRACE(c.name + " at " + std::to_string(target) + " quads");
+    ParameterizeOptions on, off;
+    on.target_quads = off.target_quads = target;
+    on.iso_relaxation_rounds = off.iso_relaxation_rounds = 0;  // one run each: the work counts compare
+    on.rounding_relaxation_rounds = off.rounding_relaxation_rounds = 0;
+    off.low_rank_stiffening = false;
+    auto a = parameterize(c.mesh, c.geometry, c.cut, on);
+    auto b = parameterize(c.mesh, c.geometry, c.cut, off);
+    ASSERT_TRUE(a.status.ok() && b.status.ok());
+    EXPECT_EQ(b.lowRankSolves, 0);
+    // Every low-rank re-solve replaces one factorization; at most one comes back (the trial
+    // roundings after a stiffening before rounding need the factor of the system they round in).
+    EXPECT_LE(a.solves, b.solves);
+    EXPECT_GE(a.solves + a.lowRankSolves, b.solves);
+    EXPECT_LE(a.solves + a.lowRankSolves, b.solves + 1);
+    EXPECT_LT(a.lowRankResidual, 1e-12);
+    EXPECT_EQ(a.integerVariables, b.integerVariables);
+    EXPECT_EQ(a.map.flippedFaces.size(), b.map.flippedFaces.size());
+    ASSERT_EQ(a.map.uv.size(), b.map.uv.size());
+    double maxDiff = 0;
+    for (std::size_t t = 0; t < a.map.uv.size(); ++t)
+      for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - b.map.uv[t][k]).norm());
+    EXPECT_LT(maxDiff, kExact);
+    worst = std::max(worst, maxDiff);
+    std::printf("  %s at %ld quads: %d factorizations + %d low-rank (off: %d), residual %.2g, uv difference %.3g\n",
+                c.name.c_str(), target, a.solves, a.lowRankSolves, b.solves, a.lowRankResidual, maxDiff);
+    lowRank += a.lowRankSolves;
+    ++compared;
+  }
+  std::printf("  low-rank stiffening: %d cases, %d low-rank re-solves, largest uv difference %.3g cells\n", compared,
+              lowRank, worst);
+  EXPECT_GT(lowRank, 0);  // else nothing was compared but factorizations
+}
+
 TEST(Parameterize, BlockedTrialSolvesAndNoDoubleResolveGiveTheSameMap) {
   // The work the reuse options save against 46e1b5e's path (trial_block = 1, resolve_after_rounding
   // on): when the rounded map folds, the stiffening's first solve replaces the final re-solve; block
@@ -259,6 +305,9 @@ TEST(Parameterize, BlockedTrialSolvesAndNoDoubleResolveGiveTheSameMap) {
     now.trial_block = 16;
     before.trial_block = 1;
     before.resolve_after_rounding = true;
+    // Low-rank stiffening changes which re-solves factorize (after the final re-solve the first
+    // round may be low-rank); it is compared on its own in LowRankStiffeningMatchesRefactorizing.
+    now.low_rank_stiffening = before.low_rank_stiffening = false;
     auto a = parameterize(c.mesh, c.geometry, c.cut, now);
     auto b = parameterize(c.mesh, c.geometry, c.cut, before);
     ASSERT_TRUE(a.status.ok() && b.status.ok());
