@@ -250,7 +250,8 @@ TEST(Parameterize, LowRankStiffeningMatchesRefactorizing) {
   // ‖r − K y‖/‖r‖ is ~1e-16 (the refactorized one's order), so the two maps differ by at most
   // cond(K)·(residuals)·|y| — with cond ≲ 1e8 (the gauge spring) and |uv| ≲ 1e3 that is kExact, and
   // in practice far less. Same decisions (same fold counts) then follow. Meshes whose map folds
-  // exercise the stiffening, before and after rounding.
+  // exercise the stiffening, before and after rounding; wasm's one-column passes (trial_block = 1)
+  // must give the same map as the native blocks.
   int lowRank = 0, compared = 0;
   double worst = 0;
   for (const Case& c : cases())
@@ -277,6 +278,17 @@ TEST(Parameterize, LowRankStiffeningMatchesRefactorizing) {
     double maxDiff = 0;
     for (std::size_t t = 0; t < a.map.uv.size(); ++t)
       for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - b.map.uv[t][k]).norm());
+    EXPECT_LT(maxDiff, kExact);
+    // wasm's path: V one column per forward pass (trial_block = 1), the same columns.
+    ParameterizeOptions single = on;
+    single.trial_block = 1;
+    auto s1 = parameterize(c.mesh, c.geometry, c.cut, single);
+    ASSERT_TRUE(s1.status.ok());
+    EXPECT_EQ(s1.lowRankSolves, a.lowRankSolves);
+    EXPECT_EQ(s1.lowRankColumns, a.lowRankColumns);
+    ASSERT_EQ(s1.map.uv.size(), a.map.uv.size());
+    for (std::size_t t = 0; t < a.map.uv.size(); ++t)
+      for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - s1.map.uv[t][k]).norm());
     EXPECT_LT(maxDiff, kExact);
     worst = std::max(worst, maxDiff);
     std::printf("  %s at %ld quads: %d factorizations + %d low-rank (off: %d), residual %.2g, uv difference %.3g\n",
