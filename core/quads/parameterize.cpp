@@ -35,13 +35,13 @@ constexpr int kMaxRoundingReach = 2;
 // triple product: the in-place update is taken while it touches fewer than 1/kSearchCost of the
 // entries the whole product would.
 constexpr double kSearchCost = 4;
-// A low-rank re-solve whose relative residual ‖r − K y‖/‖r‖ is above kLowRankResidual gets steps
-// of iterative refinement, at most kLowRankRefinements; above kLowRankAccepted after them, the
-// system is factorized instead (ParameterizeOptions::low_rank_stiffening). A factorization's own
-// solve leaves ~1e-15 here.
-constexpr double kLowRankResidual = 1e-13;
+// A low-rank re-solve whose relative residual ‖r − K y‖/‖r‖ is above kLowRankResidual and above
+// kLowRankFloors times its rounding floor ε‖|K||y| + |b|‖/‖r‖ gets steps of iterative refinement
+// (at most kLowRankRefinements, while they gain); still above both after them, the system is
+// factorized instead (ParameterizeOptions::low_rank_stiffening).
+constexpr double kLowRankResidual = 1e-14;
+constexpr double kLowRankFloors = 4;
 constexpr int kLowRankRefinements = 3;
-constexpr double kLowRankAccepted = 1e-12;
 // Feature edges this many vertex rings around a face folded in the continuous map lose their
 // iso-line constraint (ParameterizeOptions::iso_relaxation_rounds): the fold's own ring, and one
 // more so that the freed curve piece can turn away from the field's incompatible stretch.
@@ -745,7 +745,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   // nonzeros a column of 268,700) and grown, with W, as the stiffened set grows; a re-solve is then
   // one forward and one backward pass over the factor whatever the rank. One step of iterative
   // refinement (the residual with the current K) follows when the relative residual is above
-  // kLowRankResidual: W carries A0's tiny gauge-spring eigenvalues (A0⁻¹ ~1e8/mean diagonal on the
+  // kLowRankResidual and its rounding floor: W carries A0's tiny gauge-spring eigenvalues (A0⁻¹ ~1e8/mean diagonal on the
   // charts' translations), which D's kernel cancels only up to rounding (hele_shaw: 4e-8 before,
   // 1e-16 after; igea 2e-15 without it). False when it does not apply or stays inaccurate (no factor, pending single
   // roundings, another fixed set, more than low_rank_max_columns columns): the caller factorizes.
@@ -846,15 +846,30 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     Eigen::VectorXd sol = applyInverse(r);
     const double rNorm = std::max(r.norm(), 1e-300);
     double rel = residual(sol).norm() / rNorm;
-    for (int step = 0; step < kLowRankRefinements && rel > kLowRankResidual; ++step) {
-      sol += applyInverse(residual(sol));
-      rel = residual(sol).norm() / rNorm;
+    // The rounding floor of the residual: ε ‖|K| |y| + |b|‖ / ‖r‖, what computing r − K y itself
+    // may err by (a factorization's solve ends there too; igea at 5k quads: 2e-12).
+    auto floorOf = [&](const Eigen::VectorXd& sol) {
+      Eigen::VectorXd m = b.cwiseAbs();
+      for (int c = 0; c < nY; ++c) {
+        const double xc = std::abs(sol[c]);
+        for (SpMat::InnerIterator it(K, c); it; ++it) m[it.row()] += std::abs(it.value()) * xc;
+      }
+      return std::numeric_limits<double>::epsilon() * m.norm() / rNorm;
+    };
+    const double floor = floorOf(sol);
+    for (int step = 0; step < kLowRankRefinements && rel > std::max(kLowRankResidual, kLowRankFloors * floor); ++step) {
+      const double before = rel;
+      Eigen::VectorXd refined = sol + applyInverse(residual(sol));
+      const double now = residual(refined).norm() / rNorm;
+      if (!(now < before)) break;  // at the floor: nothing more to gain
+      sol = std::move(refined);
+      rel = now;
     }
-    if (!sol.allFinite() || !(rel <= kLowRankAccepted)) {  // not as accurate as a factorization's: make one
+    if (!sol.allFinite() || !(rel <= std::max(kLowRankResidual, kLowRankFloors * floor))) {  // less accurate than a factorization's: make one
       for (int i : fresh) lowRankColumn[i] = -1;
       return false;
     }
-    result.lowRankResidual = std::max(result.lowRankResidual, rel);
+    result.lowRankResidual = std::max(result.lowRankResidual, rel / std::max(floor, 1e-300));
     for (int j = 0; j < nY; ++j)
       if (!fixed[j]) y[j] = sol[j];
     lowRankX.insert(lowRankX.end(), fresh.begin(), fresh.end());
@@ -893,7 +908,11 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   // Stiffening (Bommes et al. 2009, Sec. 5): raise the weight of folded faces and their neighbours
   // and re-solve, until no face is folded or `rounds` re-solves are spent. The constraints (and the
   // integers already rounded) stay; only the distortion moves to where it does no harm.
-  auto stiffen = [&](int rounds) -> int {
+  // lowRank: the rounds may re-solve with the kept factor (solveLowRank) — only after rounding, where
+  // nothing solves with the factor afterwards: before rounding, the trial roundings would need the
+  // factor of the stiffened system and factorize it anyway (igea at 5k quads: 9 factorizations and
+  // 2 low-rank re-solves against 10 factorizations, 1.0 s CPU more).
+  auto stiffen = [&](int rounds, bool lowRank) -> int {
     std::vector<int> folded = foldedFaces(P * y);
     for (int round = 0; round < rounds && !folded.empty(); ++round) {
       std::vector<char> bump(nF, 0);
@@ -905,7 +924,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       for (int t = 0; t < nF; ++t)
         if (bump[t]) stiffness[t] = std::min(stiffness[t] * kStiffenFactor, kMaxStiffness);
       assemble();
-      if (!solveLowRank()) {
+      if (!lowRank || !solveLowRank()) {
         if (!solveFull()) return -1;
         ++result.stiffeningSolves;
       }
@@ -913,7 +932,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       if (now.size() > folded.size()) {  // stiffening made it worse: back to the previous weights
         stiffness = std::move(previous);
         assemble();
-        if (!solveLowRank()) {
+        if (!lowRank || !solveLowRank()) {
           if (!solveFull()) return -1;
           ++result.stiffeningSolves;
         }
@@ -990,7 +1009,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     ++again.restarts;
     return again;
   }
-  int folds = stiffen(options.stiffening_rounds);
+  int folds = stiffen(options.stiffening_rounds, false);
   if (folds < 0) return failed("stiffening");
 
   // Rounding (MIQ's greedy order: singular vertices first, then the unknown closest to an
@@ -1272,7 +1291,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
   const bool stiffenAfterRounding = foldsAfterRounding && options.stiffening_rounds > 0;
   if ((options.resolve_after_rounding || !stiffenAfterRounding) && !solveFull()) return failed("after rounding");
   if (stiffenAfterRounding)
-    if (stiffen(options.stiffening_rounds) < 0) return failed("stiffening after rounding");
+    if (stiffen(options.stiffening_rounds, true) < 0) return failed("stiffening after rounding");
   result.foldingRoundings = foldingRoundings;
   result.solves = solves;
   result.backSolves = backSolves;

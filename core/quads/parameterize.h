@@ -43,19 +43,21 @@
 // 4× density retry into a 224-face open hole; removed.) Whatever folds remain is reported in SeamlessMap::flippedFaces.
 //
 // Low-rank stiffening (low_rank_stiffening): a stiffening round changes K by U D Uᵀ, U the stiffened
-// faces' rows of P (a few columns per face), so it is re-solved with the kept factor and Woodbury's
-// correction instead of a factorization, as long as the columns accumulated since the last one stay
-// within low_rank_max_columns; the trial roundings that need the factor of the current system
-// factorize first. Where the time goes, igea at 20k quads (268,700 unknowns, 17.4 GFlop and 19.9 M
-// entries per factorization, ~0.75 s CPU on 2 threads): folds before rounding 57 → 23 → 13 → 16
-// (undone), one factorization each (their changes need 334, 100, 142 columns: 142 cost 3.2 s CPU,
-// above the two factorizations they would save), 2 refactorizations while rounding (refactor_every),
-// then the rounded map's folds 7 → 2 → 1 → 1 → 0: the first re-solve is the factorization the end of
-// rounding needs anyway, the other three are low-rank (26, 6 and 12 new columns, 0.25 + 0.08 +
-// 0.10 s CPU against ~0.7 s each): 11 → 8 factorizations, the map within 1.5e-12 of a cell of the
-// refactorized one, the same quads. A column costs ~7 ms CPU (mostly its forward pass through the
-// dense top of the factor, one thread), a factorization ~100 columns' CPU but, on its 2 threads,
-// ~55 columns' wall time: so the cap is 64.
+// faces' rows of P (a few columns per face), so after rounding — where nothing solves with the factor
+// afterwards — a round is re-solved with the kept factor and Woodbury's correction instead of a
+// factorization, as long as the columns accumulated since the last one stay within
+// low_rank_max_columns. (Before rounding the trial roundings would factorize the stiffened system
+// anyway: igea at 5k quads, 9 factorizations + 2 low-rank re-solves against 10, 1.0 s CPU more.)
+// Where the time goes, igea at 20k quads (268,700 unknowns, 17.4 GFlop and 19.9 M entries per
+// factorization, ~0.75 s CPU on 2 threads): folds before rounding 57 → 23 → 13 → 16 (undone), one
+// factorization each (as low-rank re-solves their changes would need 334, 100 and 142 columns;
+// 142 cost 3.2 s CPU, above the two factorizations they would save), 2 refactorizations while
+// rounding (refactor_every), then the rounded map's folds 7 → 2 → 1 → 1 → 0: the first re-solve is
+// the factorization the end of rounding needs anyway, the other three are low-rank (26, 6 and 12
+// new columns, 0.25 + 0.08 + 0.10 s CPU against ~0.7 s each): 11 → 8 factorizations, the map within
+// 1.5e-12 of a cell of the refactorized one, the same quads. A column costs ~7 ms CPU (mostly its
+// forward pass through the dense top of the factor, one thread), a factorization ~100 columns' CPU
+// but, on its 2 threads, ~55 columns' wall time: so the cap is 64.
 //
 // Work cap (max_factorizations): on a scan with ~1,000 singularities (dragon) the cut graph is a
 // tree whose seam translations are sums over whole subtrees of cones (Kirchhoff at its junctions),
@@ -177,7 +179,8 @@ struct ParameterizeResult {
   int lowRankSolves = 0;        // stiffening re-solves made with the kept factor and a Woodbury correction (not in solves)
   int lowRankColumns = 0;       // columns A⁻¹U solved for them (new stiffened wedge coordinates, summed)
   double lowRankSeconds = 0;    // of the time: in those re-solves (their passes over the factor and the small system)
-  double lowRankResidual = 0;   // largest relative residual ‖r − K y‖/‖r‖ of a low-rank re-solve (after its refinement)
+  double lowRankResidual = 0;   // largest residual ‖r − K y‖ of a low-rank re-solve (after its refinement) in units of its
+                                // rounding floor ε‖|K||y| + |b|‖ (what evaluating it may err by; accepted up to 4)
 };
 
 ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut,

@@ -246,11 +246,11 @@ TEST(Parameterize, StiffeningUpdatesTheSystemInPlace) {
 TEST(Parameterize, LowRankStiffeningMatchesRefactorizing) {
   // A stiffening round changes K by U D Uᵀ (U: the stiffened faces' rows of P), so re-solving with
   // the kept factor and Woodbury's correction solves the same system a fresh factorization does.
-  // Both are backward stable and the low-rank solve is refined until its relative residual
-  // ‖r − K y‖/‖r‖ is ~1e-16 (the refactorized one's order), so the two maps differ by at most
-  // cond(K)·(residuals)·|y| — with cond ≲ 1e8 (the gauge spring) and |uv| ≲ 1e3 that is kExact, and
-  // in practice far less. Same decisions (same fold counts) then follow. Meshes whose map folds
-  // exercise the stiffening, before and after rounding; wasm's one-column passes (trial_block = 1)
+  // The low-rank solve is refined until its residual is within 4 of its rounding floor
+  // ε‖|K||y| + |b|‖ (where a factorization's solve ends too: both backward stable), so the two maps
+  // differ by at most cond(K)·(residuals)·|y| — with cond ≲ 1e8 (the gauge spring) and |uv| ≲ 1e3
+  // that is kExact, and in practice far less. Same decisions (same fold counts) then follow. Meshes whose map folds
+  // exercise the stiffening after rounding; wasm's one-column passes (trial_block = 1)
   // must give the same map as the native blocks.
   int lowRank = 0, compared = 0;
   double worst = 0;
@@ -266,12 +266,9 @@ TEST(Parameterize, LowRankStiffeningMatchesRefactorizing) {
     auto b = parameterize(c.mesh, c.geometry, c.cut, off);
     ASSERT_TRUE(a.status.ok() && b.status.ok());
     EXPECT_EQ(b.lowRankSolves, 0);
-    // Every low-rank re-solve replaces one factorization; at most one comes back (the trial
-    // roundings after a stiffening before rounding need the factor of the system they round in).
-    EXPECT_LE(a.solves, b.solves);
-    EXPECT_GE(a.solves + a.lowRankSolves, b.solves);
-    EXPECT_LE(a.solves + a.lowRankSolves, b.solves + 1);
-    EXPECT_LT(a.lowRankResidual, 1e-12);
+    // Every low-rank re-solve (after rounding only) replaces one factorization.
+    EXPECT_EQ(a.solves + a.lowRankSolves, b.solves);
+    EXPECT_LE(a.lowRankResidual, 4.0);  // at most 4 rounding floors (else it factorizes)
     EXPECT_EQ(a.integerVariables, b.integerVariables);
     EXPECT_EQ(a.map.flippedFaces.size(), b.map.flippedFaces.size());
     ASSERT_EQ(a.map.uv.size(), b.map.uv.size());
