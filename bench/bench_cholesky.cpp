@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/keep_freed_memory.h"
 #include "core/common/timer.h"
 #include "core/field/connection.h"
 #include "core/field/solve_field.h"
@@ -47,6 +48,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mf::keepFreedMemory();  // allocator policy of the native executables (keep_freed_memory.h)
   int runs = 3;
   bool withSimplicial = true;
   std::vector<std::string> meshes;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/keep_freed_memory.h"
 #include "core/common/timer.h"
 #include "core/connection/metric_connection.h"
 #include "core/field/solve_field.h"
@@ -67,6 +68,7 @@ Alignment alignment(const mf::FieldConstraintsResult& fc, const mf::Connection& 
 }  // namespace
 
 int main(int argc, char** argv) {
+  mf::keepFreedMemory();  // allocator policy of the native executables (keep_freed_memory.h)
   std::vector<std::string> paths;
   std::string metricKind = "random";
   int N = 4, runs = 5;

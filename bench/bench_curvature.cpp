@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/keep_freed_memory.h"
 #include "core/common/timer.h"
 #include "core/design/design.h"
 #include "core/geometry/curvature_tensor.h"
@@ -45,6 +46,7 @@ std::string distribution(const std::vector<double>& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mf::keepFreedMemory();  // allocator policy of the native executables (keep_freed_memory.h)
   int runs = 3;
   double radiusRel = mf::AutoConstraints{}.curvature_radius_rel;
   std::vector<std::string> meshes;

@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "core/common/keep_freed_memory.h"
 #include "core/common/timer.h"
 #include "core/mesh/load_mesh.h"
 #include "core/pipeline/run_pipeline.h"
 
 int main(int argc, char** argv) {
+  mf::keepFreedMemory();  // allocator policy of the native executables (keep_freed_memory.h)
   int runs = 5;
   bool metric = false;
   std::vector<std::string> meshes;

@@ -10,10 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "core/common/keep_freed_memory.h"
 #include "core/common/timer.h"
 #include "core/mesh/load_mesh.h"
 
 int main(int argc, char** argv) {
+  mf::keepFreedMemory();  // allocator policy of the native executables (keep_freed_memory.h)
   int repeat = 5;
   bool json = false;
   std::vector<std::string> meshes;

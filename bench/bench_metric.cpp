@@ -35,6 +35,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/common/keep_freed_memory.h"
 #include "core/common/timer.h"
 #include "core/design/parse_design.h"
 #include "core/geometry/geometry.h"
@@ -141,6 +142,7 @@ void dumpLengthTable(const std::string& file, const mf::Mesh& mesh, const mf::Ge
 }  // namespace
 
 int main(int argc, char** argv) {
+  mf::keepFreedMemory();  // allocator policy of the native executables (keep_freed_memory.h)
   mf::Design design;
   mf::MetricOptions mopt;
   std::string autoList = "none";

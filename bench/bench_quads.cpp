@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/keep_freed_memory.h"
 #include "core/common/timer.h"
 #include "core/mesh/load_mesh.h"
 #include "bench_quads_common.h"
@@ -31,6 +32,7 @@ int usage() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mf::keepFreedMemory();  // allocator policy of the native executables (keep_freed_memory.h)
   int runs = 1;
   std::vector<long> targets{5000, 20000};
   std::string autos = "curvature,features,boundary";

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/keep_freed_memory.h"
 #include "core/common/timer.h"
 #include "core/mesh/load_mesh.h"
 #include "bench_quads_common.h"
@@ -105,6 +106,7 @@ bool variantOptions(const std::string& name, mf::ParameterizeOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mf::keepFreedMemory();  // allocator policy of the native executables (keep_freed_memory.h)
   std::string autos = "curvature,features,boundary";
   std::vector<std::string> meshes, variants{"current", "legacy"};
   long target = 0;

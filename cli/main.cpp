@@ -5,6 +5,7 @@
 #include <exception>
 #include <new>
 
+#include "core/common/keep_freed_memory.h"
 #include "cli/commands.h"
 
 namespace {
@@ -25,6 +26,7 @@ void printHelp() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mf::keepFreedMemory();  // allocator policy of the native executables (keep_freed_memory.h)
   try {
     if (argc < 2) {
       printHelp();
