@@ -952,10 +952,8 @@ class NewtonSystem {
   virtual void setShift(double shift) = 0;
   // (Hproj or H) v, with the shift when shifted.
   virtual VecX apply(const VecX& v, bool projected, bool shifted) const = 0;
-  // Factorizes Hproj + shift (the preconditioner); false when it is not positive definite. newton: try
-  // Newton's own H + shift first and keep it when it is positive definite (then CG on Newton's system
-  // converges at once: the step is the exact Newton step).
-  virtual bool factor(bool newton) = 0;
+  // Factorizes Hproj + shift (the preconditioner); false when it is not positive definite.
+  virtual bool factor() = 0;
   virtual bool factorized() const = 0;
   virtual VecX precondition(const VecX& r) const = 0;
   // A fresh factorization is cheap (the dense strip block): no reuse of an earlier iteration's.
@@ -966,7 +964,7 @@ class NewtonSystem {
 
 class FullNewtonSystem : public NewtonSystem {
  public:
-  explicit FullNewtonSystem(Problem& pb) : pb_(pb), ldlt_(orderingByFace()) { pb.buildFullPattern(); }
+  explicit FullNewtonSystem(Problem& pb) : pb_(pb) { pb.buildFullPattern(); }
   void assemble(const VecX& x, VecX& Jtr) override { pb_.normalEquations(x, H_, Hproj_, Jtr); }
   void setShift(double shift) override {
     pb_.shiftedCopy(H_, shift, M_);
@@ -976,13 +974,11 @@ class FullNewtonSystem : public NewtonSystem {
     const SpMat& A = projected ? (shifted ? Mp_ : Hproj_) : (shifted ? M_ : H_);
     return A * v;
   }
-  bool factor(bool newton) override {
+  bool factor() override {
     if (!analyzed_) {
       if (!ldlt_.analyzePattern(Mp_).ok()) return false;
       analyzed_ = true;
     }
-    // H + shift has Mp's pattern (both are on the fixed pattern).
-    if (newton && ldlt_.factorize(M_).ok()) return true;
     return ldlt_.factorize(Mp_).ok();
   }
   bool factorized() const override { return ldlt_.factorized(); }
@@ -990,16 +986,6 @@ class FullNewtonSystem : public NewtonSystem {
   bool cheapFactor() const override { return false; }
 
  private:
-  // The fill-reducing ordering of the face graph, each face's (m, p, q) kept together
-  // (CholeskyOptions::block_size): on fandisk's 43k unknowns (features + sizing) the factor has 5.9M
-  // entries and 2.15 GFlop instead of 6.2M and 2.75 GFlop with minimum degree on the unknowns, and
-  // the analysis takes 0.10 s instead of 0.22 s (CPU). (Nested dissection on the face centroids:
-  // 8.1M entries, 4.0 GFlop.)
-  static CholeskyOptions orderingByFace() {
-    CholeskyOptions o;
-    o.block_size = 3;
-    return o;
-  }
   const Problem& pb_;
   SpMat H_, Hproj_, M_, Mp_;
   // Supernodal Cholesky of the 3#F Newton system (its 3×3 face blocks make wide supernodes); it
@@ -1110,7 +1096,7 @@ class StripNewtonSystem : public NewtonSystem {
         for (int c = 0; c < 3; ++c) out[3 * t + c] += shift_ * v[3 * t + c];
     return out;
   }
-  bool factor(bool) override {
+  bool factor() override {
     Eigen::MatrixXd Sigma = Sigma0_ + NP_;
     Sigma.diagonal().array() += shift_;
     llt_.compute(Sigma);
@@ -1356,17 +1342,9 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
     VecX Jtr;
     // The Newton system (chosen after the start, below): the full sparse one or the strip one.
     std::unique_ptr<NewtonSystem> sys;
-    // Newton's matrix is factorized first (FullNewtonSystem::factor) when the last step was a Newton
-    // step, i.e. CG on Newton's own matrix met no negative curvature: near the minimum H is positive
-    // definite although single terms are not (Hproj clips them), and CG on H preconditioned by Hproj
-    // then stopped at the cap every iteration. fandisk, features + sizing: the last 6 of 16 iterations
-    // are exact Newton steps (1 CG iteration each, and the last two reuse the factorization), CG
-    // iterations 145 → 100, the same 16 iterations to a final energy lower by 2e-14 relative; three
-    // tries fail (H indefinite), each about half a factorization.
-    bool newtonPD = false;
-    auto factor = [&](bool newton) {
+    auto factor = [&]() {
       CpuTimer tf;
-      const bool ok = sys->factor(newton && newtonPD);
+      const bool ok = sys->factor();
       res.time_factor_s += tf.seconds();
       if (sys->cheapFactor()) ++res.strip_factorizations;
       else ++res.factorizations;
@@ -1691,7 +1669,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
           else if (++frozenFails >= 2) frozenSkipUntil = it + kFrozenProbeInterval;
         }
         if (outcome == 0) {
-          if (!factor(true)) {
+          if (!factor()) {
             mu = std::max(10 * mu, 1e-12);
             continue;
           }
@@ -1708,7 +1686,7 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
           // rounding: Mp is positive definite) refactorizes; a non-finite iterate raises μ below.
           outcome = truncatedPcg(true, Jtr, dx, res);
           if (outcome == 1 && !fresh) {
-            if (!factor(false)) {
+            if (!factor()) {
               mu = std::max(10 * mu, 1e-12);
               continue;
             }
@@ -1719,7 +1697,6 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
           mu = std::max(10 * mu, 1e-12);
           continue;
         }
-        newtonPD = !projected;
         pred = -Jtr.dot(dx);  // first-order predicted decrease / 2
         // The model the step came from: Newton's, or the projected one for a projected step.
         const double dHd = dx.dot(sys->apply(dx, projected, false));

@@ -40,10 +40,6 @@
 //    by SupernodalCholesky and preconditions truncated CG (Steihaug) on Newton's own, possibly
 //    indefinite, matrix; the factorization is reused while CG converges within a few iterations
 //    (one that failed so at two consecutive iterations is then probed only every few iterations).
-//    After a Newton step (CG met no negative curvature) Newton's own matrix is factorized first, and
-//    kept when it is positive definite (near the minimum it is, though single terms are not): the
-//    step is then the exact Newton step. The sparse factorization orders the face graph, each
-//    face's three unknowns together (CholeskyOptions::block_size).
 //    H and Hproj are assembled on a pattern fixed in advance (values copied and added in place).
 //    Where CG meets negative curvature the step is the projected Newton step instead (same
 //    preconditioned CG on the projected matrix, which converges): a truncated Newton–CG iterate
