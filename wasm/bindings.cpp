@@ -99,6 +99,21 @@ val copyToJs(const std::vector<T>& data) {
   return val(emscripten::typed_memory_view(data.size(), data.data())).call<val>("slice");
 }
 
+// A mesh as typed arrays on `target`: positions Float32Array #V·3 and indices Uint32Array #F·3
+// (corner k of face t is vertex indices[3t + k], in fv_range order).
+void setMeshArrays(val& target, const Mesh& m) {
+  std::vector<float> positions;
+  positions.reserve(3 * m.n_vertices());
+  for (auto v : m.vertices())
+    for (int k = 0; k < 3; ++k) positions.push_back(static_cast<float>(m.point(v)[k]));
+  std::vector<std::uint32_t> indices;
+  indices.reserve(3 * m.n_faces());
+  for (auto f : m.faces())
+    for (auto v : m.fv_range(f)) indices.push_back(static_cast<std::uint32_t>(v.idx()));
+  target.set("positions", copyToJs(positions));
+  target.set("indices", copyToJs(indices));
+}
+
 // The bytes of a JS Uint8Array, copied into wasm memory.
 std::vector<std::uint8_t> copyFromJs(const val& bytes) {
   const auto n = bytes["length"].as<std::size_t>();
@@ -183,18 +198,8 @@ class Session {
       mesh_ = std::make_unique<Mesh>(std::move(r.mesh));
       const Mesh& m = *mesh_;
 
-      std::vector<float> positions;
-      positions.reserve(3 * m.n_vertices());
-      for (auto v : m.vertices())
-        for (int k = 0; k < 3; ++k) positions.push_back(static_cast<float>(m.point(v)[k]));
-      std::vector<std::uint32_t> indices;
-      indices.reserve(3 * m.n_faces());
-      for (auto f : m.faces())
-        for (auto v : m.fv_range(f)) indices.push_back(static_cast<std::uint32_t>(v.idx()));
-
       val out = val::object();
-      out.set("positions", copyToJs(positions));
-      out.set("indices", copyToJs(indices));
+      setMeshArrays(out, m);
       out.set("report", val(meshReportToJson(r.report).dump()));
       out.set("vertices", val(static_cast<double>(m.n_vertices())));
       out.set("faces", val(static_cast<double>(m.n_faces())));
@@ -438,18 +443,9 @@ class Session {
       }
     }
     if (refined && q.parentFace.size() == m.n_faces()) {
-      std::vector<float> meshPositions;
-      meshPositions.reserve(3 * m.n_vertices());
-      for (auto v : m.vertices())
-        for (int k = 0; k < 3; ++k) meshPositions.push_back(static_cast<float>(m.point(v)[k]));
-      std::vector<std::uint32_t> indices;
-      indices.reserve(3 * m.n_faces());
-      for (auto f : m.faces())
-        for (auto v : m.fv_range(f)) indices.push_back(static_cast<std::uint32_t>(v.idx()));
       std::vector<std::uint32_t> parent(q.parentFace.begin(), q.parentFace.end());
       val uvMesh = val::object();
-      uvMesh.set("positions", copyToJs(meshPositions));
-      uvMesh.set("indices", copyToJs(indices));
+      setMeshArrays(uvMesh, m);
       uvMesh.set("parentFace", copyToJs(parent));
       out.set("uvMesh", uvMesh);
     }

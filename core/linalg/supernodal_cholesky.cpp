@@ -235,31 +235,6 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
         OrderingResult nd = nestedDissectionOrdering(graph, NestedDissectionOptions{}, coordinates);
         if (!nd.status.ok()) return nd.status;
         for (int k = 0; k < n; ++k) perm[nd.order[k]] = k;
-      } else if (options_.block_size > 1 && n % options_.block_size == 0) {
-        // AMD on the quotient graph of the blocks (block_size consecutive unknowns each), the
-        // unknowns of a block ordered together in their own order.
-        const int bs = options_.block_size, nb = n / bs;
-        std::vector<std::vector<int>> adj(nb);
-        for (int v = 0; v < n; ++v)
-          for (int p = graph.start[v]; p < graph.start[v + 1]; ++p)
-            if (graph.adjacency[p] / bs != v / bs) adj[v / bs].push_back(graph.adjacency[p] / bs);
-        Eigen::SparseMatrix<double, Eigen::ColMajor, int> pattern(nb, nb);
-        Eigen::VectorXi count(nb);
-        for (int u = 0; u < nb; ++u) {
-          std::sort(adj[u].begin(), adj[u].end());
-          adj[u].erase(std::unique(adj[u].begin(), adj[u].end()), adj[u].end());
-          count[u] = static_cast<int>(adj[u].size()) + 1;
-        }
-        pattern.reserve(count);
-        for (int u = 0; u < nb; ++u) {
-          pattern.insert(u, u) = 1.0;
-          for (int w : adj[u]) pattern.insert(w, u) = 1.0;
-        }
-        pattern.makeCompressed();
-        Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
-        Eigen::AMDOrdering<int>()(pattern, amd);
-        for (int k = 0; k < nb; ++k)
-          for (int c = 0; c < bs; ++c) perm[bs * amd.indices()[k] + c] = bs * k + c;
       } else {
         // Eigen's AMD reads a full symmetric pattern with the diagonal.
         Eigen::SparseMatrix<double, Eigen::ColMajor, int> pattern(n, n);
@@ -670,8 +645,7 @@ typename SupernodalCholesky<Scalar>::Vector SupernodalCholesky<Scalar>::solve(co
   if (x.size() < static_cast<std::size_t>(n_)) x.resize(n_);
   for (int k = 0; k < n_; ++k) x[k] = b[iperm_[k]];
   const int S = supernodes();
-  int maxRows = 0;
-  for (int s = 0; s < S; ++s) maxRows = std::max(maxRows, rowStart_[s + 1] - rowStart_[s]);
+  const int maxRows = maxSupernodeRows();
   if (v.size() < static_cast<std::size_t>(maxRows)) v.resize(maxRows);
   for (int s = 0; s < S; ++s) {  // L y = P b
     const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
@@ -702,8 +676,7 @@ void SupernodalCholesky<Scalar>::forwardInPlace(RowMatrix& X) const {
   using PanelMap = Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>;
   const int r = static_cast<int>(X.cols());
   const int S = supernodes();
-  int maxRows = 0;
-  for (int s = 0; s < S; ++s) maxRows = std::max(maxRows, rowStart_[s + 1] - rowStart_[s]);
+  const int maxRows = maxSupernodeRows();
   RowMatrix V(maxRows, r);
   for (int s = 0; s < S; ++s) {  // L Y = P B
     const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];
@@ -728,8 +701,7 @@ void SupernodalCholesky<Scalar>::backwardInPlace(RowMatrix& X) const {
   using PanelMap = Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>;
   const int r = static_cast<int>(X.cols());
   const int S = supernodes();
-  int maxRows = 0;
-  for (int s = 0; s < S; ++s) maxRows = std::max(maxRows, rowStart_[s + 1] - rowStart_[s]);
+  const int maxRows = maxSupernodeRows();
   RowMatrix V(maxRows, r);
   for (int s = S - 1; s >= 0; --s) {  // Lᴴ (P X) = Y
     const int first = superFirst_[s], cols = superFirst_[s + 1] - first, m = rowStart_[s + 1] - rowStart_[s];

@@ -27,6 +27,7 @@
 // calls). Only the lower triangle of A is read (entries
 // with row >= column); the upper triangle may be stored or not.
 #pragma once
+#include <algorithm>
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <complex>
@@ -70,13 +71,6 @@ enum class CholeskyOrdering {
 struct CholeskyOptions {
   CholeskyOrdering ordering = CholeskyOrdering::MinimumDegree;  // fill-reducing ordering of analyzePattern
   bool wide_kernels = true;  // dense kernels for the widest instruction set the CPU has (dense_kernels.h: AVX2 + FMA on x86-64); false: the baseline build's
-  // Minimum degree on blocks: the unknowns come in consecutive groups of this many that share (nearly)
-  // one pattern, e.g. the three log-metric coordinates of a face. The ordering is then computed on the
-  // groups' graph (two groups adjacent when any of their unknowns are; block_size² fewer entries) and
-  // keeps each group's unknowns together. The metric's 3#F Newton system (fandisk, 43k unknowns):
-  // factor 6.2M → 5.9M entries, 2.75 → 2.15 GFlop, analysis 0.22 → 0.10 s. 1 (the default), a size
-  // that does not divide the matrix size, or nested dissection: the unknowns' own graph.
-  int block_size = 1;
   int threads = 2;  // factorize() splits independent elimination subtrees over this many threads (native; always 1 in wasm); the result does not depend on it
 };
 
@@ -129,6 +123,11 @@ class SupernodalCholesky {
   int threadsUsed() const { return static_cast<int>(threadRanges_.size()); }  // threads factorize() runs on (1 when too little work)
 
  private:
+  int maxSupernodeRows() const {  // the tallest panel: the scratch rows a solve needs
+    int m = 0;
+    for (int s = 0; s < supernodes(); ++s) m = std::max(m, rowStart_[s + 1] - rowStart_[s]);
+    return m;
+  }
   Status analyze(const SparseMatrix& A, const std::vector<Vec3>* coordinates);
   using RowMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   void forwardInPlace(RowMatrix& X) const;   // X ← L⁻¹ X (rows in pivot order)

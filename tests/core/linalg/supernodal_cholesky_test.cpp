@@ -228,43 +228,6 @@ TEST(SupernodalCholesky, UnitRightHandSidesSolveExactly) {
   EXPECT_EQ(chol.solve(Eigen::VectorXd::Zero(n)).norm(), 0.0);  // every supernode skipped
 }
 
-// CholeskyOptions::block_size: the ordering of the blocks' graph, expanded. For A = Q ⊗ C (every entry
-// of Q a dense SPD 3×3 block C; SPD since the eigenvalues of a Kronecker product are the products of
-// the factors'), the blocks' graph is Q's own pattern, so minimum degree orders it as it orders Q and
-// every column j of Q's factor, with c_j entries, becomes three columns with 3c_j, 3c_j − 1 and
-// 3c_j − 2: nnz(L_A) = 9 nnz(L_Q) − 3 n_Q exactly. The solve is backward stable as without blocks
-// (κ(A) = κ(Q) κ(C) ≤ 2e3 here). A block size that does not divide n falls back to the unknowns' ordering.
-TEST(SupernodalCholesky, BlockOrderingExpandsTheBlocksGraphsOrdering) {
-  const Sparse<double> Q = gridLaplacian<double>(30, 2, 5e-2, 31);
-  Eigen::Matrix3d C;
-  C << 2.0, 0.5, 0.2, 0.5, 1.5, 0.3, 0.2, 0.3, 1.0;
-  std::vector<Eigen::Triplet<double>> trip;
-  for (int j = 0; j < Q.outerSize(); ++j)
-    for (Sparse<double>::InnerIterator it(Q, j); it; ++it)
-      for (int a = 0; a < 3; ++a)
-        for (int c = 0; c < 3; ++c) trip.emplace_back(3 * int(it.row()) + a, 3 * j + c, it.value() * C(a, c));
-  const int nQ = static_cast<int>(Q.rows());
-  Sparse<double> A(3 * nQ, 3 * nQ);
-  A.setFromTriplets(trip.begin(), trip.end());
-  A.makeCompressed();
-  SupernodalCholesky<double> scalar;
-  ASSERT_TRUE(scalar.analyzePattern(Q).ok());
-  CholeskyOptions byBlock;
-  byBlock.block_size = 3;
-  SupernodalCholesky<double> blocked(byBlock);
-  ASSERT_TRUE(blocked.compute(A).ok());
-  EXPECT_EQ(blocked.factorEntries(), 9 * scalar.factorEntries() - 3 * nQ);
-  const auto b = randomVector<double>(A.rows(), 32);
-  EXPECT_LT(relativeResidual(A, blocked.solve(b), b), 1e-10);
-  CholeskyOptions notDividing;
-  notDividing.block_size = 7;  // 3·900 = 2700 is not a multiple of 7
-  SupernodalCholesky<double> fallback(notDividing), plain;
-  ASSERT_TRUE(fallback.compute(A).ok());
-  ASSERT_TRUE(plain.analyzePattern(A).ok());
-  EXPECT_EQ(fallback.factorEntries(), plain.factorEntries());
-  EXPECT_LT(relativeResidual(A, fallback.solve(b), b), 1e-10);
-}
-
 // The halves of solveMany (the parameterization's low-rank re-solves use them): backwardMany after
 // forwardMany is solveMany bitwise (the same operations in the same order), and the forward halves
 // of two columns give their A⁻¹ inner product, (L⁻¹Πb)ᵀ(L⁻¹Πc) = bᵀ A⁻¹ c — to the solves' rounding,

@@ -73,6 +73,14 @@ std::vector<Case>& cases() {
 // a fraction of a quad" (an integer condition missed by rounding is off by ≥ 1e-3 typically).
 constexpr double kExact = 1e-6;
 
+// The largest distance between the two maps' uv at any corner (grid cells), over faces of both.
+double maxUvDifference(const SeamlessMap& a, const SeamlessMap& b) {
+  double d = 0;
+  for (std::size_t t = 0; t < a.uv.size() && t < b.uv.size(); ++t)
+    for (int k = 0; k < 3; ++k) d = std::max(d, (a.uv[t][k] - b.uv[t][k]).norm());
+  return d;
+}
+
 TEST(Parameterize, IntegerConditionsHoldAfterRounding) {
   ASSERT_FALSE(cases().empty());
   for (const Case& c : cases()) {
@@ -180,9 +188,7 @@ TEST(Parameterize, LowRankRoundingMatchesRefactorizingEveryStep) {
     auto b = parameterize(c.mesh, c.geometry, c.cut, slow);
     ASSERT_TRUE(a.status.ok() && b.status.ok());
     EXPECT_LT(a.solves, b.solves);  // the point of the low-rank updates
-    double maxDiff = 0;
-    for (std::size_t t = 0; t < a.map.uv.size(); ++t)
-      for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - b.map.uv[t][k]).norm());
+    double maxDiff = maxUvDifference(a.map, b.map);
     EXPECT_LT(maxDiff, kExact);
     ++compared;
   }
@@ -235,9 +241,7 @@ TEST(Parameterize, StiffeningUpdatesTheSystemInPlace) {
     EXPECT_EQ(a.stiffeningSolves, b.stiffeningSolves);
     stiffened += a.stiffeningSolves;
     ASSERT_EQ(a.map.uv.size(), b.map.uv.size());
-    double maxDiff = 0;
-    for (std::size_t t = 0; t < a.map.uv.size(); ++t)
-      for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - b.map.uv[t][k]).norm());
+    double maxDiff = maxUvDifference(a.map, b.map);
     EXPECT_LT(maxDiff, kExact);
   }
   EXPECT_GT(stiffened, 0);  // else the test compared nothing but one assembly
@@ -272,9 +276,7 @@ TEST(Parameterize, LowRankStiffeningMatchesRefactorizing) {
     EXPECT_EQ(a.integerVariables, b.integerVariables);
     EXPECT_EQ(a.map.flippedFaces.size(), b.map.flippedFaces.size());
     ASSERT_EQ(a.map.uv.size(), b.map.uv.size());
-    double maxDiff = 0;
-    for (std::size_t t = 0; t < a.map.uv.size(); ++t)
-      for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - b.map.uv[t][k]).norm());
+    double maxDiff = maxUvDifference(a.map, b.map);
     EXPECT_LT(maxDiff, kExact);
     // wasm's path: V one column per forward pass (trial_block = 1), the same columns.
     ParameterizeOptions single = on;
@@ -284,8 +286,7 @@ TEST(Parameterize, LowRankStiffeningMatchesRefactorizing) {
     EXPECT_EQ(s1.lowRankSolves, a.lowRankSolves);
     EXPECT_EQ(s1.lowRankColumns, a.lowRankColumns);
     ASSERT_EQ(s1.map.uv.size(), a.map.uv.size());
-    for (std::size_t t = 0; t < a.map.uv.size(); ++t)
-      for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - s1.map.uv[t][k]).norm());
+    maxDiff = std::max(maxDiff, maxUvDifference(a.map, s1.map));
     EXPECT_LT(maxDiff, kExact);
     worst = std::max(worst, maxDiff);
     std::printf("  %s at %ld quads: %d factorizations + %d low-rank (off: %d), residual %.2g, uv difference %.3g\n",
@@ -331,9 +332,7 @@ TEST(Parameterize, BlockedTrialSolvesAndNoDoubleResolveGiveTheSameMap) {
     EXPECT_EQ(a.stiffeningSolves, b.stiffeningSolves);
     EXPECT_EQ(a.map.flippedFaces.size(), b.map.flippedFaces.size());
     ASSERT_EQ(a.map.uv.size(), b.map.uv.size());
-    double maxDiff = 0;
-    for (std::size_t t = 0; t < a.map.uv.size(); ++t)
-      for (int k = 0; k < 3; ++k) maxDiff = std::max(maxDiff, (a.map.uv[t][k] - b.map.uv[t][k]).norm());
+    double maxDiff = maxUvDifference(a.map, b.map);
     EXPECT_LT(maxDiff, kExact);
     blockSaved += a.backSolves - a.blockSolves;
     ++compared;
