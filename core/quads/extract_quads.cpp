@@ -537,6 +537,84 @@ class Extractor {
 
 }  // namespace
 
+namespace {
+
+// Euler characteristic V − E + F (vertices that some face uses) and boundary loops (components of the
+// edges one face uses) of a polygon mesh given by its faces' vertex indices.
+struct SurfaceTopology {
+  long euler = 0;
+  int boundaryLoops = 0;
+};
+
+template <class Faces>
+SurfaceTopology surfaceTopology(const Faces& faces, int vertexCount) {
+  std::map<std::pair<int, int>, int> edgeUse;
+  std::vector<char> used(vertexCount, 0);
+  for (const auto& f : faces)
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      const int a = f[k], b = f[(k + 1) % f.size()];
+      used[a] = 1;
+      ++edgeUse[{std::min(a, b), std::max(a, b)}];
+    }
+  std::vector<int> parent(vertexCount);
+  for (int v = 0; v < vertexCount; ++v) parent[v] = v;
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  std::vector<char> onBoundary(vertexCount, 0);
+  for (const auto& [e, n] : edgeUse)
+    if (n == 1) {
+      onBoundary[e.first] = onBoundary[e.second] = 1;
+      parent[find(e.first)] = find(e.second);
+    }
+  SurfaceTopology t;
+  long vertices = 0;
+  for (int v = 0; v < vertexCount; ++v) {
+    vertices += used[v];
+    if (onBoundary[v] && find(v) == v) ++t.boundaryLoops;
+  }
+  t.euler = vertices - static_cast<long>(edgeUse.size()) + static_cast<long>(faces.size());
+  return t;
+}
+
+}  // namespace
+
+std::vector<QuadProblem> quadTopologyProblems(const Mesh& mesh, const QuadMesh& quads,
+                                              const std::vector<QuadProblem>& repairs) {
+  std::vector<std::array<int, 3>> triangles;
+  triangles.reserve(mesh.n_faces());
+  for (auto f : mesh.faces()) {
+    std::array<int, 3> t{};
+    int k = 0;
+    for (auto v : mesh.fv_range(f))
+      if (k < 3) t[k++] = v.idx();
+    if (k == 3) triangles.push_back(t);
+  }
+  const SurfaceTopology in = surfaceTopology(triangles, static_cast<int>(mesh.n_vertices()));
+  const SurfaceTopology out = surfaceTopology(quads.quads, static_cast<int>(quads.positions.size()));
+  std::vector<int> where;
+  std::size_t whereCount = 0;
+  for (const QuadProblem& p : repairs)
+    if (p.count > whereCount) where = p.faces, whereCount = p.count;
+  std::vector<QuadProblem> problems;
+  auto add = [&](const std::string& kind, const std::string& message) {
+    QuadProblem p;
+    p.kind = kind;
+    p.message = message + (whereCount ? " (the largest repair patch's region is listed)" : "");
+    p.faces = where;
+    p.count = whereCount;
+    problems.push_back(p);
+  };
+  if (out.boundaryLoops != in.boundaryLoops)
+    add("boundary_loop_lost", "boundary loops: " + std::to_string(out.boundaryLoops) + " in the quad mesh, " +
+                                  std::to_string(in.boundaryLoops) + " in the input");
+  if (out.euler != in.euler)
+    add("topology_changed", "Euler characteristic: " + std::to_string(out.euler) + " in the quad mesh, " +
+                                std::to_string(in.euler) + " in the input");
+  return problems;
+}
+
 QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, const SeamlessMap& map,
                                   const ExtractQuadsOptions& options) {
   Timer timer;
@@ -573,6 +651,9 @@ QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, co
     r.quads.quads = std::move(rep.quads);
     r.repairs = std::move(rep.repairs);
     r.problems = std::move(rep.unrepaired);
+    // Only a valid mesh is compared (holes left open are already problems of their own).
+    if (r.problems.empty())
+      for (QuadProblem& p : quadTopologyProblems(mesh, r.quads, r.repairs)) r.problems.push_back(std::move(p));
   }
   r.seconds = timer.seconds();
   return r;

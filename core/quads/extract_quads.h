@@ -40,6 +40,7 @@ struct QuadProblem {
                           // "unpaired_edge", "non_quad_face"; after repair: "repaired_region" or, for a whole
                           // component split into quads triangle by triangle, "remeshed_component" (in `repairs`),
                           // "repair_failed" (a hole left open), "topology_changed", "boundary_loop_lost"
+                          // (quadTopologyProblems)
   std::string message;
   std::vector<int> faces; // input faces where it happens (up to 20)
   std::size_t count = 0;  // how many (input faces for regions; grid lines / faces otherwise)
@@ -65,5 +66,13 @@ struct QuadExtractionResult {
 
 QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, const SeamlessMap& map,
                                   const ExtractQuadsOptions& options = {});
+
+// What the quads lost of the input's topology: "boundary_loop_lost" when they have fewer boundary loops
+// (a repair patch closed a hole of the input, or opened none where one was), "topology_changed" when
+// their Euler characteristic differs. Boundary loops are counted as the connected components of the
+// boundary edges. `repairs` name the faces (the patches' regions are where a loop can vanish).
+// extractQuads appends these to `problems` after its repair.
+std::vector<QuadProblem> quadTopologyProblems(const Mesh& mesh, const QuadMesh& quads,
+                                              const std::vector<QuadProblem>& repairs);
 
 }  // namespace mf

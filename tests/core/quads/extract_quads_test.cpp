@@ -421,5 +421,51 @@ TEST(ExtractQuads, RealMapsGiveValidMeshes) {
   }
 }
 
+// A 3 × 3 square of unit cells without the centre one (an annulus: Euler characteristic 0, two
+// boundary loops): the input as triangles, the quads as the cells (all, or without the centre).
+struct SquareRing {
+  Mesh mesh;
+  QuadMesh ring, filled;
+};
+
+SquareRing squareRing() {
+  SquareRing s;
+  std::vector<Mesh::VertexHandle> v;
+  for (int j = 0; j <= 3; ++j)
+    for (int i = 0; i <= 3; ++i) {
+      v.push_back(s.mesh.add_vertex(Mesh::Point(i, j, 0)));
+      s.ring.positions.push_back(Vec3(i, j, 0));
+    }
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) {
+      const int a = 4 * j + i, b = a + 1, c = a + 5, d = a + 4;
+      s.filled.quads.push_back({a, b, c, d});
+      if (i == 1 && j == 1) continue;
+      s.mesh.add_face(v[a], v[b], v[c]);
+      s.mesh.add_face(v[a], v[c], v[d]);
+      s.ring.quads.push_back({a, b, c, d});
+    }
+  s.filled.positions = s.ring.positions;
+  return s;
+}
+
+// A repair patch that closes a hole of the input (a disk filled where the input had a hole or a
+// handle) is a problem of the output, named with where it happened; quads of the same topology are not.
+TEST(ExtractQuads, AClosedHoleOfTheInputIsReported) {
+  const SquareRing s = squareRing();
+  EXPECT_TRUE(quadTopologyProblems(s.mesh, s.ring, {}).empty());
+  QuadProblem patch;
+  patch.kind = "repaired_region";
+  patch.faces = {3, 4, 5};
+  patch.count = 3;
+  const std::vector<QuadProblem> problems = quadTopologyProblems(s.mesh, s.filled, {patch});
+  ASSERT_EQ(problems.size(), 2u);
+  EXPECT_EQ(problems[0].kind, "boundary_loop_lost");
+  EXPECT_NE(problems[0].message.find("1 in the quad mesh, 2 in the input"), std::string::npos) << problems[0].message;
+  EXPECT_EQ(problems[0].faces, patch.faces);
+  EXPECT_EQ(problems[1].kind, "topology_changed");
+  EXPECT_NE(problems[1].message.find("1 in the quad mesh, 0 in the input"), std::string::npos) << problems[1].message;
+}
+
 }  // namespace
 }  // namespace mf
