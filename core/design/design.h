@@ -17,6 +17,7 @@ struct DesignParameters {
   double w_s = 0.01;           // uniform scaling weight
   double w_d = 0.01;           // directional length / angle weight
   double w_c = 0.01;           // curve constraint weight
+  double w_perp = 0;           // curve faces' d ⟂_g n (App. B's premise; MetricConstraints::w_perp), 0: off
   double w_a = 1e3;            // field alignment weight (Sec. 4.3)
   int symmetry = 4;            // N of the N-RoSy / N-vector field
   double feature_angle_deg = 45;  // dihedral threshold for feature edges
@@ -86,7 +87,7 @@ struct Design {
 // Field-by-field equality (exact on doubles): parseDesign(designToJson(d)).design == d.
 inline bool operator==(const DesignParameters& a, const DesignParameters& b) {
   return a.lambda_star == b.lambda_star && a.omega_c == b.omega_c && a.w_s == b.w_s && a.w_d == b.w_d &&
-         a.w_c == b.w_c && a.w_a == b.w_a && a.symmetry == b.symmetry &&
+         a.w_c == b.w_c && a.w_perp == b.w_perp && a.w_a == b.w_a && a.symmetry == b.symmetry &&
          a.feature_angle_deg == b.feature_angle_deg && a.feature_min_length_rel == b.feature_min_length_rel &&
          a.target_quads == b.target_quads &&
          a.quad_size == b.quad_size;

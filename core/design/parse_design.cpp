@@ -238,7 +238,7 @@ const json& require(const json& obj, const std::string& path, const char* key) {
 
 DesignParameters readParameters(const json& v, const std::string& path) {
   expectObject(v, path,
-               {"lambda_star", "omega_c", "w_s", "w_d", "w_c", "w_a", "symmetry", "feature_angle_deg",
+               {"lambda_star", "omega_c", "w_s", "w_d", "w_c", "w_perp", "w_a", "symmetry", "feature_angle_deg",
                 "feature_min_length_rel", "target_quads", "quad_size"});
   DesignParameters p;
   if (auto* x = find(v, "lambda_star")) p.lambda_star = inRange(*x, join(path, "lambda_star"), 0, false, 1, false);
@@ -246,6 +246,7 @@ DesignParameters readParameters(const json& v, const std::string& path) {
   if (auto* x = find(v, "w_s")) p.w_s = nonNegative(*x, join(path, "w_s"));
   if (auto* x = find(v, "w_d")) p.w_d = nonNegative(*x, join(path, "w_d"));
   if (auto* x = find(v, "w_c")) p.w_c = nonNegative(*x, join(path, "w_c"));
+  if (auto* x = find(v, "w_perp")) p.w_perp = nonNegative(*x, join(path, "w_perp"));
   if (auto* x = find(v, "w_a")) p.w_a = nonNegative(*x, join(path, "w_a"));
   if (auto* x = find(v, "symmetry")) {
     long n = integer(*x, join(path, "symmetry"));
@@ -582,6 +583,7 @@ std::string designToJson(const Design& d) {
   p["w_s"] = d.params.w_s;
   p["w_d"] = d.params.w_d;
   p["w_c"] = d.params.w_c;
+  p["w_perp"] = d.params.w_perp;
   p["w_a"] = d.params.w_a;
   p["symmetry"] = d.params.symmetry;
   p["feature_angle_deg"] = d.params.feature_angle_deg;

@@ -235,6 +235,7 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
     mc.w_s = P.w_s;
     mc.w_d = P.w_d;
     mc.w_c = P.w_c;
+    mc.w_perp = P.w_perp;
     mc.symmetry = options.symmetry > 0 ? options.symmetry : P.symmetry;
     const int N = mc.symmetry;
     if (N < 1) {

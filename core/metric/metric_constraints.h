@@ -173,6 +173,10 @@ struct MetricConstraints {
   EdgeData<bool> cut;             // #E: true where the smoothness energy is cut (features, curves)
   // Energy weights copied from Design::params (Sec. 3.3).
   double lambda_star = 0.95, omega_c = 0, w_s = 0.01, w_d = 0.01, w_c = 0.01;
+  // Weight of the curve faces' orthogonality term P(d, n, 0)² (optimize_metric.h): the metric keeps the
+  // curve's tangent d and normal n g-orthogonal, the premise of App. B (r = κ makes the curve a
+  // g-geodesic only in a frame where dᵀgn = 0). 0 (the default) leaves it out, as the paper's E_Ac.
+  double w_perp = 0;
   int symmetry = 4;
   LengthPenalty length_penalty = LengthPenalty::CosineLaw;
 };

@@ -194,7 +194,7 @@ void normalMatrices(const LinearPart& L, int nF, SpMat& Hm, SpMatC& Hz) {
 
 // A nonlinear residual: one of the P terms or a curve term.
 struct NonlinearTerm {
-  enum Kind { Length, Angle, CurveRate, CurveContinuity } kind;
+  enum Kind { Length, Angle, CurveRate, CurveContinuity, CurveOrthogonality } kind;
   int index = 0;       // into the constraint list
   int faces[2] = {-1, -1};
   double sqrtW = 0;
@@ -423,6 +423,9 @@ Status Problem::build() {
     if (c.faceN >= 0)
       nl_.push_back({NonlinearTerm::CurveRate, static_cast<int>(i), {c.face, c.faceN},
                      std::sqrt(mc_.w_c * geo_.area[c.face] / areaC), kCurve});
+    if (mc_.w_perp > 0)
+      nl_.push_back({NonlinearTerm::CurveOrthogonality, static_cast<int>(i), {c.face, -1},
+                     std::sqrt(mc_.w_perp * geo_.area[c.face] / areaC), kCurve});
     if (c.faceAcross >= 0)
       nl_.push_back({NonlinearTerm::CurveContinuity, static_cast<int>(i), {c.face, c.faceAcross},
                      std::sqrt(mc_.w_c * 0.5 * (geo_.area[c.face] + geo_.area[c.faceAcross]) / areaC), kCurve});
@@ -524,13 +527,22 @@ Evaluated Problem::evaluateAt(const NonlinearTerm& term, const Vec3d& y0, const 
       for (int k = 0; k < 3; ++k) ev.grad[k] = g[k];
       break;
     }
-    case NonlinearTerm::Angle: {
-      // P = ln|d1+d2|² − ln(|d1|² + |d2|² + 2γ|d1||d2|)   (Eq. 7 with Eq. 1 / Eq. 10's angle)
-      const AngleConstraint& a = mc_.angles[term.index];
+    case NonlinearTerm::Angle:
+    case NonlinearTerm::CurveOrthogonality: {
+      // P = ln|d1+d2|² − ln(|d1|² + |d2|² + 2γ|d1||d2|)   (Eq. 7 with Eq. 1 / Eq. 10's angle); for a
+      // curve face d1 = d, d2 = n, γ = 0 (dᵀgn = 0).
+      Vec2 d1 = Vec2::Zero(), d2 = Vec2::Zero();
+      double gam = 0;
+      if (term.kind == NonlinearTerm::Angle) {
+        const AngleConstraint& a = mc_.angles[term.index];
+        d1 = a.d1, d2 = a.d2, gam = a.cosAngle;
+      } else {
+        const CurveConstraint& c = mc_.curves[term.index];
+        d1 = c.d, d2 = c.n;
+      }
       const Mat2 L = fromMpq(y0);
-      const sym2::QuadFormGrad qs = sym2::quadFormExp(L, a.d1 + a.d2, a.d1 + a.d2);
-      const sym2::QuadFormGrad q1 = sym2::quadFormExp(L, a.d1, a.d1), q2 = sym2::quadFormExp(L, a.d2, a.d2);
-      const double gam = a.cosAngle;
+      const sym2::QuadFormGrad qs = sym2::quadFormExp(L, d1 + d2, d1 + d2);
+      const sym2::QuadFormGrad q1 = sym2::quadFormExp(L, d1, d1), q2 = sym2::quadFormExp(L, d2, d2);
       const double s12 = std::sqrt(q1.value * q2.value);
       const double den = q1.value + q2.value + 2 * gam * s12;
       ev.r = std::log(qs.value) - std::log(den);

@@ -10,6 +10,7 @@
 //               + Σ_angles |t| P_γ(d1, d2, 𝔤_t)² ]                                      (E_Sd∪Ad)
 //     + w_c/|A_c| Σ_{A_c} ( |t| [ (ln|d|²_{t_n} − ln|d|²_t)/h_n − 2r ]²
 //                           + (|t|+|t_x|)/2 [ ln|d|²_t − ln|d|²_{t_x} ]² )               (E_Ac)
+//     + w_⟂/|A_c| Σ_{A_c} |t| P_0(d, n, 𝔤_t)²                        (curve orthogonality, w_perp)
 //     + τ/|M| Σ_t |t| ‖𝔤_t‖²                                                           (gauge)
 // with λ = (1 − ω_c/100) λ*, N / N_t the adjacencies not across cut edges, D the faces carrying
 // doubles, lengths or angles (double constraints are in the w_d group: they are the paper's
@@ -19,6 +20,16 @@
 // P is Eq. 7's cosine-law penalty
 //   P(d1, d2, c) = ln|d1+d2|²_g − ln(|d1|²_g + |d2|²_g + 2c);
 // for an angle with target cosine γ (γ = 0 for N = 4) c = γ |d1|_g |d2|_g.
+// The curve orthogonality term (MetricConstraints::w_perp, off by default; not in the paper's E_Ac)
+// keeps the curve's tangent d and its normal n g-orthogonal, which App. B's proof assumes (a frame of
+// g along the curve): without it the rate term can be met by turning an anisotropy against d instead
+// of by sizing, and on flat domains whose only constraints are boundary curves (parallel anisotropy
+// costs no smoothness there) the optimum is such a global anisotropy: flat_plate_holes, --auto
+// boundary, converged (90 iterations) has 196 field singularities against 16 at the start;
+// hele_shaw's |z| grows 0.15 → 2.6 on every face over 180 iterations. With w_perp = w_c both converge
+// in 4–8 iterations with 14 / 205 singularities (test CurveOrthogonalityKeepsAFlatBoundaryDesignFrom…;
+// the default stays the paper's energy: in the 16-mesh CLI table it fixed fandisk and bunny but broke
+// hele_shaw's quads, see the session note).
 // τ = kGaugeWeight = 1e-12: without constraints the covariant smoothness has a null space (the
 // conformal factor, and parallel anisotropy on flat parts); this keeps the normal equations SPD
 // while moving a constrained optimum by a relative ≤ τ / w (1e-10 for the default weights 0.01).

@@ -158,8 +158,8 @@ test('tools: direction+length, frame, scale brush, curve; edit, delete, undo; pa
   expect((await state(page)).constraints.some((x) => x.kind === 'curve')).toBe(true);
 
   // Parameters: paper defaults shown; an edit is undoable; out of range is refused with its range.
-  expect(s.params).toMatchObject({ lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, w_a: 1000, symmetry: 4, target_quads: null });
-  for (const [id, v] of [['#p-lambda_star', '0.95'], ['#p-omega_c', '0'], ['#p-w_s', '0.01'], ['#p-w_d', '0.01'], ['#p-w_c', '0.01'], ['#p-w_a', '1000'], ['#p-target_quads', '']]) {
+  expect(s.params).toMatchObject({ lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, w_perp: 0, w_a: 1000, symmetry: 4, target_quads: null });
+  for (const [id, v] of [['#p-lambda_star', '0.95'], ['#p-omega_c', '0'], ['#p-w_s', '0.01'], ['#p-w_d', '0.01'], ['#p-w_c', '0.01'], ['#p-w_perp', '0'], ['#p-w_a', '1000'], ['#p-target_quads', '']]) {
     await expect(page.locator(id)).toHaveValue(v);
   }
   await expect(page.locator('#symmetry')).toHaveValue('4');
@@ -174,7 +174,7 @@ test('tools: direction+length, frame, scale brush, curve; edit, delete, undo; pa
   await page.click('#undo');                      // (Ctrl+Z inside a number field is the field's own undo)
   expect((await state(page)).params.lambda_star).toBe(0.95);
   // Every other parameter, then "Paper defaults" puts them all back in one step.
-  for (const [key, v] of [['omega_c', '50'], ['w_s', '0.1'], ['w_d', '0.2'], ['w_c', '0.3'], ['w_a', '10'], ['target_quads', '300']]) {
+  for (const [key, v] of [['omega_c', '50'], ['w_s', '0.1'], ['w_d', '0.2'], ['w_c', '0.3'], ['w_perp', '0.01'], ['w_a', '10'], ['target_quads', '300']]) {
     await page.fill(`#p-${key}`, v);
     await page.dispatchEvent(`#p-${key}`, 'change');
     expect((await state(page)).design.parameters[key], key).toBe(Number(v));
@@ -183,7 +183,7 @@ test('tools: direction+length, frame, scale brush, curve; edit, delete, undo; pa
   expect((await state(page)).design.parameters.symmetry).toBe(6);
   await page.click('#reset-params');
   s = await state(page);
-  expect(s.params).toMatchObject({ lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, w_a: 1000, symmetry: 4, target_quads: null });
+  expect(s.params).toMatchObject({ lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, w_perp: 0, w_a: 1000, symmetry: 4, target_quads: null });
   await page.click('#undo');
   expect((await state(page)).params).toMatchObject({ w_a: 10, symmetry: 6, target_quads: 300 });
   await page.click('#reset-params');

@@ -568,7 +568,7 @@ export class App {
     $('undo').addEventListener('click', () => this.model.undo());
     $('redo').addEventListener('click', () => this.model.redo());
     // Parameters: one undoable edit per change; out-of-range values are refused with the range.
-    for (const key of ['lambda_star', 'omega_c', 'w_s', 'w_d', 'w_c', 'w_a', 'target_quads']) {
+    for (const key of ['lambda_star', 'omega_c', 'w_s', 'w_d', 'w_c', 'w_perp', 'w_a', 'target_quads']) {
       $(`p-${key}`).addEventListener('change', (ev) => this.editNumber('params', key, ev.target));
     }
     $('symmetry').addEventListener('change', (ev) => this.model.setParams({ symmetry: Number(ev.target.value) }));
@@ -809,7 +809,7 @@ export class App {
     const $ = this.$;
     const p = this.model.params, a = this.model.autos;
     const set = (id, v) => { const el = $(id); if (this.doc.activeElement !== el) el.value = v === null || v === undefined ? '' : String(v); };
-    for (const key of ['lambda_star', 'omega_c', 'w_s', 'w_d', 'w_c', 'w_a', 'target_quads']) set(`p-${key}`, p[key]);
+    for (const key of ['lambda_star', 'omega_c', 'w_s', 'w_d', 'w_c', 'w_perp', 'w_a', 'target_quads']) set(`p-${key}`, p[key]);
     $('symmetry').value = String(p.symmetry);
     $('feature-angle').value = String(p.feature_angle_deg);
     $('feature-angle-value').textContent = `${p.feature_angle_deg}°`;

@@ -21,7 +21,7 @@ const kMaxHistory = 200;   // undo steps kept; snapshots share their unchanged i
 
 // The paper's defaults (Sec. 3.4; design.h), written out so the panel shows them.
 export const kDefaultParams = Object.freeze({
-  lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, w_a: 1000, symmetry: 4,
+  lambda_star: 0.95, omega_c: 0, w_s: 0.01, w_d: 0.01, w_c: 0.01, w_perp: 0, w_a: 1000, symmetry: 4,
   feature_angle_deg: 45, feature_min_length_rel: 0.05, target_quads: null,
 });
 export const kDefaultAutos = Object.freeze({
@@ -33,7 +33,7 @@ export const kDefaultAutos = Object.freeze({
 // Ranges the panel enforces (schema/design.schema.json); [min, max, exclusiveMin?, exclusiveMax?].
 export const kParamRanges = {
   lambda_star: [0, 1], omega_c: [0, 100, false, true], w_s: [0, Infinity], w_d: [0, Infinity],
-  w_c: [0, Infinity], w_a: [0, Infinity], symmetry: [1, 12], feature_angle_deg: [0, 180, true, true],
+  w_c: [0, Infinity], w_perp: [0, Infinity], w_a: [0, Infinity], symmetry: [1, 12], feature_angle_deg: [0, 180, true, true],
   target_quads: [1, 1e9], epsilon_rel: [0, 1, true, true], s_min: [0, Infinity, true], s_max: [0, Infinity, true],
   feature_min_length_rel: [0, 1], curvature_ratio_max: [1, Infinity], curvature_ratio_min: [1, Infinity], curvature_radius_rel: [0, 1],
 };
@@ -228,7 +228,7 @@ export class DesignModel {
   toDesign(description) {
     const p = this.params, a = this.autos;
     const parameters = {
-      lambda_star: p.lambda_star, omega_c: p.omega_c, w_s: p.w_s, w_d: p.w_d, w_c: p.w_c, w_a: p.w_a,
+      lambda_star: p.lambda_star, omega_c: p.omega_c, w_s: p.w_s, w_d: p.w_d, w_c: p.w_c, w_perp: p.w_perp, w_a: p.w_a,
       symmetry: p.symmetry, feature_angle_deg: p.feature_angle_deg, feature_min_length_rel: p.feature_min_length_rel,
     };
     if (p.target_quads !== null) parameters.target_quads = p.target_quads;

@@ -82,6 +82,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "directions[0].direction[1]: number -1e400 overflows"},
         BadCase{"omega_100", doc(R"("parameters": {"omega_c": 100})"), -1, "parameters.omega_c: 100 is out of range [0, 100)"},
         BadCase{"weight_negative", doc(R"("parameters": {"w_c": -1})"), -1, "parameters.w_c: must be >= 0"},
+        BadCase{"orthogonality_weight_negative", doc(R"("parameters": {"w_perp": -0.5})"), -1, "parameters.w_perp: must be >= 0"},
         BadCase{"weight_bool", doc(R"("parameters": {"w_a": true})"), -1, "parameters.w_a: expected a number, got true"},
         BadCase{"symmetry_0", doc(R"("parameters": {"symmetry": 0})"), -1, "parameters.symmetry: 0 is out of range [1, 12]"},
         BadCase{"symmetry_13", doc(R"("parameters": {"symmetry": 13})"), -1, "parameters.symmetry: 13 is out of range"},
@@ -182,6 +183,7 @@ TEST(ParseDesign, MinimalDesignGivesPaperDefaults) {
   EXPECT_EQ(r.design.params.w_s, 0.01);
   EXPECT_EQ(r.design.params.w_d, 0.01);
   EXPECT_EQ(r.design.params.w_c, 0.01);
+  EXPECT_EQ(r.design.params.w_perp, 0);  // not in the paper's E_Ac: off
   EXPECT_EQ(r.design.params.omega_c, 0);
 }
 
@@ -242,6 +244,7 @@ Design richDesign() {
   d.params.omega_c = 3;
   d.params.w_s = 0.1 + 0.2;  // not a short decimal: the writer must keep every bit
   d.params.w_a = 1.0 / 3.0;
+  d.params.w_perp = 0.02;
   d.params.symmetry = 6;
   d.params.feature_angle_deg = 30;
   d.params.target_quads = 1234;

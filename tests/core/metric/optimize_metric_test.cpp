@@ -193,6 +193,49 @@ TEST(OptimizeMetric, BoundaryCurveBecomesGeodesic) {
   EXPECT_GT(mN, mRim);
 }
 
+// The largest anisotropy |z| = ½ |λ₁ − λ₂| of ln g over the faces (0 for a conformal metric).
+double maxAnisotropy(const Metric& metric) {
+  double a = 0;
+  for (const Mat2& L : metric.logG) a = std::max(a, std::hypot(0.5 * (L(0, 0) - L(1, 1)), 0.5 * (L(0, 1) + L(1, 0))));
+  return a;
+}
+
+// A flat domain whose only constraints are its boundary curves: a parallel anisotropy costs no
+// smoothness there, and the rate terms of E_Ac can be met by turning the metric's anisotropy against
+// the tangent instead of by sizing, so without the orthogonality term the long-run optimum drifts
+// into a global anisotropy (optimize_metric.h). With w_perp = w_c the metric stays near-conformal,
+// converges, and the boundary is still a g-geodesic (App. B, whose frame has dᵀgn = 0).
+TEST(OptimizeMetric, CurveOrthogonalityKeepsAFlatBoundaryDesignFromDriftingIntoAnisotropy) {
+  Mesh mesh = test::makeDisk(12);
+  for (auto v : mesh.vertices()) {  // an ellipse of axes 2 and 1: the boundary's κ varies 0.25..4
+    Mesh::Point p = mesh.point(v);
+    mesh.set_point(v, Mesh::Point(2 * p[0], p[1], 0));
+  }
+  const Geometry geo = geometryOf(mesh);
+  MetricOptions opt;
+  opt.max_iterations = 400;
+  Design design;
+  design.autos.boundary = true;
+  const Solved free = solve(mesh, geo, design, opt);
+  design.params.w_perp = design.params.w_c;
+  const Solved kept = solve(mesh, geo, design, opt);
+  ASSERT_TRUE(kept.metric.status.ok()) << kept.metric.status.message;
+  expectNonIncreasing(kept.metric.energy_history);
+  // Without the term: converges (given the iterations) only after the drift, to an anisotropy whose
+  // principal lengths differ by more than e¹ on some face.
+  EXPECT_GT(maxAnisotropy(free.metric.metric), 1.0);
+  EXPECT_GT(free.metric.iterations, 50);  // beyond the default cap: the result there is mid-drift
+  // With it: a Newton-like few iterations, and an anisotropy at least 10× smaller than the drift's.
+  EXPECT_TRUE(kept.metric.converged);
+  EXPECT_LE(kept.metric.iterations, 20);
+  EXPECT_LT(maxAnisotropy(kept.metric.metric), 0.1 * maxAnisotropy(free.metric.metric));
+  const MetricConstraints& mc = kept.constraints.constraints;
+  const double before = meanGeodesicCurvatureDefect(mesh, geo, mc, nullptr);
+  const double after = meanGeodesicCurvatureDefect(mesh, geo, mc, &kept.metric.metric);
+  EXPECT_GT(before, 0.5);
+  EXPECT_LT(after, before / 10) << "before " << before << " after " << after;
+}
+
 TEST(OptimizeMetric, MetricMayJumpAcrossFeatureWhileTangentialLengthIsContinuous) {
   const int n = 8;
   const Mesh mesh = test::makeFold(n);
