@@ -27,9 +27,11 @@
 // costs no smoothness there) the optimum is such a global anisotropy: flat_plate_holes, --auto
 // boundary, converged (90 iterations) has 196 field singularities against 16 at the start;
 // hele_shaw's |z| grows 0.15 → 2.6 on every face over 180 iterations. With w_perp = w_c both converge
-// in 4–8 iterations with 14 / 205 singularities (test CurveOrthogonalityKeepsAFlatBoundaryDesignFrom…;
-// the default stays the paper's energy: in the 16-mesh CLI table it fixed fandisk and bunny but broke
-// hele_shaw's quads, see the session note).
+// in 4–8 iterations with 14 / 205 singularities (test CurveOrthogonalityKeepsAFlatBoundaryDesignFrom…).
+// The default stays the paper's energy: with w_perp = w_c on every shared mesh (CLI, curvature +
+// features + boundary) fandisk converged in 6 iterations instead of 16 and its quads' min scaled
+// Jacobian rose 0.029 → 0.40 (bunny 0.018 → 0.093), but hele_shaw's quads kept two holes open and
+// plate_holes repaired 559 quads instead of 104.
 // τ = kGaugeWeight = 1e-12: without constraints the covariant smoothness has a null space (the
 // conformal factor, and parallel anisotropy on flat parts); this keeps the normal equations SPD
 // while moving a constrained optimum by a relative ≤ τ / w (1e-10 for the default weights 0.01).

@@ -607,11 +607,16 @@ std::vector<QuadProblem> quadTopologyProblems(const Mesh& mesh, const QuadMesh& 
     problems.push_back(p);
   };
   if (out.boundaryLoops != in.boundaryLoops)
-    add("boundary_loop_lost", "boundary loops: " + std::to_string(out.boundaryLoops) + " in the quad mesh, " +
-                                  std::to_string(in.boundaryLoops) + " in the input");
+    add("boundary_loop_lost", "repair patches closed holes of the input (boundary loops: " + std::to_string(out.boundaryLoops) +
+                                  " in the quad mesh, " + std::to_string(in.boundaryLoops) + " in the input)");
+  // Each boundary loop closed by a disk raises χ by 1; what is left, in pairs, is handles closed.
+  const long handles = ((out.euler - in.euler) - (in.boundaryLoops - out.boundaryLoops)) / 2;
   if (out.euler != in.euler)
-    add("topology_changed", "Euler characteristic: " + std::to_string(out.euler) + " in the quad mesh, " +
-                                std::to_string(in.euler) + " in the input");
+    add("topology_changed", std::string(handles > 0 ? "repair patches closed " + std::to_string(handles) +
+                                                          (handles > 1 ? " handles" : " handle") + " of the input (tunnels filled) "
+                                                    : "the quad mesh's topology differs from the input's ") +
+                                "(Euler characteristic: " + std::to_string(out.euler) + " in the quad mesh, " + std::to_string(in.euler) +
+                                " in the input)");
   return problems;
 }
 
