@@ -1,7 +1,8 @@
 // bench_metric: Table-1-style rows for the metric stage (paper Sec. 5, Table 1).
 //   bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg]
 //                [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history]
-//                [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--no-extrapolation] [--dump-lengths FILE] MESH...
+//                [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--no-extrapolation] [--w-perp W] [--dump-lengths FILE] MESH...
+// --w-perp W: the design's curve orthogonality weight (DesignParameters::w_perp; 0, the paper's energy, by default).
 // --sizing-curvature: which κ Eq. 4 reads (mf::SizingCurvature; geodesic is the old per-side one).
 // --no-extrapolation: MetricOptions::extrapolate_projected = false (the line search before).
 // --length-penalty cosine|log|hybrid: how single lengths are penalized (mf::LengthPenalty; cosine: Eq. 7's P).
@@ -172,6 +173,8 @@ int main(int argc, char** argv) {
       design.autos.features = design.autos.features || list.find("features") != std::string::npos;
       design.autos.boundary = design.autos.boundary || list.find("boundary") != std::string::npos;
       design.autos.feature_sizing = design.autos.feature_sizing || list.find("sizing") != std::string::npos;
+    } else if (a == "--w-perp" && i + 1 < argc) {
+      design.params.w_perp = std::atof(argv[++i]);
     } else if (a == "--max-iter" && i + 1 < argc) {
       mopt.max_iterations = std::atoi(argv[++i]);
     } else if (a == "--runs" && i + 1 < argc) {
@@ -215,7 +218,7 @@ int main(int argc, char** argv) {
                            : v == "jacobi" ? mf::MetricNewtonSolver::StripJacobi
                                           : mf::MetricNewtonSolver::Auto;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--no-extrapolation] [--dump-lengths FILE] MESH...\n");
+      std::printf("usage: bench_metric [--design D.json] [--auto curvature,features,boundary,sizing] [--max-iter N] [--solver auto|direct|cg] [--newton auto|full|strip|jacobi] [--runs N] [--warmup W] [--json] [--history] [--sizing-curvature chord|geodesic] [--length-penalty cosine|log|hybrid] [--no-extrapolation] [--w-perp W] [--dump-lengths FILE] MESH...\n");
       return 0;
     } else {
       paths.push_back(a);

@@ -10,7 +10,8 @@
 // much as the code (bunny, curvature: 0.368 s against 0.109 s native). time_first_s is the first
 // solve's metric time, warm-up included, for comparison.
 // Usage: node --no-experimental-fetch bench/wasm_bench_metric.mjs [--runs N] [--warmup W]
-//          [--auto curvature,features,boundary,sizing] MESH...
+//          [--auto curvature,features,boundary,sizing] [--w-perp W] MESH...
+//   --w-perp W: the design's curve orthogonality weight (parameters.w_perp; 0 by default, as bench_metric).
 //   MF_WASM_DIST: folder of metricframe_wasm.{js,wasm} (default build/wasm-dist).
 import fs from 'node:fs';
 import path from 'node:path';
@@ -19,17 +20,19 @@ import { autosFrom, median, openWasmModule } from './wasm_bench_module.mjs';
 
 
 function parseArgs(argv) {
-  const o = { runs: 1, warmup: 1, auto: 'curvature', meshes: [] };
+  const o = { runs: 1, warmup: 1, auto: 'curvature', wPerp: 0, meshes: [] };
   for (let i = 0; i < argv.length; ++i) {
     const a = argv[i];
     if (a === '--runs') o.runs = Number(argv[++i]);
     else if (a === '--warmup') o.warmup = Number(argv[++i]);
     else if (a === '--auto') o.auto = String(argv[++i] ?? '');
+    else if (a === '--w-perp') o.wPerp = Number(argv[++i]);
     else if (a.startsWith('-')) throw new Error(`unknown option ${a}`);
     else o.meshes.push(a);
   }
   if (!Number.isInteger(o.runs) || o.runs < 1) throw new Error('--runs must be a positive integer');
   if (!Number.isInteger(o.warmup) || o.warmup < 0) throw new Error('--warmup must be a non-negative integer');
+  if (!(o.wPerp >= 0)) throw new Error('--w-perp must be a number >= 0');
   if (o.meshes.length === 0) throw new Error('no mesh given');
   return o;
 }
@@ -38,7 +41,7 @@ async function main() {
   const o = parseArgs(process.argv.slice(2));
   const mf = await openWasmModule();
   const auto = autosFrom(o.auto);
-  const design = { format: 'metricframe-design', version: 1, auto };
+  const design = { format: 'metricframe-design', version: 1, auto, parameters: { w_perp: o.wPerp } };
   for (const file of o.meshes) {
     const name = path.basename(file);
     try {
