@@ -12,6 +12,15 @@ namespace mf {
 
 namespace {
 
+// A uv coordinate within kIntegerTol of an integer is that integer. parameterize() counts an integer
+// condition as met at the same distance (its kIntegral): a constrained coordinate (a vertex on a
+// boundary or feature iso-line, a singular vertex) is a sum of a few rounded integers with small
+// integer coefficients, exact up to a few ulps of |uv| (≲ 1e-11 for |uv| ≲ 1e4), whereas a free
+// coordinate lands that close to an integer only by chance (probability ~2e-6 per coordinate; the
+// snap then moves a quad vertex by a millionth of a cell). Snapping makes the degenerate
+// configurations of an integer-grid map — edges along iso-lines, vertices on grid points — exact,
+// so the predicates below decide them the same way whatever the solve's last bits were.
+constexpr double kIntegerTol = 1e-6;
 constexpr double kOnTol = 1e-6;      // uv distance under which a point lies on an edge / vertex / integer
 constexpr double kStepTol = 1e-9;    // ray parameters below this are the start point itself
 const Vec2 kDirections[4] = {Vec2(1, 0), Vec2(0, 1), Vec2(-1, 0), Vec2(0, -1)};
@@ -62,6 +71,61 @@ struct GridPoint {
   Vec2 key;              // integer uv: in the face's chart (Face), in f0's chart (Edge); unused for Vertex
   std::vector<int> out;  // outgoing half-edges, counter-clockwise
 };
+
+// The map with every vertex's coordinates within kIntegerTol of an integer set to it, the same in
+// every chart: around each vertex one copy is snapped and carried to the other faces through the
+// transitions of the edges between them (quarter turns and integer translations: exact), so the
+// copies agree to the last bit. A copy farther than kIntegerTol from the carried value (a map that
+// is not seamless there) keeps its own value, snapped by the same rule.
+SeamlessMap snapToIntegers(const Mesh& mesh, const SeamlessMap& map) {
+  SeamlessMap out = map;
+  auto snap = [](Vec2 p) {
+    for (int k = 0; k < 2; ++k)
+      if (std::abs(p[k] - std::round(p[k])) <= kIntegerTol) p[k] = std::round(p[k]);
+    return p;
+  };
+  auto cornerOf = [&](int f, int v) {
+    auto c = faceCorners(mesh, Mesh::FaceHandle(f));
+    for (int k = 0; k < 3; ++k)
+      if (c[k] == v) return k;
+    return -1;
+  };
+  auto carry = [&](Mesh::EdgeHandle e, int from, const Vec2& p) {
+    const int r = map.rotation[e.idx()];
+    const Vec2& t = map.translation[e.idx()];
+    const bool fromF0 = from == mesh.face_handle(mesh.halfedge_handle(e, 0)).idx();
+    return fromF0 ? Vec2(rotateQuarter(p, r) + t) : rotateQuarter(p - t, -r);
+  };
+  std::vector<int> stack;
+  std::vector<std::pair<int, Vec2>> reached;  // face → the vertex's uv there
+  for (auto v : mesh.vertices()) {
+    reached.clear();
+    for (auto f : mesh.vf_range(v)) {
+      reached.push_back({f.idx(), snap(map.uv[f.idx()][cornerOf(f.idx(), v.idx())])});
+      break;
+    }
+    if (reached.empty()) continue;
+    stack.assign(1, 0);
+    while (!stack.empty()) {
+      const auto [f, p] = reached[stack.back()];
+      stack.pop_back();
+      for (auto h : mesh.fh_range(Mesh::FaceHandle(f))) {
+        if (mesh.from_vertex_handle(h) != v && mesh.to_vertex_handle(h) != v) continue;
+        auto opp = mesh.opposite_halfedge_handle(h);
+        if (mesh.is_boundary(opp)) continue;
+        const int g = mesh.face_handle(opp).idx();
+        if (std::any_of(reached.begin(), reached.end(), [&](const auto& x) { return x.first == g; })) continue;
+        const Vec2 own = map.uv[g][cornerOf(g, v.idx())];
+        Vec2 q = carry(mesh.edge_handle(h), f, p);
+        if ((q - own).norm() > kIntegerTol) q = snap(own);
+        reached.push_back({g, q});
+        stack.push_back(static_cast<int>(reached.size()) - 1);
+      }
+    }
+    for (const auto& [f, p] : reached) out.uv[f][cornerOf(f, v.idx())] = p;
+  }
+  return out;
+}
 
 class Extractor {
  public:
@@ -549,7 +613,8 @@ QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, co
   QuadDraft draft;
   QuadExtractionResult r;
   try {
-    Extractor extractor(mesh, map);
+    const SeamlessMap snapped = snapToIntegers(mesh, map);
+    Extractor extractor(mesh, snapped);
     r = extractor.run(options.repair ? &draft : nullptr);
   } catch (const std::exception& e) {
     r = QuadExtractionResult();

@@ -3,6 +3,11 @@
 // segments between them across faces and seams, faces from the half-edge structure). Written here
 // from that description.
 //
+//  0. The map is snapped to its integers: a vertex coordinate within 1e-6 of an integer (the
+//     distance at which parameterize counts an integer condition as met) is that integer, the same
+//     in every chart (carried through the transitions), so vertices on iso-lines and grid points are
+//     exactly there and the result does not depend on the solve's last bits (a map moved by 1e-9 …
+//     1e-7 of a cell gives the same grid: extract_quads_test, extraction_stability_test).
 //  1. Grid points: every integer uv inside a face, on an edge or at a vertex, identified by where it
 //     lies on the surface (a face, an edge, a vertex), so its copies in different charts coincide.
 //  2. Grid edges: from every grid point, each of the directions ±u, ±v that points into one of its

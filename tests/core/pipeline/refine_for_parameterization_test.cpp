@@ -1,11 +1,13 @@
 // Refinement for the parameterization (core/quads/refine_for_parameterization.h) in the pipeline: a
 // flat square made of a fan of slivers (a few triangles many grid cells long with tiny angles, as a
-// CAD export's plate) gives the field-aligned grid; refinement keeps the singularities; a mesh whose
-// edges are short against the cell goes through unrefined.
+// CAD export's plate) gives the exact grid, a disk made so gives the field-aligned grid refined;
+// refinement keeps the singularities; a mesh whose edges are short against the cell goes through
+// unrefined.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -44,23 +46,31 @@ TEST(RefineForParameterization, SliverFanGivesTheGrid) {
   const PipelineResult r = runPipeline(mesh, d, o);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   const auto& q = r.report["quads"];
-  EXPECT_GT(q["refined_faces"].get<int>(), 0);
   EXPECT_TRUE(q["pure_quad"].get<bool>());
   EXPECT_TRUE(r.quads.problems.empty());
-  for (const QuadProblem& p : r.quads.repairs) {
-    EXPECT_NE(p.kind, "remeshed_component");
-    for (int f : p.faces) EXPECT_LT(f, static_cast<int>(mesh.n_faces()));  // input face ids
-  }
-  // The grid at the density asked: a 10 × 10 square at h = 0.5 is ~400 quads (measured: 400, one
-  // repair patch of 94 quads at the centre, min scaled Jacobian 1.0). Unrefined, the map cannot bend
-  // inside the slivers and the grid is only clean after two density retries (1,600 quads).
-  EXPECT_GE(r.quads.quality.count, 320u);
-  EXPECT_LE(r.quads.quality.count, 560u);
+  // The exact grid at the density asked: a 10 × 10 square at h = 0.5, 400 squares. The field is
+  // constant, so the map is uv = x / h on the slivers as on any triangulation, with every fan vertex
+  // on an iso-line and half of them on grid points. Before extraction snapped the map to its integers
+  // (extract_quads.cpp), traces through those vertices failed on the solve's rounding: the input's
+  // grid was clean only after two density retries (1,600 quads), and the refined mesh's was taken
+  // (400 quads, one repair patch of 94 at the centre).
+  EXPECT_EQ(r.quads.quality.count, 400u) << q.dump();
   EXPECT_EQ(q["density_retries"].get<int>(), 0) << q.dump();
-  EXPECT_LE(3 * r.quads.quality.repairedQuads, r.quads.quality.count) << q.dump();
+  EXPECT_EQ(r.quads.quality.repairedQuads, 0u) << q.dump();
+  EXPECT_GT(r.quads.quality.minScaledJacobian, 1 - 1e-6);
   for (int v : r.quads.quads.sourceFace) EXPECT_LT(v, static_cast<int>(mesh.n_faces()));
-  ASSERT_TRUE(r.quads.refinedMesh);
-  EXPECT_EQ(r.quads.map.uv.size(), r.quads.refinedMesh->n_faces());  // --out-uv exports the refined mesh
+}
+
+// A disk [radius 5] as a fan of 40 slivers from its centre: the boundary-aligned field turns around
+// the centre, so the map must bend inside the slivers (9° at the centre, 5 long against a cell of
+// ~0.4): the input's own map needs the refinement (measured: refined, 218 quads, 4 repair patches of
+// 25 quads, min scaled Jacobian 0.074).
+Mesh sliverFanDisk(int m) {
+  std::vector<Vec3> p{Vec3(0, 0, 0)};
+  for (int i = 0; i < m; ++i) p.emplace_back(5 * std::cos(2 * kPi * i / m), 5 * std::sin(2 * kPi * i / m), 0);
+  std::vector<std::array<int, 3>> f;
+  for (int k = 0; k < m; ++k) f.push_back({0, 1 + k, 1 + (k + 1) % m});
+  return test::makeMesh(p, f);
 }
 
 // Refinement is a fallback: a fan of 24 slivers (15° at the centre) at the same density is clean on
@@ -88,11 +98,11 @@ TEST(RefineForParameterization, ACleanResultOnTheInputIsKept) {
 // thick. Before: 20 grid quads extracted, the whole mesh remeshed triangle by triangle (3,756 quads).
 // Now: refined, the field solved again there, the cell set by the walls; measured 989 quads, two
 // repairs of 104 quads, min scaled Jacobian 0.026, Hausdorff 0.017. Without ../shared/meshes the
-// sliver fan stands in (same assertions).
+// sliver disk stands in (same assertions).
 TEST(RefineForParameterization, PlateHolesGivesTheGrid) {
   Mesh mesh;
   Design d;
-  std::string name = "sliver fan";
+  std::string name = "sliver disk";
   if (test::hasSharedMeshes()) {
     auto loaded = loadMeshFromFile(test::sharedMeshesDir() + "/plate_holes.obj");
     ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
@@ -100,7 +110,7 @@ TEST(RefineForParameterization, PlateHolesGivesTheGrid) {
     name = "plate_holes";
     d.autos.curvature = d.autos.features = true;
   } else {
-    mesh = sliverFanSquare(40);
+    mesh = sliverFanDisk(40);
     d.params.target_quads = 400;
   }
   SCOPED_TRACE(name);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -14,6 +15,7 @@
 #include "core/mesh/load_mesh.h"
 #include "core/quads/extract_quads.h"
 #include "core/quads/quadrangulate.h"
+#include "map_perturbation.h"
 #include "quad_test_fields.h"
 #include "test_meshes.h"
 
@@ -418,6 +420,59 @@ TEST(ExtractQuads, RealMapsGiveValidMeshes) {
     EXPECT_LT(c.maxDistance, 1e-6 * geo.geometry.bboxDiagonal);  // every vertex on the input surface
     std::printf("[extract] %s: %zu quads, %zu repaired regions (%zu quads), min SJ %.3f\n", path.c_str(),
                 r.quads.quads.size(), r.repairs.size(), r.quality.repairedQuads, c.minScaledJacobian);
+  }
+}
+
+// Extraction depends continuously on the map: moving every vertex's uv by 1e-9 … 1e-7 of a cell (the
+// same point in all its charts, map_perturbation.h) leaves the quads as they were, on maps whose
+// mesh vertices lie on iso-lines and grid points (the most degenerate integer-grid maps there are):
+// the flat grid's vertices all sit on integer points, the cube's edges run along iso-lines across
+// its seams and its corners are singular. Before the map was snapped to its integers
+// (extract_quads.cpp, snapToIntegers), a 1e-9 move broke traces through the vertices (the flat
+// grid: unpaired edges and repairs).
+TEST(ExtractQuads, AMapMovedFarBelowACellGivesTheSameQuads) {
+  struct Case {
+    std::string name;
+    Mesh mesh;
+    SeamlessMap map;
+    std::size_t quads;
+  };
+  std::vector<Case> cases;
+  {
+    Mesh grid = test::flatGrid(10, 3.0);
+    SeamlessMap m = planarMap(grid, 0.3);
+    cases.push_back({"flat grid", std::move(grid), std::move(m), 100});
+  }
+  {
+    auto loaded = loadMeshFromFile(test::examplesDir() + "/cube.obj");
+    ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
+    auto geo = computeGeometry(loaded.mesh);
+    ASSERT_TRUE(geo.status.ok());
+    ParameterizeOptions po;
+    po.quad_size = 2.0 / 3;  // cube.obj spans [-1, 1]³: 54 quads
+    auto r = quadrangulate(loaded.mesh, geo.geometry, test::axisAlignedField(loaded.mesh, geo.geometry), po);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    cases.push_back({"cube", std::move(loaded.mesh), std::move(r.map), 54});
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    auto geo = computeGeometry(c.mesh);
+    ASSERT_TRUE(geo.status.ok());
+    const QuadExtractionResult base = extractQuads(c.mesh, geo.geometry, c.map);
+    ASSERT_TRUE(base.status.ok()) << base.status.message;
+    EXPECT_EQ(base.quads.quads.size(), c.quads);
+    EXPECT_TRUE(base.mapProblems.empty()) << test::problemCounts(base.mapProblems);
+    for (double size : {1e-9, 1e-8, 1e-7})
+      for (unsigned seed = 1; seed <= 4; ++seed) {
+        int kept = 0;
+        const SeamlessMap moved = test::perturbMap(c.mesh, c.map, size, seed, &kept);
+        const QuadExtractionResult r = extractQuads(c.mesh, geo.geometry, moved);
+        ASSERT_TRUE(r.status.ok()) << r.status.message;
+        const test::ExtractionDifference d = test::compareExtractions(base, r, 1e-6 * geo.geometry.bboxDiagonal);
+        EXPECT_TRUE(test::identical(d)) << "offset " << size << " seed " << seed << ": " << d.summary;
+        EXPECT_TRUE(r.repairs.empty());
+        EXPECT_EQ(kept, c.name == "cube" ? 8 : 0);  // the cube's corners are singular: not moved
+      }
   }
 }
 
