@@ -19,7 +19,15 @@ namespace {
 // coordinate lands that close to an integer only by chance (probability ~2e-6 per coordinate; the
 // snap then moves a quad vertex by a millionth of a cell). Snapping makes the degenerate
 // configurations of an integer-grid map — edges along iso-lines, vertices on grid points — exact,
-// so the predicates below decide them the same way whatever the solve's last bits were.
+// so the predicates below decide them the same way whatever the solve's last bits were. Without it
+// they mixed units: a point within kOnTol (a uv distance) of an edge lies on it and that edge is no
+// exit, yet the next edge must be hit within a ray parameter of 1e-9 and the next face's corner
+// sector must hold the direction within an angle of 1e-9. A trace along a chain of edges on an
+// iso-line (a boundary or feature) whose vertices were 1e-9 cells off it then missed the chain's
+// next vertex by more than the parameter tolerance (no exit: "trace_no_grid_point"), or reached the
+// vertex and found its direction 1e-9 / edge length radians outside every sector
+// ("trace_vertex_turn"); a map moved by 1e-9 of a cell lost 235 of fandisk's 5,206 grid quads and
+// 120 of flat_plate_holes' 745 that way (extraction_stability_test).
 constexpr double kIntegerTol = 1e-6;
 constexpr double kOnTol = 1e-6;      // uv distance under which a point lies on an edge / vertex / integer
 constexpr double kStepTol = 1e-9;    // ray parameters below this are the start point itself
@@ -613,8 +621,8 @@ QuadExtractionResult extractQuads(const Mesh& mesh, const Geometry& geometry, co
   QuadDraft draft;
   QuadExtractionResult r;
   try {
-    const SeamlessMap snapped = snapToIntegers(mesh, map);
-    Extractor extractor(mesh, snapped);
+    const SeamlessMap snapped = options.snap_to_integers ? snapToIntegers(mesh, map) : SeamlessMap();
+    Extractor extractor(mesh, options.snap_to_integers ? snapped : map);
     r = extractor.run(options.repair ? &draft : nullptr);
   } catch (const std::exception& e) {
     r = QuadExtractionResult();

@@ -56,6 +56,7 @@ struct ExtractQuadsOptions {
   bool repair = true;   // cut out bad regions and close them by valid quad patches (see above)
   int seed_rings = 1;   // vertex rings bad input faces are grown by before their quads are cut out
   bool keep_boundary_islands = true;  // RepairQuadHolesOptions::keep_boundary_islands
+  bool snap_to_integers = true;       // step 0 above (false: the map as given, for comparison: bench_extract)
 };
 
 struct QuadExtractionResult {
