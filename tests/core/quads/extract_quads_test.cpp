@@ -467,6 +467,7 @@ TEST(ExtractQuads, AClosedHoleOfTheInputIsReported) {
   EXPECT_EQ(problems[0].faces, patch.faces);
   EXPECT_EQ(problems[1].kind, "topology_changed");
   EXPECT_NE(problems[1].message.find("1 in the quad mesh, 0 in the input"), std::string::npos) << problems[1].message;
+}
 
 // Extraction depends continuously on the map: moving every vertex's uv by 1e-9 … 1e-7 of a cell (the
 // same point in all its charts, map_perturbation.h) leaves the quads as they were, on maps whose
