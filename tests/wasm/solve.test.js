@@ -92,19 +92,18 @@ describe('solve()', () => {
     assert.throws(() => fresh.solve(emptyDesign), /disposed/);
   });
 
-  // A map on a refinement of the input: the square [0,10]² as a fan of 160 slivers from its centre
-  // (10–14 grid cells long at 400 quads: the solver splits them for the parameterization, as
-  // tests/core/pipeline/refine_for_parameterization_test.cpp measures). The answer then carries the
-  // refined mesh, and uv is per corner of its faces.
+  // A map on a refinement of the input: a disk of radius 5 as a fan of 40 slivers from its centre
+  // (each 9° wide and 10 grid cells long at 400 quads: the solver splits them for the parameterization,
+  // as tests/core/pipeline/refine_for_parameterization_test.cpp measures on the same disk). The answer
+  // then carries the refined mesh, and uv is per corner of its faces. (A square fan of 160 slivers
+  // was used before: since extraction snaps the map to its integers its grid is exact unrefined.)
   test('a result on the refined mesh comes with uvMesh: positions, indices, parent faces', () => {
-    const n = 40, points = ['v 5 5 0'], faces = [];
-    for (let i = 0; i < n; i++) points.push(`v ${10 * i / n} 0 0`);
-    for (let i = 0; i < n; i++) points.push(`v 10 ${10 * i / n} 0`);
-    for (let i = 0; i < n; i++) points.push(`v ${10 - 10 * i / n} 10 0`);
-    for (let i = 0; i < n; i++) points.push(`v 0 ${10 - 10 * i / n} 0`);
-    for (let k = 0; k < 4 * n; k++) faces.push(`f 1 ${2 + k} ${2 + (k + 1) % (4 * n)}`);
-    const F = 4 * n;
-    mf.loadMesh(new TextEncoder().encode(`${points.join('\n')}\n${faces.join('\n')}\n`), 'sliver-fan.obj');
+    const n = 40, R = 5, points = ['v 0 0 0'], faces = [];
+    for (let i = 0; i < n; i++) points.push(`v ${R * Math.cos(2 * Math.PI * i / n)} ${R * Math.sin(2 * Math.PI * i / n)} 0`);
+    for (let k = 0; k < n; k++) faces.push(`f 1 ${2 + k} ${2 + (k + 1) % n}`);
+    const F = n;
+    const polygonArea = 0.5 * n * R * R * Math.sin(2 * Math.PI / n);
+    mf.loadMesh(new TextEncoder().encode(`${points.join('\n')}\n${faces.join('\n')}\n`), 'sliver-disk.obj');
     const r = mf.solve({ ...emptyDesign, auto: { boundary: true }, parameters: { target_quads: 400 } }, { quads: true });
     const q = r.report.quads;
     assert.ok(q.refined_faces > 0, 'the input was refined');
@@ -117,7 +116,7 @@ describe('solve()', () => {
     const V = r.uvMesh.positions.length / 3;
     for (const v of r.uvMesh.indices) assert.ok(v < V);
     for (const f of r.uvMesh.parentFace) assert.ok(f < F, 'parents are input faces');
-    // Every input face has a child, and the refined faces cover the input's area (bisection keeps it: 100).
+    // Every input face has a child, and the refined faces cover the input's area (bisection keeps it).
     assert.equal(new Set(r.uvMesh.parentFace).size, F);
     let area = 0;
     const P = r.uvMesh.positions, I = r.uvMesh.indices;
@@ -125,8 +124,8 @@ describe('solve()', () => {
       const [a, b, c] = [I[3 * t], I[3 * t + 1], I[3 * t + 2]];
       area += 0.5 * Math.abs((P[3 * b] - P[3 * a]) * (P[3 * c + 1] - P[3 * a + 1]) - (P[3 * c] - P[3 * a]) * (P[3 * b + 1] - P[3 * a + 1]));
     }
-    assert.ok(Math.abs(area - 100) < 1e-3, `area ${area}`);   // float32 positions of size ≤ 10: ~1e-6 relative per face
-    // The map is there: at h = 0.5 the square spans ~20 cells in u or v.
+    assert.ok(Math.abs(area - polygonArea) < 1e-3, `area ${area} against ${polygonArea}`);   // float32 positions of size ≤ 5: ~1e-6 relative per face
+    // The map is there: 400 quads on an area of 78 make h ≈ 0.44, so the disk spans ~20 cells in u or v.
     let lo = Infinity, hi = -Infinity;
     for (let i = 0; i < r.uv.length; i += 2) { lo = Math.min(lo, r.uv[i]); hi = Math.max(hi, r.uv[i]); }
     assert.ok(hi - lo > 10, `uv span ${hi - lo}`);
