@@ -9,6 +9,7 @@
 #include <random>
 #include <set>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <Eigen/SparseLU>
 
@@ -93,12 +94,24 @@ struct Hole {
   bool touchesBoundary = false; // part of the loop was walked on the input boundary
   std::vector<int> cornerVerts; // loop vertices that are kept quad vertices
   std::set<std::pair<int, int>> boundarySegments;  // loop edges (a, b) on the input boundary (after materialize)
+  std::size_t secondLoop = 0;   // two loops of a cylinder filled together: the second one's length (its vertices follow the first's)
 };
 
 // A hole closed by a patch: its quads are pool quads [first, first + count).
 struct Commit {
   std::size_t first = 0, count = 0, removed = 0;
   QuadProblem problem;
+};
+
+// The input faces under a hole and their topology (see Repairer::holeRegion).
+struct HoleRegion {
+  std::vector<int> faces;                    // sorted
+  std::unordered_map<int, int> local;        // input vertex → index (0 … #vertices − 1)
+  long chi = 0;
+  int loops = 0;                             // boundary loops (input boundary edges count)
+  std::vector<std::vector<int>> boundary;    // the loops' input vertices, region on the left (empty when pinched)
+  std::unordered_set<int> quadVerts;         // pool vertices of the removed quads under the hole
+  bool tooLarge = false;                     // runtime bound for the map (the fallback fill handles it)
 };
 
 // Parts of the grid cut off by a hole that reach the input boundary are kept from this many quads.
@@ -153,13 +166,50 @@ class Repairer {
       ++fillRounds;
       std::vector<int> grow;
       buildRemovedIndex();
-      for (const Hole& hole : holes) {
+      // Filling every hole with a disk keeps each input component's Euler characteristic and
+      // boundary loops (counted on the kept quads with a cone over each loop): then every hole is
+      // filled as a disk, as before. Where it would not, each hole's region (holeRegion) says which
+      // two loops bound one cylinder (filled together, fillCylinder) and which bound a region that
+      // is neither a disk nor that (left open and reported, not grown: a larger region keeps the
+      // tunnel); the rest are disks. plate_holes: two regions over two of its five bolt-hole tunnels
+      // were closed by disks (genus 5 → 3).
+      const std::vector<char> disksKeep = disksKeepTopology(holes);
+      std::vector<char> taken(holes.size(), 0);
+      bool refused = false;
+      refusedLoopVerts_.clear();
+      for (std::size_t i = 0; i < holes.size(); ++i) {
+        if (taken[i]) continue;
+        const Hole& hole = holes[i];
         std::vector<std::array<int, 4>> fill;
-        bool ok = fillHole(hole, fill);
+        if (!disksKeep[faceComponent_[sourceFace_[hole.verts.front()]]]) {
+          const HoleRegion topo = holeRegion(hole, true);
+          const int partner = topo.chi == 0 && topo.loops == 2 ? cylinderPartner(holes, i, topo, taken) : -1;
+          if (partner >= 0) {
+            taken[partner] = 1;
+            const Hole& other = holes[partner];
+            if (fillCylinder(hole, other, topo, fill)) {
+              Hole both = hole;
+              both.verts.insert(both.verts.end(), other.verts.begin(), other.verts.end());
+              both.cornerVerts.insert(both.cornerVerts.end(), other.cornerVerts.begin(), other.cornerVerts.end());
+              both.secondLoop = other.verts.size();
+              commit(both, fill);
+            } else {
+              grow.insert(grow.end(), hole.cornerVerts.begin(), hole.cornerVerts.end());
+              grow.insert(grow.end(), other.cornerVerts.begin(), other.cornerVerts.end());
+            }
+            continue;
+          }
+          if (!regionIsDisk(topo)) {
+            refused = true;
+            refusedLoopVerts_.insert(hole.cornerVerts.begin(), hole.cornerVerts.end());
+            continue;
+          }
+        }
+        bool ok = fillHole(hole, holeRegion(hole, false), fill);
         if (ok) commit(hole, fill);
         else grow.insert(grow.end(), hole.cornerVerts.begin(), hole.cornerVerts.end());
       }
-      if (grow.empty()) { done = true; break; }
+      if (grow.empty()) { done = !refused; break; }
       removeAround(grow);
       if (anyKeptAtStart && std::count(removed_.begin(), removed_.end(), 0) == 0) break;  // grown over everything
     }
@@ -302,8 +352,126 @@ class Repairer {
     commits_.push_back(c);
   }
 
+  // The other loop of a cylinder region: the one hole not yet taken whose loop lies on the
+  // region's removed quads (-1 when there is none or more than one).
+  int cylinderPartner(const std::vector<Hole>& holes, std::size_t self, const HoleRegion& rg,
+                      const std::vector<char>& taken) const {
+    int found = -1;
+    for (std::size_t j = 0; j < holes.size(); ++j) {
+      if (j == self || taken[j]) continue;
+      const auto& cv = holes[j].cornerVerts;
+      if (std::none_of(cv.begin(), cv.end(), [&](int v) { return rg.quadVerts.count(v) > 0; })) continue;
+      if (found >= 0) return -1;
+      found = static_cast<int>(j);
+    }
+    return found;
+  }
+
+  static bool regionIsDisk(const HoleRegion& rg) { return rg.chi == 1 && rg.loops == 1; }
+
+  // Euler characteristic and boundary loops (components of the edges used once, as
+  // quadTopologyProblems counts them) of a set of polygons (sorted arrays: runtime, igea's 50k quads).
+  static std::pair<long, int> topologyOf(const std::vector<std::vector<int>>& polys) {
+    std::vector<int> verts;
+    std::vector<std::pair<int, int>> edges;
+    for (const auto& p : polys)
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        const int a = p[k], b = p[(k + 1) % p.size()];
+        verts.push_back(a);
+        edges.push_back({std::min(a, b), std::max(a, b)});
+      }
+    std::sort(verts.begin(), verts.end());
+    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+    std::sort(edges.begin(), edges.end());
+    auto index = [&](int v) { return static_cast<int>(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin()); };
+    std::vector<int> parent(verts.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+    std::vector<char> onBoundary(verts.size(), 0);
+    long distinct = 0;
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i;
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      ++distinct;
+      if (j - i == 1) {
+        const int a = index(edges[i].first), b = index(edges[i].second);
+        onBoundary[a] = onBoundary[b] = 1;
+        parent[find(a)] = find(b);
+      }
+      i = j;
+    }
+    int loops = 0;
+    for (std::size_t v = 0; v < verts.size(); ++v) loops += onBoundary[v] && find(static_cast<int>(v)) == static_cast<int>(v);
+    return {static_cast<long>(verts.size()) - distinct + static_cast<long>(polys.size()), loops};
+  }
+
+  // The input components' Euler characteristics and boundary loops (on the first round that needs
+  // them; counted on the mesh: vertices, edges and faces by component, boundary edges joined at
+  // their vertices).
+  void inputTopology() {
+    if (!componentTopology_.empty()) return;
+    const std::size_t nC = componentSize_.size();
+    std::vector<long> chi(nC, 0);
+    for (std::size_t c = 0; c < nC; ++c) chi[c] = static_cast<long>(componentSize_[c]);
+    const int nV = static_cast<int>(mesh_.n_vertices());
+    std::vector<int> parent(nV);
+    std::iota(parent.begin(), parent.end(), 0);
+    std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+    std::vector<char> onBoundary(nV, 0);
+    for (auto e : mesh_.edges()) {
+      auto h = mesh_.halfedge_handle(e, 0);
+      if (mesh_.is_boundary(h)) h = mesh_.opposite_halfedge_handle(h);
+      if (mesh_.is_boundary(h)) continue;  // an edge of no face
+      --chi[faceComponent_[mesh_.face_handle(h).idx()]];
+      if (!mesh_.is_boundary(e)) continue;
+      const int a = mesh_.from_vertex_handle(h).idx(), b = mesh_.to_vertex_handle(h).idx();
+      onBoundary[a] = onBoundary[b] = 1;
+      parent[find(a)] = find(b);
+    }
+    std::vector<int> loops(nC, 0);
+    for (auto v : mesh_.vertices()) {
+      int comp = -1;
+      for (auto f : mesh_.vf_range(v)) { comp = faceComponent_[f.idx()]; break; }
+      if (comp < 0) continue;
+      ++chi[comp];
+      if (onBoundary[v.idx()] && find(v.idx()) == v.idx()) ++loops[comp];
+    }
+    for (std::size_t c = 0; c < nC; ++c) componentTopology_.push_back({chi[c], loops[c]});
+  }
+
+  // Per input component: do the kept quads with a disk (a cone) over every hole loop have the
+  // component's Euler characteristic and boundary loops? (Components without quads: yes.)
+  std::vector<char> disksKeepTopology(const std::vector<Hole>& holes) {
+    inputTopology();
+    std::vector<std::vector<std::vector<int>>> polys(componentSize_.size());
+    for (std::size_t q = 0; q < quads_.size(); ++q)
+      if (!removed_[q])
+        polys[faceComponent_[sourceFace_[quads_[q][0]]]].push_back({quads_[q].begin(), quads_[q].end()});
+    int apex = -1;
+    for (const Hole& hole : holes) {
+      auto& list = polys[faceComponent_[sourceFace_[hole.verts.front()]]];
+      const std::size_t n = hole.verts.size();
+      for (std::size_t k = 0; k < n; ++k) list.push_back({hole.verts[k], hole.verts[(k + 1) % n], apex});
+      --apex;
+    }
+    std::vector<char> keep(polys.size(), 1);
+    withDisks_ = componentTopology_;
+    for (std::size_t c = 0; c < polys.size(); ++c)
+      if (!polys[c].empty()) withDisks_[c] = topologyOf(polys[c]), keep[c] = withDisks_[c] == componentTopology_[c];
+    return keep;
+  }
+
   std::string failWhy(const Hole& hole) const {
     if (hole.verts.size() % 2) return "odd boundary: no quad patch exists";
+    const HoleRegion rg = holeRegion(hole, true);
+    if (refusedLoopVerts_.count(hole.cornerVerts.front()) && !regionIsDisk(rg)) {
+      const int c = faceComponent_[sourceFace_[hole.verts.front()]];
+      return "its region is not a disk (Euler characteristic " + std::to_string(rg.chi) + ", " +
+             std::to_string(rg.loops) + " boundary loops; with a disk over every hole the quads would have " +
+             std::to_string(withDisks_[c].first) + " and " + std::to_string(withDisks_[c].second) + ", the input " +
+             std::to_string(componentTopology_[c].first) + " and " + std::to_string(componentTopology_[c].second) +
+             "): a disk patch would change the surface's topology";
+    }
     return "no patch with every scaled Jacobian above " + std::to_string(kMinFillJacobian).substr(0, 4);
   }
 
@@ -340,8 +508,12 @@ class Repairer {
     c.problem.count = faces.size();
     c.problem.faces.assign(faces.begin(), faces.begin() + std::min<std::size_t>(20, faces.size()));
     c.problem.quadsRemoved = c.removed;
-    c.problem.message = std::to_string(faces.size()) + " input faces (" + reasons + "): hole of " +
-                        std::to_string(hole.verts.size()) + " edges" + (hole.touchesBoundary ? " (on the boundary)" : "") +
+    const std::string shape = hole.secondLoop
+        ? "two holes of " + std::to_string(hole.verts.size() - hole.secondLoop) + " and " +
+              std::to_string(hole.secondLoop) + " edges around a tunnel (one cylinder)"
+        : "hole of " + std::to_string(hole.verts.size()) + " edges";
+    c.problem.message = std::to_string(faces.size()) + " input faces (" + reasons + "): " + shape +
+                        (hole.touchesBoundary ? " (on the boundary)" : "") +
                         " filled with " + std::to_string(fill.size()) + " quads, not the field-aligned grid";
     commits_.push_back(c);
   }
@@ -368,6 +540,7 @@ class Repairer {
     }
     componentSize_.assign(c, 0);
     for (int f = 0; f < nF; ++f) ++componentSize_[faceComponent_[f]];
+
   }
 
   void seedRemoval() {
@@ -794,22 +967,15 @@ class Repairer {
     removeAround(grow);
     return true;
   }
-  // ---------------------------------------------------------------- disk map of a hole's region
-  // The input faces under a hole (the removed quads' footprints, the loop's faces and one vertex
-  // ring around them, with enclosed gaps added), mapped to the unit disk by Floater's mean-value
-  // embedding (Floater 2003: with a convex boundary the map is a bijection, so the hole loop's
-  // image is a simple polygon when the loop is simple on the surface). The patch is then built
-  // and smoothed in the disk and its vertices mapped back to the surface through the same map.
-  struct DiskMap {
-    bool ok = false;
-    std::vector<int> faces;
-    std::unordered_map<int, int> local;  // input vertex → index into uv
-    std::vector<Vec2> uv;
-  };
+  // ---------------------------------------------------------------- a hole's region and its map
+  // The input faces under a hole: the footprints of the removed quads connected to its loop
+  // (through removed quads sharing a vertex), the loop's faces and one vertex ring around them,
+  // with enclosed gaps added. Its topology (Euler characteristic, boundary loops) is what a patch
+  // must have: a disk for one loop; two loops around a tunnel of the input (the removed quads ring
+  // it on both sides, plate_holes' bolt holes) bound a cylinder, chi 0, and are filled together.
 
-  DiskMap diskMap(const Hole& hole) const {
-    DiskMap dm;
-    std::unordered_map<int, char> inS;
+  HoleRegion holeRegion(const Hole& hole, bool joinFloods) const {
+    HoleRegion rg;
     std::vector<int> stack;
     auto at = [&](int v) -> const std::vector<int>* {
       auto it = removedAt_.find(v);
@@ -829,7 +995,10 @@ class Repairer {
             if (quads.insert(r).second) stack.push_back(r);
     }
     std::set<int> S;
-    for (int q : quads) S.insert(foot_[q].begin(), foot_[q].end());
+    for (int q : quads) {
+      S.insert(foot_[q].begin(), foot_[q].end());
+      rg.quadVerts.insert(quads_[q].begin(), quads_[q].end());
+    }
     for (int v : hole.verts) S.insert(sourceFace_[v]);
     {
       std::set<int> ring = S;
@@ -838,93 +1007,211 @@ class Repairer {
           for (auto g : mesh_.vf_range(v)) ring.insert(g.idx());
       S.swap(ring);
     }
-    if (S.size() > 20000) return dm;  // runtime bound; the fallback fill handles it
-    // Gaps: components of the rest of the input component that are not its largest part.
+    rg.tooLarge = S.size() > 20000;
+    // Gaps: components of the rest of the input component that are not its largest part. Each
+    // part is flooded up to the size of S (larger ones are the outside); a flood that runs into
+    // faces another flood labelled is the same part (a flood stopped early can leave pockets of
+    // the outside that later floods would otherwise take for gaps: on a torus cut by a band, the
+    // pockets made the band's region 752 faces instead of 384, its boundary a loop of 152 edges).
+    // The disk map keeps the floods apart (joinFloods false: its region as it was, the patches
+    // unchanged); the topology is judged with them joined.
     {
-      const int comp = faceComponent_[*S.begin()];
       std::unordered_map<int, int> label;
       std::vector<std::vector<int>> parts;
+      std::vector<char> large;
+      std::vector<int> parent;
+      std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
       for (int f : S)
         for (auto h : mesh_.fh_range(Mesh::FaceHandle(f))) {
           auto o = mesh_.opposite_halfedge_handle(h);
           if (mesh_.is_boundary(o)) continue;
           int g = mesh_.face_handle(o).idx();
           if (S.count(g) || label.count(g)) continue;
-          // Flood the complement from g, up to the size of S (larger ones are the outside).
+          const int id = static_cast<int>(parts.size());
+          parent.push_back(id);
           std::vector<int> part{g}, st{g};
-          label[g] = static_cast<int>(parts.size());
-          bool large = false;
-          while (!st.empty() && !large) {
+          label[g] = id;
+          bool big = false;
+          while (!st.empty() && !big) {
             int x = st.back();
             st.pop_back();
             for (auto hx : mesh_.fh_range(Mesh::FaceHandle(x))) {
               auto ox = mesh_.opposite_halfedge_handle(hx);
               if (mesh_.is_boundary(ox)) continue;
               int y = mesh_.face_handle(ox).idx();
-              if (S.count(y) || label.count(y)) continue;
-              label[y] = static_cast<int>(parts.size());
+              if (S.count(y)) continue;
+              auto seen = label.find(y);
+              if (seen != label.end()) {
+                if (joinFloods && seen->second != id) parent[find(seen->second)] = find(id);
+                continue;
+              }
+              label[y] = id;
               part.push_back(y), st.push_back(y);
-              if (part.size() > S.size()) large = true;
+              if (part.size() > S.size()) big = true;
             }
           }
-          parts.push_back(large ? std::vector<int>{} : part);
+          parts.push_back(std::move(part));
+          large.push_back(big);
         }
-      (void)comp;
-      // Keep the largest complement part out (the outside), add the others.
-      std::size_t largest = 0, best = 0;
-      bool anyLarge = false;
+      // Parts joined; a joined part is the outside when one of its floods stopped early or it is larger than S.
+      std::map<int, std::size_t> size;
+      std::map<int, char> outside;
       for (std::size_t i = 0; i < parts.size(); ++i) {
-        if (parts[i].empty()) anyLarge = true;
-        else if (parts[i].size() > best) best = parts[i].size(), largest = i;
+        const int r = find(static_cast<int>(i));
+        size[r] += parts[i].size();
+        outside[r] |= large[i];
       }
+      bool anyLarge = false;
+      int largest = -1;
+      for (auto& [r, n] : size) {
+        outside[r] |= n > S.size();
+        anyLarge |= outside[r] != 0;
+        if (largest < 0 || n > size[largest]) largest = r;
+      }
+      if (!anyLarge && largest >= 0) outside[largest] = 1;  // all small: the largest is the outside
       for (std::size_t i = 0; i < parts.size(); ++i)
-        if (!parts[i].empty() && (anyLarge || i != largest)) S.insert(parts[i].begin(), parts[i].end());
+        if (!outside[find(static_cast<int>(i))]) S.insert(parts[i].begin(), parts[i].end());
     }
-    // A disk: Euler characteristic 1 and one boundary loop.
+    auto inS = [&](Mesh::HalfedgeHandle h) { return !mesh_.is_boundary(h) && S.count(mesh_.face_handle(h).idx()); };
+    std::set<int> edges;
     std::vector<Mesh::HalfedgeHandle> bnd;
     std::unordered_map<int, int> outOf;  // from-vertex → index into bnd
-    std::set<int> edges;
-    for (int f : S) {
+    bool pinched = false;
+    for (int f : S)
       for (auto h : mesh_.fh_range(Mesh::FaceHandle(f))) {
         edges.insert(mesh_.edge_handle(h).idx());
-        auto o = mesh_.opposite_halfedge_handle(h);
-        if (mesh_.is_boundary(o) || !S.count(mesh_.face_handle(o).idx())) {
-          int from = mesh_.from_vertex_handle(h).idx();
-          if (outOf.count(from)) return dm;  // pinched
-          outOf[from] = static_cast<int>(bnd.size());
-          bnd.push_back(h);
-        }
         int v = mesh_.from_vertex_handle(h).idx();
-        if (!dm.local.count(v)) dm.local[v] = static_cast<int>(dm.local.size());
+        if (!rg.local.count(v)) rg.local[v] = static_cast<int>(rg.local.size());
+        if (inS(mesh_.opposite_halfedge_handle(h))) continue;
+        pinched |= outOf.count(v) > 0;
+        outOf[v] = static_cast<int>(bnd.size());
+        bnd.push_back(h);
       }
-    }
-    const long chi = static_cast<long>(dm.local.size()) - static_cast<long>(edges.size()) + static_cast<long>(S.size());
-    if (chi != 1 || bnd.empty()) return dm;
-    std::vector<int> loop;
-    {
-      int h = 0;
-      for (std::size_t step = 0; step <= bnd.size(); ++step) {
-        loop.push_back(mesh_.from_vertex_handle(bnd[h]).idx());
-        auto it = outOf.find(mesh_.to_vertex_handle(bnd[h]).idx());
-        if (it == outOf.end()) return dm;
-        h = it->second;
-        if (h == 0) break;
+    rg.chi = static_cast<long>(rg.local.size()) - static_cast<long>(edges.size()) + static_cast<long>(S.size());
+    // Boundary loops: the next boundary halfedge after h leaves h's to-vertex, found by turning
+    // around it inside the region (also where the region touches itself at a vertex).
+    std::vector<char> seen(bnd.size(), 0);
+    std::unordered_map<int, int> index;
+    for (std::size_t i = 0; i < bnd.size(); ++i) index[bnd[i].idx()] = static_cast<int>(i);
+    for (std::size_t i = 0; i < bnd.size(); ++i) {
+      if (seen[i]) continue;
+      ++rg.loops;
+      std::vector<int> loop;
+      for (std::size_t j = i, guard = 0; !seen[j] && guard <= bnd.size(); ++guard) {
+        seen[j] = 1;
+        loop.push_back(mesh_.from_vertex_handle(bnd[j]).idx());
+        auto g = mesh_.next_halfedge_handle(bnd[j]);
+        for (std::size_t turn = 0; turn < 1000 && inS(mesh_.opposite_halfedge_handle(g)); ++turn)
+          g = mesh_.next_halfedge_handle(mesh_.opposite_halfedge_handle(g));
+        auto it = index.find(g.idx());
+        if (it == index.end()) break;
+        j = static_cast<std::size_t>(it->second);
       }
-      if (loop.size() != bnd.size()) return dm;  // more than one boundary loop
+      if (!pinched) rg.boundary.push_back(loop);
     }
-    const int nV = static_cast<int>(dm.local.size());
-    dm.uv.assign(nV, Vec2::Zero());
-    std::vector<char> fixed(nV, 0);
+    if (pinched) rg.boundary.clear();
+    rg.faces.assign(S.begin(), S.end());
+    return rg;
+  }
+
+  // The map of a region to the plane (Floater's mean-value embedding, Floater 2003: with a convex
+  // boundary a bijection, so a hole loop's image is a simple polygon when the loop is simple on the
+  // surface). A disk goes to the unit disk. A cylinder goes to an annulus: the loop nearer to the
+  // first hole loop on the unit circle (counter-clockwise, by arc length), the other on a circle of
+  // radius exp(−2π h / L) (h the distance between the loops, L their mean length: the annulus of the
+  // cylinder's conformal modulus), clockwise, their closest vertices at angle 0; `annular` says that
+  // the patch works in (θ, −ln r), where the cylinder cut at angle θ₀ is a strip (see fillCylinder).
+  // The patch is built and smoothed there and mapped back to the surface through the same map.
+  struct DiskMap {
+    bool ok = false;
+    bool annular = false;
+    std::vector<int> faces;
+    std::unordered_map<int, int> local;  // input vertex → index into uv
+    std::vector<Vec2> uv;
+  };
+
+  DiskMap diskMap(const HoleRegion& rg) const {
+    DiskMap dm;
+    if (rg.chi != 1 || rg.loops != 1 || rg.boundary.size() != 1) return dm;
+    dm.local = rg.local;
+    dm.uv.assign(rg.local.size(), Vec2::Zero());
+    std::vector<char> fixed(rg.local.size(), 0);
+    if (!placeOnCircle(rg.boundary[0], 1.0, 1.0, 0, dm, fixed)) return dm;
+    if (!meanValueEmbedding(rg, fixed, dm)) return dm;
+    dm.faces = rg.faces;
+    dm.ok = true;
+    return dm;
+  }
+
+  DiskMap annulusMap(const HoleRegion& rg, const Hole& first, const Hole& second) const {
+    DiskMap dm;
+    if (rg.chi != 0 || rg.loops != 2 || rg.boundary.size() != 2) return dm;
+    auto distanceTo = [&](const std::vector<int>& loop, const Hole& hole) {
+      double d = 1e300;
+      for (int v : loop)
+        for (int w : hole.verts) d = std::min(d, (point(Mesh::VertexHandle(v)) - positions_[w]).squaredNorm());
+      return d;
+    };
+    const bool swap = distanceTo(rg.boundary[1], first) + distanceTo(rg.boundary[0], second) <
+                      distanceTo(rg.boundary[0], first) + distanceTo(rg.boundary[1], second);
+    const std::vector<int>& outer = rg.boundary[swap ? 1 : 0];
+    const std::vector<int>& inner = rg.boundary[swap ? 0 : 1];
+    // Closest vertex pair: both at angle 0. h: the mean over the outer loop of the distance to the inner.
+    std::size_t bo = 0, bi = 0;
+    double best = 1e300, h = 0, lengthOuter = 0, lengthInner = 0;
+    for (std::size_t i = 0; i < outer.size(); ++i) {
+      const Vec3 x = point(Mesh::VertexHandle(outer[i]));
+      double near = 1e300;
+      for (std::size_t j = 0; j < inner.size(); ++j) {
+        double d = (point(Mesh::VertexHandle(inner[j])) - x).squaredNorm();
+        near = std::min(near, d);
+        if (d < best) best = d, bo = i, bi = j;
+      }
+      h += std::sqrt(near);
+      lengthOuter += (point(Mesh::VertexHandle(outer[(i + 1) % outer.size()])) - x).norm();
+    }
+    for (std::size_t j = 0; j < inner.size(); ++j)
+      lengthInner += (point(Mesh::VertexHandle(inner[(j + 1) % inner.size()])) - point(Mesh::VertexHandle(inner[j]))).norm();
+    h /= static_cast<double>(outer.size());
+    const double L = 0.5 * (lengthOuter + lengthInner);
+    if (!(L > 0) || !(h > 0)) return dm;
+    const double radius = std::exp(-2 * kPi * std::min(h / L, 1.0));
+    dm.local = rg.local;
+    dm.uv.assign(rg.local.size(), Vec2::Zero());
+    std::vector<char> fixed(rg.local.size(), 0);
+    if (!placeOnCircle(outer, 1.0, 1.0, bo, dm, fixed) || !placeOnCircle(inner, radius, -1.0, bi, dm, fixed)) return dm;
+    if (!meanValueEmbedding(rg, fixed, dm)) return dm;
+    dm.faces = rg.faces;
+    dm.annular = true;
+    dm.ok = true;
+    return dm;
+  }
+
+  // The loop's vertices on a circle of `radius` by arc length from loop[start] (at angle 0),
+  // counter-clockwise for turn = 1, clockwise for −1.
+  bool placeOnCircle(const std::vector<int>& loop, double radius, double turn, std::size_t start, DiskMap& dm,
+                     std::vector<char>& fixed) const {
+    const std::size_t n = loop.size();
     double total = 0;
     std::vector<double> acc{0};
-    for (std::size_t k = 0; k < loop.size(); ++k)
-      total += (point(Mesh::VertexHandle(loop[(k + 1) % loop.size()])) - point(Mesh::VertexHandle(loop[k]))).norm(), acc.push_back(total);
-    if (!(total > 0)) return dm;
-    for (std::size_t k = 0; k < loop.size(); ++k) {
-      int i = dm.local[loop[k]];
-      dm.uv[i] = Vec2(std::cos(2 * kPi * acc[k] / total), std::sin(2 * kPi * acc[k] / total));
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t a = (start + k) % n, b = (start + k + 1) % n;
+      total += (point(Mesh::VertexHandle(loop[b])) - point(Mesh::VertexHandle(loop[a]))).norm(), acc.push_back(total);
+    }
+    if (!(total > 0)) return false;
+    for (std::size_t k = 0; k < n; ++k) {
+      const int i = dm.local.at(loop[(start + k) % n]);
+      const double a = turn * 2 * kPi * acc[k] / total;
+      dm.uv[i] = radius * Vec2(std::cos(a), std::sin(a));
       fixed[i] = 1;
     }
+    return true;
+  }
+
+  // The free vertices of the region where their mean-value weights balance (the fixed ones placed).
+  bool meanValueEmbedding(const HoleRegion& rg, const std::vector<char>& fixed, DiskMap& dm) const {
+    const int nV = static_cast<int>(dm.local.size());
+    if (rg.tooLarge) return false;
     // Mean-value weights w_ij = (tan(α/2) + tan(β/2)) / |x_i − x_j|, α, β the angles at i beside edge ij.
     std::vector<int> unknown(nV, -1);
     int nU = 0;
@@ -933,7 +1220,7 @@ class Repairer {
     std::vector<Eigen::Triplet<double>> T;
     Eigen::VectorXd bu = Eigen::VectorXd::Zero(nU), bv = Eigen::VectorXd::Zero(nU);
     std::vector<double> diag(nU, 0);
-    for (int f : S) {
+    for (int f : rg.faces) {
       auto h = mesh_.halfedge_handle(Mesh::FaceHandle(f));
       int vs[3];
       Vec3 x[3];
@@ -942,15 +1229,15 @@ class Repairer {
         x[k] = point(mesh_.from_vertex_handle(h));
       }
       for (int k = 0; k < 3; ++k) {
-        int i = dm.local[vs[k]];
+        int i = dm.local.at(vs[k]);
         if (fixed[i]) continue;
         Vec3 a = x[(k + 1) % 3] - x[k], b = x[(k + 2) % 3] - x[k];
         double la = a.norm(), lb = b.norm();
-        if (!(la > 0 && lb > 0)) return dm;
+        if (!(la > 0 && lb > 0)) return false;
         double ang = std::acos(std::clamp(a.dot(b) / (la * lb), -1.0, 1.0));
         double t = std::tan(ang / 2);
         for (int side = 0; side < 2; ++side) {
-          int j = dm.local[vs[(k + 1 + side) % 3]];
+          int j = dm.local.at(vs[(k + 1 + side) % 3]);
           double w = t / (side ? lb : la);
           diag[unknown[i]] += w;
           if (fixed[j]) bu[unknown[i]] += w * dm.uv[j].x(), bv[unknown[i]] += w * dm.uv[j].y();
@@ -964,15 +1251,20 @@ class Repairer {
       A.setFromTriplets(T.begin(), T.end());
       Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
       lu.compute(A);
-      if (lu.info() != Eigen::Success) return dm;
+      if (lu.info() != Eigen::Success) return false;
       Eigen::VectorXd u = lu.solve(bu), w = lu.solve(bv);
-      if (lu.info() != Eigen::Success || !u.allFinite() || !w.allFinite()) return dm;
+      if (lu.info() != Eigen::Success || !u.allFinite() || !w.allFinite()) return false;
       for (int i = 0; i < nV; ++i)
         if (!fixed[i]) dm.uv[i] = Vec2(u[unknown[i]], w[unknown[i]]);
     }
-    dm.faces.assign(S.begin(), S.end());
-    dm.ok = true;
-    return dm;
+    return true;
+  }
+
+  // A patch position in the map's plane: the disk itself, or for an annulus (θ, −ln r) → r e^{iθ}.
+  static Vec2 mapPoint(const DiskMap& dm, const Vec2& x) {
+    if (!dm.annular) return x;
+    const double r = std::exp(-x.y());
+    return Vec2(r * std::cos(x.x()), r * std::sin(x.x()));
   }
 
   // The disk position of a surface point p on input face f (its barycentric coordinates in f).
@@ -1089,7 +1381,10 @@ class Repairer {
     return closestAmong(p, faces);
   }
 
-  bool fillHole(const Hole& hole, std::vector<std::array<int, 4>>& out) {
+  // A hole filled with a disk: its loop mapped to the disk (diskMap, when its region `rg` is one),
+  // or where that fails to the loop's best-fit plane or a circle by arc length, and filled there
+  // (fillPolygon). Whether a disk keeps the topology is decided before (disksKeepTopology).
+  bool fillHole(const Hole& hole, const HoleRegion& rg, std::vector<std::array<int, 4>>& out) {
     const int n = static_cast<int>(hole.verts.size());
     if (n < 4 || n % 2 || n > kMaxFillLoop) return false;
     Patch base;
@@ -1109,7 +1404,7 @@ class Repairer {
       base.free.push_back(0);
       base.face.push_back(sourceFace_[v]);
     }
-    DiskMap dm = diskMap(hole);
+    DiskMap dm = diskMap(rg);
     if (dm.ok) {
       std::vector<Vec2> mapped(n);
       bool all = true;
@@ -1125,17 +1420,160 @@ class Repairer {
       for (int k = 0; k < n; ++k) total += (base.p3[(k + 1) % n] - base.p3[k]).norm(), acc.push_back(total);
       for (int k = 0; k < n; ++k) base.p2[k] = Vec2(std::cos(2 * kPi * acc[k] / total), std::sin(2 * kPi * acc[k] / total));
     }
-    double ell2 = 0;
-    for (int k = 0; k < n; ++k) ell2 += (base.p2[(k + 1) % n] - base.p2[k]).norm();
-    ell2 /= n;
-    std::vector<int> poly(n);
-    std::iota(poly.begin(), poly.end(), 0);
     std::vector<int> faces = nearFaces(hole);
     if (base.disk) {
       faces.insert(faces.end(), dm.faces.begin(), dm.faces.end());
       std::sort(faces.begin(), faces.end());
       faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
     }
+    return fillPolygon(base, hole.verts, faces, 1, 1, out);  // a disk
+  }
+
+  // Two hole loops A and B of one cylinder region (chi 0, two boundary loops), filled together so
+  // the tunnel stays open. The region goes to an annulus (annulusMap) and from there to the strip
+  // (θ, −ln r), where A runs along the bottom (θ increasing) and B along the top (θ decreasing).
+  // The cylinder is cut along a path from A's vertex a₀ to B's vertex b₀ (the closest pair; a
+  // straight segment in the strip, new vertices by its length on the surface), which gives one
+  // polygon a₀ … A … a₀' + path' + b₀' … B … b₀ + path back to a₀, of |A| + |B| + 2 + 2k
+  // vertices (even, as each loop is even). It is filled like a disk's polygon (fillPolygon); the
+  // path's two copies are then one set of vertices again (welded), and the patch must be a
+  // cylinder (chi 0, two boundary loops) to be kept.
+  bool fillCylinder(const Hole& A, const Hole& B, const HoleRegion& rg, std::vector<std::array<int, 4>>& out) {
+    const int nA = static_cast<int>(A.verts.size()), nB = static_cast<int>(B.verts.size());
+    if (A.touchesBoundary || B.touchesBoundary || nA < 3 || nB < 3 || (nA + nB) % 2 || nA + nB > kMaxFillLoop)
+      return false;
+    DiskMap dm = annulusMap(rg, A, B);
+    if (!dm.ok) return false;
+    // Strip coordinates of each loop from its start vertex, unwrapped: n + 1 values (the last the
+    // start again, one turn on).
+    auto wrap = [](double a) { return a - 2 * kPi * std::round(a / (2 * kPi)); };
+    auto strip = [&](const Hole& h, int start, std::vector<Vec2>& xy) {
+      const int n = static_cast<int>(h.verts.size());
+      xy.clear();
+      double theta = 0;
+      for (int k = 0; k <= n; ++k) {
+        const int v = h.verts[(start + k) % n];
+        Vec2 x;
+        if (!toDisk(dm, positions_[v], sourceFace_[v], x) || !(x.norm() > 1e-12)) return false;
+        const double a = std::atan2(x.y(), x.x());
+        theta = k == 0 ? a : theta + wrap(a - theta);
+        xy.push_back(Vec2(theta, -std::log(x.norm())));
+      }
+      return true;
+    };
+    // The cut: the closest pair of loop vertices.
+    int ia = 0, ib = 0;
+    double best = 1e300;
+    for (int i = 0; i < nA; ++i)
+      for (int j = 0; j < nB; ++j) {
+        double d = (positions_[A.verts[i]] - positions_[B.verts[j]]).squaredNorm();
+        if (d < best) best = d, ia = i, ib = j;
+      }
+    std::vector<Vec2> xa, xb;
+    if (!strip(A, ia, xa) || !strip(B, ib, xb)) return false;
+    // A winds once counter-clockwise around the annulus' centre, B once clockwise.
+    if (std::abs(xa.back().x() - xa.front().x() - 2 * kPi) > 1e-6 || std::abs(xb.back().x() - xb.front().x() + 2 * kPi) > 1e-6)
+      return false;
+    const double shift = -2 * kPi * std::round((xb.front().x() - xa.front().x()) / (2 * kPi));
+    for (Vec2& x : xb) x.x() += shift;
+    const Vec2 a0 = xa.front(), b0 = xb.front(), turn(2 * kPi, 0);
+    // The path's interior vertices, by its length on the surface.
+    auto onSurface = [&](const Vec2& x, Vec3& p, int& f) { fromDisk(dm, mapPoint(dm, x), p, f); };
+    double length = 0;
+    {
+      Vec3 prev = positions_[A.verts[ia]], p;
+      int f = 0;
+      for (int s = 1; s <= 16; ++s) {
+        onSurface(a0 + (b0 - a0) * (s / 16.0), p, f);
+        length += (p - prev).norm(), prev = p;
+      }
+    }
+    const double ell = keptEdgeLength_ > 0 ? keptEdgeLength_ : geo_.meanEdgeLength;
+    const int k = std::max(0, static_cast<int>(std::lround(length / ell)) - 1);
+    Patch base;
+    std::vector<int> ids;
+    auto addFixed = [&](const Vec2& x, int id) {
+      base.p2.push_back(x);
+      if (id >= 0) {
+        base.p3.push_back(positions_[id]);
+        base.face.push_back(sourceFace_[id]);
+      } else {
+        Vec3 p;
+        int f = 0;
+        onSurface(x, p, f);
+        base.p3.push_back(p);
+        base.face.push_back(f);
+      }
+      base.free.push_back(0);
+      ids.push_back(id);
+    };
+    for (int t = 0; t < nA; ++t) addFixed(xa[t], A.verts[(ia + t) % nA]);
+    addFixed(a0 + turn, A.verts[ia]);
+    for (int j = 1; j <= k; ++j) addFixed(a0 + turn + (b0 - a0) * (double(j) / (k + 1)), -j);
+    for (int t = 0; t < nB; ++t) addFixed(xb[t] + turn, B.verts[(ib + t) % nB]);
+    addFixed(b0, B.verts[ib]);
+    for (int i = 1; i <= k; ++i) addFixed(b0 + (a0 - b0) * (double(i) / (k + 1)), -(k + 1 - i));
+    // The path's copies: the same surface point (the left one computed on its own would differ by rounding).
+    const int n = static_cast<int>(ids.size());
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < i; ++j)
+        if (ids[i] < 0 && ids[i] == ids[j]) base.p3[i] = base.p3[j], base.face[i] = base.face[j];
+    if (!simpleCCW(base.p2)) return false;
+    base.disk = &dm;
+    std::vector<int> faces = nearFaces(A), nearB = nearFaces(B);
+    faces.insert(faces.end(), nearB.begin(), nearB.end());
+    faces.insert(faces.end(), dm.faces.begin(), dm.faces.end());
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    return fillPolygon(base, ids, faces, rg.chi, rg.loops, out);
+  }
+
+  // Euler characteristic and boundary loops of a set of quads; false when it is not a manifold
+  // patch (a quad with a repeated vertex, a directed edge twice, two boundary edges out of a vertex).
+  static bool patchTopology(const std::vector<std::array<int, 4>>& quads, long& chi, int& loops) {
+    std::set<int> verts;
+    std::set<std::pair<int, int>> directed, undirected;
+    for (const auto& q : quads)
+      for (int k = 0; k < 4; ++k) {
+        const int a = q[k], b = q[(k + 1) % 4];
+        for (int j = 0; j < k; ++j)
+          if (q[j] == a) return false;
+        verts.insert(a);
+        if (!directed.insert({a, b}).second) return false;
+        undirected.insert({std::min(a, b), std::max(a, b)});
+      }
+    chi = static_cast<long>(verts.size()) - static_cast<long>(undirected.size()) + static_cast<long>(quads.size());
+    std::map<int, int> next;
+    for (const auto& [a, b] : directed)
+      if (!directed.count({b, a}) && !next.emplace(a, b).second) return false;
+    loops = 0;
+    std::set<int> seen;
+    for (const auto& [a, b] : next) {
+      if (seen.count(a)) continue;
+      ++loops;
+      for (int v = a; !seen.count(v);) {
+        seen.insert(v);
+        auto it = next.find(v);
+        if (it == next.end()) return false;
+        v = it->second;
+      }
+    }
+    return true;
+  }
+
+  // Fills polygon `base` (its fixed vertices 0 … n − 1 in order, positions in base.p2): candidate
+  // topologies by the chord splitter, ranked, lifted to the surface and untangled. ids[k] is the
+  // pool vertex of polygon vertex k, or −1 − j for new vertex j (polygon vertices with the same new
+  // id are welded). The first candidate with every scaled Jacobian above kMinFillJacobian whose
+  // welded quads have the region's Euler characteristic and boundary loops is added to the pool.
+  bool fillPolygon(const Patch& base, const std::vector<int>& ids, const std::vector<int>& faces, long chi, int loops,
+                   std::vector<std::array<int, 4>>& out) {
+    const int n = static_cast<int>(base.p2.size());
+    double ell2 = 0;
+    for (int k = 0; k < n; ++k) ell2 += (base.p2[(k + 1) % n] - base.p2[k]).norm();
+    ell2 /= n;
+    std::vector<int> poly(n);
+    std::iota(poly.begin(), poly.end(), 0);
 
     // Candidate topologies: the greedy one, then randomised among the best chords; ranked by the
     // smallest scaled Jacobian of their uniform-Laplacian embedding in the plane.
@@ -1182,16 +1620,31 @@ class Repairer {
         untangle(p, faces);
       }
       if (patchMinJacobian(p) <= kMinFillJacobian) continue;
+      // The welded quads (new polygon vertices −1 − j, interior ones numbered on below them) must
+      // have the region's topology.
+      int newFixed = 0;
+      for (int v : ids) newFixed = std::max(newFixed, -v);
+      auto provisional = [&](int v) { return v < n ? ids[v] : -(newFixed + 1 + (v - n)); };
+      std::vector<std::array<int, 4>> welded;
+      for (const auto& q : p.quads) welded.push_back({provisional(q[0]), provisional(q[1]), provisional(q[2]), provisional(q[3])});
+      long patchChi = 0;
+      int patchLoops = 0;
+      if (!patchTopology(welded, patchChi, patchLoops) || patchChi != chi || patchLoops != loops) continue;
       // Commit: new vertices get ids after the current ones.
-      std::vector<int> id(p.p3.size());
-      for (int k = 0; k < n; ++k) id[k] = hole.verts[k];
-      for (std::size_t k = n; k < p.p3.size(); ++k) {
-        id[k] = static_cast<int>(positions_.size());
+      auto newVertex = [&](std::size_t k) {
         positions_.push_back(p.p3[k]);
         sourceFace_.push_back(p.face[k]);
         bhe_.push_back(-1);
         bpar_.push_back(0);
+        return static_cast<int>(positions_.size()) - 1;
+      };
+      std::vector<int> created(newFixed, -1), id(p.p3.size());
+      for (int k = 0; k < n; ++k) {
+        if (ids[k] >= 0) { id[k] = ids[k]; continue; }
+        int& c = created[-1 - ids[k]];
+        id[k] = c >= 0 ? c : (c = newVertex(k));
       }
+      for (std::size_t k = n; k < p.p3.size(); ++k) id[k] = newVertex(k);
       for (const auto& q : p.quads) out.push_back({id[q[0]], id[q[1]], id[q[2]], id[q[3]]});
       return true;
     }
@@ -1387,7 +1840,7 @@ class Repairer {
       }
     if (p.disk) {
       for (std::size_t v = 0; v < p.p3.size(); ++v)
-        if (p.free[v]) fromDisk(*p.disk, p.p2[v], p.p3[v], p.face[v]);
+        if (p.free[v]) fromDisk(*p.disk, mapPoint(*p.disk, p.p2[v]), p.p3[v], p.face[v]);
       return;
     }
     if (!p.planar) {
@@ -1647,6 +2100,9 @@ class Repairer {
   std::vector<Commit> commits_;
   std::vector<char> isSeed_;
   std::unordered_map<int, std::vector<int>> removedAt_;
+  std::set<int> refusedLoopVerts_;             // loops of the holes left open for their topology (this round)
+  std::vector<std::pair<long, int>> componentTopology_;  // per input component: Euler characteristic, boundary loops
+  std::vector<std::pair<long, int>> withDisks_;          // the same for the kept quads with a disk over every hole (this round)
   double keptEdgeLength_ = 0;
 };
 

@@ -27,9 +27,23 @@
 //     start preferably at flat or reflex corners. Several topologies are generated (greedy, then
 //     randomised among the best chords), smoothed in the disk and ranked there; interior vertices
 //     go back to the surface through the same map, then are untangled by a local search that
-//     maximises the smallest scaled Jacobian of their quads. Regions that are not disks fall back
-//     to the loop's best-fit plane or a circle by arc length, lifted by closest points. The best
-//     candidate with every scaled Jacobian above kMinFillJacobian is kept.
+//     maximises the smallest scaled Jacobian of their quads. Where the region's map fails, the
+//     loop's best-fit plane or a circle by arc length is used, lifted by closest points. The best
+//     candidate with every scaled Jacobian above kMinFillJacobian (and, welded, of the topology the
+//     region needs: a disk, or the cylinder below) is kept.
+//  3b. Topology: the surface's must not change. Each round counts, per input component, the kept
+//     quads with a disk (a cone) over every hole loop; when that has the component's Euler
+//     characteristic and boundary loops, every hole is filled as a disk. When it does not, a hole
+//     loop bounds a region that is not a disk (plate_holes: the removed quads ring a bolt-hole
+//     tunnel on both faces of the plate; two disks closed two of its five tunnels, genus 5 → 3).
+//     Then each hole's region (its floods joined, so pockets of the outside are not taken for
+//     gaps) is classified: two loops bounding one cylinder (χ 0, two loops, the other loop on its
+//     removed quads) are filled together — the region mapped to an annulus, the annulus to the
+//     strip (θ, −ln r), the cylinder cut between the loops' closest vertices, the polygon
+//     A + cut + B + cut⁻¹ (|A| + |B| + 2 + 2k vertices, even) filled as above and its cut welded,
+//     kept only when it is a cylinder again; a region that is neither a disk nor that (a handle
+//     inside one loop, two tunnels between two loops) is left open and reported ("repair_failed",
+//     its Euler characteristic and loops named), not grown (a larger region keeps the tunnel).
 //  4. Rounds: every hole that fills is committed (its patch joins the kept quads and is reported);
 //     each hole that does not is grown by one ring of quads (merging with neighbouring holes when
 //     they meet) and tried again, up to `max_rounds`. Holes left after that stay open and are
@@ -43,6 +57,9 @@
 // Known limit: a sharp feature curve crossing a hole is not rebuilt inside the patch (seeds grow
 // only across non-feature edges and traces along feature edges count for neither side, so holes
 // usually stop at features; when they do not, the patch smooths over the feature).
+// Known limit: only a cylinder is filled when a disk would not do; a region of higher genus or
+// with more loops stays open (plate_holes at the default density: a hole of 76 edges whose region holds
+// a handle, χ −1 = the input's −8 less the kept quads' −7; holeRegion, a vertex ring wider, says −2).
 #pragma once
 #include <array>
 #include <string>

@@ -87,12 +87,14 @@ TEST(RefineForParameterization, ACleanResultOnTheInputIsKept) {
 // slivers (min angle 0.024°, edges up to 254 against a default cell of 23) and whose walls are 12.7
 // thick. Before: 20 grid quads extracted, the whole mesh remeshed triangle by triangle (3,756 quads).
 // Now: refined, the field solved again there, the cell set by the walls; measured 989 quads, two
-// repairs of 104 quads, min scaled Jacobian 0.026, Hausdorff 0.017. But those two patches are disks
-// over two of the plate's five tunnels (bolt holes about a cell wide: the removed quads ring the
-// tunnel on both faces, and each of the two loops is closed on its own), so the quads have genus 3,
-// the input 5: quadTopologyProblems reports it (before it did, the test called this mesh clean).
-// Known limit, asserted as such: the problem is named with its faces. Without ../shared/meshes the
-// sliver fan stands in and must be clean.
+// repairs of 104 quads, min scaled Jacobian 0.026, Hausdorff 0.017. But those two patches were
+// disks over two of the plate's five tunnels (bolt holes about a cell wide: the removed quads ring
+// the tunnels on both faces), so the quads had genus 3, the input 5 (quadTopologyProblems said so).
+// Now the repair sees that disks would change the topology (repair_quad_holes.h, 3b): the region
+// under one loop of 76 edges holds a handle (χ −1: the input's −8 less the kept quads' −7), neither
+// a disk nor a cylinder, so the hole is left open and named (969 quads), never closed. Known limit,
+// asserted as such: the only problem is that open hole, with its faces and why; the topology is not
+// silently changed. Without ../shared/meshes the sliver fan stands in and must be clean.
 TEST(RefineForParameterization, PlateHolesGivesTheGrid) {
   Mesh mesh;
   Design d;
@@ -118,7 +120,9 @@ TEST(RefineForParameterization, PlateHolesGivesTheGrid) {
   EXPECT_TRUE(q["manifold"].get<bool>());
   if (name == "plate_holes" && !q["problems"].empty()) {
     for (const auto& p : q["problems"]) {
-      EXPECT_EQ(p["kind"].get<std::string>(), "topology_changed") << p["message"].get<std::string>();
+      EXPECT_EQ(p["kind"].get<std::string>(), "repair_failed") << p["message"].get<std::string>();
+      EXPECT_NE(p["message"].get<std::string>().find("a disk patch would change the surface's topology"), std::string::npos)
+          << p["message"].get<std::string>();
       EXPECT_FALSE(p["faces"].empty());
     }
     EXPECT_FALSE(q["pure_quad"].get<bool>());  // said so: not called clean
