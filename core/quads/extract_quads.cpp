@@ -7,6 +7,7 @@
 
 #include "core/common/timer.h"
 #include "core/quads/repair_quad_holes.h"
+#include "core/quads/surface_topology.h"
 
 namespace mf {
 
@@ -609,49 +610,6 @@ class Extractor {
 
 }  // namespace
 
-namespace {
-
-// Euler characteristic V − E + F (vertices that some face uses) and boundary loops (components of the
-// edges one face uses) of a polygon mesh given by its faces' vertex indices.
-struct SurfaceTopology {
-  long euler = 0;
-  int boundaryLoops = 0;
-};
-
-template <class Faces>
-SurfaceTopology surfaceTopology(const Faces& faces, int vertexCount) {
-  std::map<std::pair<int, int>, int> edgeUse;
-  std::vector<char> used(vertexCount, 0);
-  for (const auto& f : faces)
-    for (std::size_t k = 0; k < f.size(); ++k) {
-      const int a = f[k], b = f[(k + 1) % f.size()];
-      used[a] = 1;
-      ++edgeUse[{std::min(a, b), std::max(a, b)}];
-    }
-  std::vector<int> parent(vertexCount);
-  for (int v = 0; v < vertexCount; ++v) parent[v] = v;
-  auto find = [&](int v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
-  std::vector<char> onBoundary(vertexCount, 0);
-  for (const auto& [e, n] : edgeUse)
-    if (n == 1) {
-      onBoundary[e.first] = onBoundary[e.second] = 1;
-      parent[find(e.first)] = find(e.second);
-    }
-  SurfaceTopology t;
-  long vertices = 0;
-  for (int v = 0; v < vertexCount; ++v) {
-    vertices += used[v];
-    if (onBoundary[v] && find(v) == v) ++t.boundaryLoops;
-  }
-  t.euler = vertices - static_cast<long>(edgeUse.size()) + static_cast<long>(faces.size());
-  return t;
-}
-
-}  // namespace
-
 std::vector<QuadProblem> quadTopologyProblems(const Mesh& mesh, const QuadMesh& quads,
                                               const std::vector<QuadProblem>& repairs) {
   std::vector<std::array<int, 3>> triangles;
@@ -663,8 +621,8 @@ std::vector<QuadProblem> quadTopologyProblems(const Mesh& mesh, const QuadMesh& 
       if (k < 3) t[k++] = v.idx();
     if (k == 3) triangles.push_back(t);
   }
-  const SurfaceTopology in = surfaceTopology(triangles, static_cast<int>(mesh.n_vertices()));
-  const SurfaceTopology out = surfaceTopology(quads.quads, static_cast<int>(quads.positions.size()));
+  const SurfaceTopology in = surfaceTopology(triangles);
+  const SurfaceTopology out = surfaceTopology(quads.quads);
   std::vector<int> where;
   std::size_t whereCount = 0;
   for (const QuadProblem& p : repairs)

@@ -14,6 +14,7 @@
 #include <Eigen/SparseLU>
 
 #include "core/quads/extract_quads.h"
+#include "core/quads/surface_topology.h"
 
 namespace mf {
 
@@ -369,40 +370,11 @@ class Repairer {
 
   static bool regionIsDisk(const HoleRegion& rg) { return rg.chi == 1 && rg.loops == 1; }
 
-  // Euler characteristic and boundary loops (components of the edges used once, as
-  // quadTopologyProblems counts them) of a set of polygons (sorted arrays: runtime, igea's 50k quads).
+  // Euler characteristic and boundary loops of a set of polygons (surface_topology.h, as
+  // quadTopologyProblems counts them).
   static std::pair<long, int> topologyOf(const std::vector<std::vector<int>>& polys) {
-    std::vector<int> verts;
-    std::vector<std::pair<int, int>> edges;
-    for (const auto& p : polys)
-      for (std::size_t k = 0; k < p.size(); ++k) {
-        const int a = p[k], b = p[(k + 1) % p.size()];
-        verts.push_back(a);
-        edges.push_back({std::min(a, b), std::max(a, b)});
-      }
-    std::sort(verts.begin(), verts.end());
-    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-    std::sort(edges.begin(), edges.end());
-    auto index = [&](int v) { return static_cast<int>(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin()); };
-    std::vector<int> parent(verts.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
-    std::vector<char> onBoundary(verts.size(), 0);
-    long distinct = 0;
-    for (std::size_t i = 0; i < edges.size();) {
-      std::size_t j = i;
-      while (j < edges.size() && edges[j] == edges[i]) ++j;
-      ++distinct;
-      if (j - i == 1) {
-        const int a = index(edges[i].first), b = index(edges[i].second);
-        onBoundary[a] = onBoundary[b] = 1;
-        parent[find(a)] = find(b);
-      }
-      i = j;
-    }
-    int loops = 0;
-    for (std::size_t v = 0; v < verts.size(); ++v) loops += onBoundary[v] && find(static_cast<int>(v)) == static_cast<int>(v);
-    return {static_cast<long>(verts.size()) - distinct + static_cast<long>(polys.size()), loops};
+    const SurfaceTopology t = surfaceTopology(polys);
+    return {t.euler, t.boundaryLoops};
   }
 
   // The input components' Euler characteristics and boundary loops (on the first round that needs
