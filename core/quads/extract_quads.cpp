@@ -612,16 +612,7 @@ class Extractor {
 
 std::vector<QuadProblem> quadTopologyProblems(const Mesh& mesh, const QuadMesh& quads,
                                               const std::vector<QuadProblem>& repairs) {
-  std::vector<std::array<int, 3>> triangles;
-  triangles.reserve(mesh.n_faces());
-  for (auto f : mesh.faces()) {
-    std::array<int, 3> t{};
-    int k = 0;
-    for (auto v : mesh.fv_range(f))
-      if (k < 3) t[k++] = v.idx();
-    if (k == 3) triangles.push_back(t);
-  }
-  const SurfaceTopology in = surfaceTopology(triangles);
+  const SurfaceTopology in = surfaceTopology(mesh);
   const SurfaceTopology out = surfaceTopology(quads.quads);
   std::vector<int> where;
   std::size_t whereCount = 0;

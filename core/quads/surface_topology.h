@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/mesh/mesh.h"
+
 namespace mf {
 
 struct SurfaceTopology {
@@ -53,6 +55,36 @@ SurfaceTopology surfaceTopology(const Faces& faces) {
   for (std::size_t v = 0; v < verts.size(); ++v)
     t.boundaryLoops += onBoundary[v] && find(static_cast<int>(v)) == static_cast<int>(v);
   t.euler = static_cast<long>(verts.size()) - distinct + static_cast<long>(faces.size());
+  return t;
+}
+
+// The same counts for a mesh, from its own incidences: O(#F), no sorting (the input of the topology
+// check has 3–5× the quads' faces).
+inline SurfaceTopology surfaceTopology(const Mesh& mesh) {
+  std::vector<int> parent(mesh.n_vertices());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<char> onBoundary(mesh.n_vertices(), 0);
+  long edges = 0;
+  for (auto e : mesh.edges()) {
+    if (mesh.is_boundary(mesh.halfedge_handle(e, 0)) && mesh.is_boundary(mesh.halfedge_handle(e, 1))) continue;  // no face
+    ++edges;
+    if (!mesh.is_boundary(e)) continue;
+    const int a = mesh.from_vertex_handle(mesh.halfedge_handle(e, 0)).idx(), b = mesh.to_vertex_handle(mesh.halfedge_handle(e, 0)).idx();
+    onBoundary[a] = onBoundary[b] = 1;
+    parent[find(a)] = find(b);
+  }
+  SurfaceTopology t;
+  long vertices = 0;
+  for (auto v : mesh.vertices()) {
+    if (mesh.is_isolated(v)) continue;
+    ++vertices;
+    t.boundaryLoops += onBoundary[v.idx()] && find(v.idx()) == v.idx();
+  }
+  t.euler = vertices - edges + static_cast<long>(mesh.n_faces());
   return t;
 }
 

@@ -15,6 +15,7 @@
 #include "core/mesh/load_mesh.h"
 #include "core/quads/extract_quads.h"
 #include "core/quads/quadrangulate.h"
+#include "core/quads/surface_topology.h"
 #include "map_perturbation.h"
 #include "quad_test_fields.h"
 #include "test_meshes.h"
@@ -467,6 +468,38 @@ TEST(ExtractQuads, AClosedHoleOfTheInputIsReported) {
   EXPECT_EQ(problems[0].faces, patch.faces);
   EXPECT_EQ(problems[1].kind, "topology_changed");
   EXPECT_NE(problems[1].message.find("1 in the quad mesh, 0 in the input"), std::string::npos) << problems[1].message;
+}
+
+// The mesh's own count (incidences, O(#F)) agrees with the polygon count of its triangles: the ring
+// (χ 0, two loops), with an isolated vertex added (not counted), and the shipped closed meshes (cube
+// and spot: spheres, χ 2; bob_small: a torus, χ 0).
+TEST(ExtractQuads, SurfaceTopologyOfAMeshMatchesItsTriangles) {
+  auto triangles = [](const Mesh& m) {
+    std::vector<std::array<int, 3>> t;
+    for (auto f : m.faces()) {
+      std::array<int, 3> c{};
+      int k = 0;
+      for (auto v : m.fv_range(f)) c[k++] = v.idx();
+      t.push_back(c);
+    }
+    return t;
+  };
+  SquareRing s = squareRing();
+  s.mesh.add_vertex(Mesh::Point(9, 9, 0));
+  std::vector<Mesh> meshes{s.mesh};
+  for (const char* name : {"cube.obj", "spot.obj", "bob_small.obj"}) {
+    auto loaded = loadMeshFromFile(test::examplesDir() + "/" + name);
+    ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
+    meshes.push_back(loaded.mesh);
+  }
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    const SurfaceTopology a = surfaceTopology(meshes[i]), b = surfaceTopology(triangles(meshes[i]));
+    EXPECT_EQ(a.euler, b.euler) << i;
+    EXPECT_EQ(a.boundaryLoops, b.boundaryLoops) << i;
+    const long euler[] = {0, 2, 2, 0};
+    EXPECT_EQ(a.euler, euler[i]) << i;
+    EXPECT_EQ(a.boundaryLoops, i == 0 ? 2 : 0) << i;
+  }
 }
 
 // Extraction depends continuously on the map: moving every vertex's uv by 1e-9 … 1e-7 of a cell (the
