@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "core/common/timer.h"
+#include "core/mesh/mesh_topology.h"
 #include "core/quads/repair_quad_holes.h"
 #include "core/quads/surface_topology.h"
 
@@ -100,10 +101,7 @@ SeamlessMap snapToIntegers(const Mesh& mesh, const SeamlessMap& map) {
     return -1;
   };
   auto carry = [&](Mesh::EdgeHandle e, int from, const Vec2& p) {
-    const int r = map.rotation[e.idx()];
-    const Vec2& t = map.translation[e.idx()];
-    const bool fromF0 = from == mesh.face_handle(mesh.halfedge_handle(e, 0)).idx();
-    return fromF0 ? Vec2(rotateQuarter(p, r) + t) : rotateQuarter(p - t, -r);
+    return pointAcrossEdge(map, e.idx(), from == mesh.face_handle(mesh.halfedge_handle(e, 0)).idx(), p);
   };
   std::vector<int> stack;
   std::vector<std::pair<int, Vec2>> reached;  // face → the vertex's uv there
@@ -214,14 +212,8 @@ class Extractor {
   int f0(int e) const { return mesh_.face_handle(mesh_.halfedge_handle(Mesh::EdgeHandle(e), 0)).idx(); }
 
   // Chart change across edge e, leaving face `from`.
-  Vec2 mapPoint(int e, int from, const Vec2& p) const {
-    int r = map_.rotation[e];
-    const Vec2& t = map_.translation[e];
-    return from == f0(e) ? Vec2(rotateQuarter(p, r) + t) : rotateQuarter(p - t, -r);
-  }
-  Vec2 mapDir(int e, int from, const Vec2& d) const {
-    return from == f0(e) ? rotateQuarter(d, map_.rotation[e]) : rotateQuarter(d, -map_.rotation[e]);
-  }
+  Vec2 mapPoint(int e, int from, const Vec2& p) const { return pointAcrossEdge(map_, e, from == f0(e), p); }
+  Vec2 mapDir(int e, int from, const Vec2& d) const { return directionAcrossEdge(map_, e, from == f0(e), d); }
   int cornerOfVertex(int f, int v) const {
     for (int c = 0; c < 3; ++c)
       if (vtx_[f][c] == v) return c;
@@ -612,7 +604,8 @@ class Extractor {
 
 std::vector<QuadProblem> quadTopologyProblems(const Mesh& mesh, const QuadMesh& quads,
                                               const std::vector<QuadProblem>& repairs) {
-  const SurfaceTopology in = surfaceTopology(mesh);
+  const MeshTopology input = meshTopology(mesh);  // loaded meshes have no unreferenced vertices
+  const SurfaceTopology in{input.euler_characteristic, static_cast<int>(input.boundary_loops)};
   const SurfaceTopology out = surfaceTopology(quads.quads);
   std::vector<int> where;
   std::size_t whereCount = 0;

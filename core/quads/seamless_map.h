@@ -30,6 +30,18 @@ inline Vec2 rotateQuarter(const Vec2& v, int r) {
   }
 }
 
+// A point (uv) or a direction of edge e, given in the chart of the face on its side 0 (fromSide0: the
+// face of halfedge(e, 0), f0 above) or side 1, in the other face's chart: the transition or its
+// inverse, exactly.
+inline Vec2 pointAcrossEdge(const SeamlessMap& map, int e, bool fromSide0, const Vec2& p) {
+  const int r = map.rotation[e];
+  const Vec2& t = map.translation[e];
+  return fromSide0 ? Vec2(rotateQuarter(p, r) + t) : rotateQuarter(p - t, -r);
+}
+inline Vec2 directionAcrossEdge(const SeamlessMap& map, int e, bool fromSide0, const Vec2& d) {
+  return rotateQuarter(d, fromSide0 ? map.rotation[e] : -map.rotation[e]);
+}
+
 // The matrix of rotateQuarter(·, r): entries 0 and ±1, exact.
 inline Mat2 quarterTurnMatrix(int r) {
   Mat2 m;

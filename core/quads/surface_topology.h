@@ -1,15 +1,14 @@
 // surfaceTopology: the Euler characteristic V − E + F and the boundary loops of a polygon mesh given
 // by its faces' vertex ids (any ids; only the vertices some face uses count). Boundary loops are the
 // connected components of the edges exactly one face uses (two loops through one vertex count once).
-// Used by the quad extraction's topology check (quadTopologyProblems) and by the hole repair, which
-// must keep the input's topology (repair_quad_holes.h, 3b).
+// Used for the quads in the extraction's topology check (quadTopologyProblems; the input mesh's own
+// counts are meshTopology's, core/mesh/mesh_topology.h) and by the hole repair, which must keep the
+// input's topology (repair_quad_holes.h, 3b).
 #pragma once
 #include <algorithm>
 #include <numeric>
 #include <utility>
 #include <vector>
-
-#include "core/mesh/mesh.h"
 
 namespace mf {
 
@@ -55,36 +54,6 @@ SurfaceTopology surfaceTopology(const Faces& faces) {
   for (std::size_t v = 0; v < verts.size(); ++v)
     t.boundaryLoops += onBoundary[v] && find(static_cast<int>(v)) == static_cast<int>(v);
   t.euler = static_cast<long>(verts.size()) - distinct + static_cast<long>(faces.size());
-  return t;
-}
-
-// The same counts for a mesh, from its own incidences: O(#F), no sorting (the input of the topology
-// check has 3–5× the quads' faces).
-inline SurfaceTopology surfaceTopology(const Mesh& mesh) {
-  std::vector<int> parent(mesh.n_vertices());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  std::vector<char> onBoundary(mesh.n_vertices(), 0);
-  long edges = 0;
-  for (auto e : mesh.edges()) {
-    if (mesh.is_boundary(mesh.halfedge_handle(e, 0)) && mesh.is_boundary(mesh.halfedge_handle(e, 1))) continue;  // no face
-    ++edges;
-    if (!mesh.is_boundary(e)) continue;
-    const int a = mesh.from_vertex_handle(mesh.halfedge_handle(e, 0)).idx(), b = mesh.to_vertex_handle(mesh.halfedge_handle(e, 0)).idx();
-    onBoundary[a] = onBoundary[b] = 1;
-    parent[find(a)] = find(b);
-  }
-  SurfaceTopology t;
-  long vertices = 0;
-  for (auto v : mesh.vertices()) {
-    if (mesh.is_isolated(v)) continue;
-    ++vertices;
-    t.boundaryLoops += onBoundary[v.idx()] && find(v.idx()) == v.idx();
-  }
-  t.euler = vertices - edges + static_cast<long>(mesh.n_faces());
   return t;
 }
 

@@ -14,6 +14,7 @@
 #include "core/geometry/geometry.h"
 #include "core/mesh/load_mesh.h"
 #include "core/quads/extract_quads.h"
+#include "core/mesh/mesh_topology.h"
 #include "core/quads/quadrangulate.h"
 #include "core/quads/surface_topology.h"
 #include "map_perturbation.h"
@@ -470,10 +471,10 @@ TEST(ExtractQuads, AClosedHoleOfTheInputIsReported) {
   EXPECT_NE(problems[1].message.find("1 in the quad mesh, 0 in the input"), std::string::npos) << problems[1].message;
 }
 
-// The mesh's own count (incidences, O(#F)) agrees with the polygon count of its triangles: the ring
-// (χ 0, two loops), with an isolated vertex added (not counted), and the shipped closed meshes (cube
-// and spot: spheres, χ 2; bob_small: a torus, χ 0).
-TEST(ExtractQuads, SurfaceTopologyOfAMeshMatchesItsTriangles) {
+// The input's counts (meshTopology, from the mesh's incidences) and the quads' (surfaceTopology, of
+// polygons) agree on the same surface: the ring (χ 0, two loops) and the shipped closed meshes (cube
+// and spot: spheres, χ 2; bob_small: a torus, χ 0), given as their triangles.
+TEST(ExtractQuads, TheInputsAndThePolygonsTopologyCountsAgree) {
   auto triangles = [](const Mesh& m) {
     std::vector<std::array<int, 3>> t;
     for (auto f : m.faces()) {
@@ -484,21 +485,20 @@ TEST(ExtractQuads, SurfaceTopologyOfAMeshMatchesItsTriangles) {
     }
     return t;
   };
-  SquareRing s = squareRing();
-  s.mesh.add_vertex(Mesh::Point(9, 9, 0));
-  std::vector<Mesh> meshes{s.mesh};
+  std::vector<Mesh> meshes{squareRing().mesh};
   for (const char* name : {"cube.obj", "spot.obj", "bob_small.obj"}) {
     auto loaded = loadMeshFromFile(test::examplesDir() + "/" + name);
     ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
     meshes.push_back(loaded.mesh);
   }
   for (std::size_t i = 0; i < meshes.size(); ++i) {
-    const SurfaceTopology a = surfaceTopology(meshes[i]), b = surfaceTopology(triangles(meshes[i]));
-    EXPECT_EQ(a.euler, b.euler) << i;
-    EXPECT_EQ(a.boundaryLoops, b.boundaryLoops) << i;
+    const MeshTopology a = meshTopology(meshes[i]);
+    const SurfaceTopology b = surfaceTopology(triangles(meshes[i]));
+    EXPECT_EQ(a.euler_characteristic, b.euler) << i;
+    EXPECT_EQ(static_cast<int>(a.boundary_loops), b.boundaryLoops) << i;
     const long euler[] = {0, 2, 2, 0};
-    EXPECT_EQ(a.euler, euler[i]) << i;
-    EXPECT_EQ(a.boundaryLoops, i == 0 ? 2 : 0) << i;
+    EXPECT_EQ(b.euler, euler[i]) << i;
+    EXPECT_EQ(b.boundaryLoops, i == 0 ? 2 : 0) << i;
   }
 }
 

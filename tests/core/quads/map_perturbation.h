@@ -30,9 +30,8 @@ inline SeamlessMap perturbMap(const Mesh& mesh, const SeamlessMap& map, double s
   SeamlessMap out = map;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> angle(0.0, 2.0 * 3.14159265358979323846);
-  auto f0 = [&](Mesh::EdgeHandle e) { return mesh.face_handle(mesh.halfedge_handle(e, 0)).idx(); };
   auto carry = [&](Mesh::EdgeHandle e, int from, const Vec2& d) {
-    return from == f0(e) ? rotateQuarter(d, map.rotation[e.idx()]) : rotateQuarter(d, -map.rotation[e.idx()]);
+    return directionAcrossEdge(map, e.idx(), from == mesh.face_handle(mesh.halfedge_handle(e, 0)).idx(), d);
   };
   int unmoved = 0;
   for (auto v : mesh.vertices()) {
