@@ -18,6 +18,7 @@
 // These functions touch no Eigen header, so the two compilations share no inline code.
 #pragma once
 #include <complex>
+#include <functional>
 
 namespace mf {
 namespace dense {
@@ -46,6 +47,12 @@ void gemmSubNH(Isa isa, int m, int n, int k, const std::complex<double>* A, int 
 // partly overwritten).
 int panelCholesky(Isa isa, int m, int n, double* P, int ld);
 int panelCholesky(Isa isa, int m, int n, std::complex<double>* P, int ld);
+
+// panelCholesky with its larger products split by columns in two halves, which inHalves runs (one
+// after the other, or at once on two threads); the panel gets the same values as from panelCholesky.
+using InHalves = std::function<void(const std::function<void()>&, const std::function<void()>&)>;
+int panelCholeskyInHalves(Isa isa, int m, int n, double* P, int ld, const InHalves& inHalves);
+int panelCholeskyInHalves(Isa isa, int m, int n, std::complex<double>* P, int ld, const InHalves& inHalves);
 
 // The triangular solves of one supernode's panel P (m×n, as left by panelCholesky), one right-hand
 // side, v holding the panel's m rows:

@@ -14,11 +14,73 @@
 #if defined(__linux__) && !defined(__EMSCRIPTEN__)
 #include <sys/mman.h>
 #endif
+#include <functional>
+#include <optional>
+#include <stdexcept>
 #ifndef __EMSCRIPTEN__
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 #endif
 
 namespace mf {
+
+#ifndef __EMSCRIPTEN__
+// One more thread for the second halves of the split supernodes above the subtrees: run() hands it a
+// task, wait() returns once the task is done.
+class HalfWorker {
+ public:
+  HalfWorker() : thread_([this] { loop(); }) {}
+  HalfWorker(const HalfWorker&) = delete;
+  HalfWorker& operator=(const HalfWorker&) = delete;
+  ~HalfWorker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  void run(std::function<void()> task) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      task_ = std::move(task);
+      pending_ = true;
+    }
+    wake_.notify_all();
+  }
+  void wait() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait(lock, [&] { return !pending_; });
+  }
+
+ private:
+  void loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [&] { return pending_ || quit_; });
+      if (!pending_) return;
+      std::function<void()> task = std::move(task_);
+      lock.unlock();
+      task();
+      lock.lock();
+      pending_ = false;
+      wake_.notify_all();
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::function<void()> task_;
+  bool pending_ = false, quit_ = false;
+  std::thread thread_;  // last: starts once the members above exist
+};
+#else
+class HalfWorker {  // wasm runs one thread (factorize() never makes one; this runs the task at once)
+ public:
+  void run(const std::function<void()>& task) { task(); }
+  void wait() {}
+};
+#endif
 
 namespace {
 
@@ -28,6 +90,16 @@ constexpr double kParallelMinWork = 2e7;
 // no packing; the blocked kernel packs its operands first (a guess, not tuned: the blocked kernel wins
 // on igea either way, the large supernodes carry the work).
 constexpr int kSmallInner = 4;
+// Supernodes above the subtrees whose panel factorisation takes at least this many multiply-adds
+// (Σ over its columns of (rows below)², about a millisecond) are done in two halves on two threads
+// (factorize()). Below it the halves' hand-offs and repeated packing cost CPU for little wall time:
+// fandisk's metric (18 factorisations) at 1e6 took 10 % more CPU and no less wall time.
+constexpr double kSplitMinWork = 1.6e7;
+double panelWork(int m, int cols) {
+  double work = 0;
+  for (int c = 0; c < cols; ++c) work += static_cast<double>(m - c) * static_cast<double>(m - c);
+  return work;
+}
 
 // Lower-triangular pattern of P A Pᵀ in compressed columns (row indices sorted, diagonal included).
 struct LowerPattern {
@@ -374,7 +446,8 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
     // its descendants). Starting from the roots, the heaviest subtree is split into its root (done
     // after the threads join) and its children, until the subtrees pack into `threads` bins of
     // nearly equal work (longest first) — keeping the split with the least estimated time,
-    // max(bin) + top. Work ≈ Σ over columns of (rows below)², the multiply-adds of the updates.
+    // max(bin) + top, the split supernodes of the top (kSplitMinWork) counting half. Work ≈ Σ over
+    // columns of (rows below)², the multiply-adds of the updates.
     threadRanges_.assign(1, {{0, S}});
     topSupernodes_.clear();
     {
@@ -430,7 +503,7 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
           frontier.erase(heaviest);
           frontier.insert(frontier.end(), childrenOf[r].begin(), childrenOf[r].end());
           top.push_back(r);
-          topWork += work[r];
+          topWork += (work[r] >= kSplitMinWork ? 0.5 : 1.0) * work[r];  // split ones: halves on two threads
         }
         if (best < 0.9 * total) {  // worth a thread
           frontier = bestFrontier;
@@ -500,6 +573,7 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
 template <typename Scalar>
 Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
   factorized_ = false;
+  splitSupernodes_ = 0;
   if (!analyzed_) return Status::internal("cholesky: factorize() before analyzePattern()");
   try {
     SparseMatrix compressed;
@@ -529,46 +603,99 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
     struct Workspace {
       std::vector<int> local, updaters;
       std::vector<Scalar> W;  // one update block, grown to the largest block met
+      std::vector<Scalar> secondW;  // the same for the second half of a split supernode's updates
       int badColumn = -1;     // first column whose pivot was not positive
       std::string error;      // an exception's message
+    };
+    // The updates of `updaters` (increasing K) into the columns [c0, c1) of supernode s: one dense
+    // product W = −B Cᴴ per updater K over K's rows from the first one among those columns, scattered
+    // into s's panel (local: s's row → panel row). Each entry of W is the same sum whatever [c0, c1)
+    // is, and each panel entry gets its updaters' sums in the same order, so column slices may be
+    // updated apart (on two threads) with the same result.
+    auto applyUpdates = [&](int s, const std::vector<int>& updaters, int c0, int c1, const std::vector<int>& local,
+                            std::vector<Scalar>& W) {
+      const int first = superFirst_[s], m = rowStart_[s + 1] - rowStart_[s];
+      Scalar* Ls = values_.data() + panelStart_[s];
+      for (const int k : updaters) {
+        const int mk = rowStart_[k + 1] - rowStart_[k], ck = superFirst_[k + 1] - superFirst_[k];
+        const int* rk = rowIndex_.data() + rowStart_[k];
+        int a = updateRow[k];
+        while (a < mk && rk[a] < first + c0) ++a;
+        int b = a;
+        while (b < mk && rk[b] < first + c1) ++b;
+        if (a == b) continue;
+        Panel Lk(values_.data() + panelStart_[k], mk, ck);
+        const int mb = mk - a, nb = b - a;
+        const std::size_t block = static_cast<std::size_t>(mb) * static_cast<std::size_t>(nb);
+        if (W.size() < block) W.resize(block);
+        Panel Wk(W.data(), mb, nb);
+        if (ck <= kSmallInner) {  // small inner size: no packing overhead
+          Wk.noalias() = -Lk.middleRows(a, mb).lazyProduct(Lk.middleRows(a, nb).adjoint());
+        } else {  // W = −B Cᴴ, lower part (rows ii ≥ jj) only
+          std::fill(W.begin(), W.begin() + static_cast<long>(block), Scalar(0));
+          dense::gemmSubNH(isa, mb, nb, ck, Lk.data() + a, mk, Lk.data() + a, mk, Wk.data(), mb, true);
+        }
+        for (int jj = 0; jj < nb; ++jj) {
+          Scalar* target = Ls + static_cast<long>(rk[a + jj] - first) * m;
+          const Scalar* w = Wk.data() + static_cast<long>(jj) * mb;
+          for (int ii = jj; ii < mb; ++ii) target[local[rk[a + ii]]] += w[ii];
+        }
+      }
+    };
+    // Above the subtrees, with a second thread (helper), a split supernode (kSplitMinWork) is done in
+    // halves on the helper and this thread: its updates by column slices, its panel's larger products
+    // by columns (dense::panelCholeskyInHalves). Both give the values of the serial code, so the factor
+    // is the same on any number of threads.
+    HalfWorker* helper = nullptr;
+    std::string helperError;
+    const dense::InHalves inHalves = [&](const std::function<void()>& firstHalf,
+                                         const std::function<void()>& secondHalf) {
+      helper->run([&] {
+        try {
+          secondHalf();
+        } catch (const std::exception& e) {
+          helperError = e.what()[0] ? e.what() : "exception";
+        }
+      });
+      try {
+        firstHalf();
+      } catch (...) {
+        helper->wait();
+        throw;
+      }
+      helper->wait();
+      if (!helperError.empty()) throw std::runtime_error(helperError);
     };
     auto factorSupernode = [&](int s, std::vector<int>& head, Workspace& ws) -> bool {
       const int first = superFirst_[s], last = superFirst_[s + 1] - 1, cols = last - first + 1;
       const int m = rowStart_[s + 1] - rowStart_[s];
       const int* rows = rowIndex_.data() + rowStart_[s];
       for (int p = 0; p < m; ++p) ws.local[rows[p]] = p;
-      Panel L(values_.data() + panelStart_[s], m, cols);
+      Scalar* L = values_.data() + panelStart_[s];
       ws.updaters.clear();
       for (std::vector<int>& h : heads) {
         for (int k = h[s]; k != -1; k = next[k]) ws.updaters.push_back(k);
         h[s] = -1;
       }
       std::sort(ws.updaters.begin(), ws.updaters.end());
-      for (const int k : ws.updaters) {
-        const int mk = rowStart_[k + 1] - rowStart_[k], ck = superFirst_[k + 1] - superFirst_[k];
+      const bool split = helper && panelWork(m, cols) >= kSplitMinWork;
+      splitSupernodes_ += split;
+      if (!split) {
+        applyUpdates(s, ws.updaters, 0, cols, ws.local, ws.W);
+      } else {
+        // Column c receives about (m − c) rows of each update: halve Σ (m − c).
+        const double half = 0.5 * (static_cast<double>(m) * cols - 0.5 * static_cast<double>(cols) * (cols - 1));
+        int cut = 0;
+        for (double sum = 0; cut < cols - 1 && sum + (m - cut) <= half; ++cut) sum += m - cut;
+        cut = std::max(1, cut);
+        inHalves([&] { applyUpdates(s, ws.updaters, 0, cut, ws.local, ws.W); },
+                 [&] { applyUpdates(s, ws.updaters, cut, cols, ws.local, ws.secondW); });
+      }
+      for (const int k : ws.updaters) {  // K's next target: the supernode of its first row past s
+        const int mk = rowStart_[k + 1] - rowStart_[k];
         const int* rk = rowIndex_.data() + rowStart_[k];
-        const int p0 = updateRow[k];
-        int p1 = p0;
+        int p1 = updateRow[k];
         while (p1 < mk && rk[p1] <= last) ++p1;
-        Panel Lk(values_.data() + panelStart_[k], mk, ck);
-        const auto B = Lk.middleRows(p0, mk - p0);
-        const auto C = Lk.middleRows(p0, p1 - p0);
-        const int mb = mk - p0, nb = p1 - p0;
-        const std::size_t block = static_cast<std::size_t>(mb) * static_cast<std::size_t>(nb);
-        if (ws.W.size() < block) ws.W.resize(block);
-        Panel Wk(ws.W.data(), mb, nb);
-        if (ck <= kSmallInner) {  // small inner size: no packing overhead
-          Wk.noalias() = -B.lazyProduct(C.adjoint());
-        } else {  // W = −B Cᴴ, lower part (rows ii ≥ jj) only
-          std::fill(ws.W.begin(), ws.W.begin() + static_cast<long>(block), Scalar(0));
-          dense::gemmSubNH(isa, mb, nb, ck, Lk.data() + p0, mk, Lk.data() + p0, mk, Wk.data(), mb, true);
-        }
-        for (int jj = 0; jj < nb; ++jj) {
-          const int column = rk[p0 + jj] - first;
-          Scalar* target = L.data() + static_cast<long>(column) * m;
-          const Scalar* w = Wk.data() + static_cast<long>(jj) * mb;
-          for (int ii = jj; ii < mb; ++ii) target[ws.local[rk[p0 + ii]]] += w[ii];
-        }
         updateRow[k] = p1;
         if (p1 < mk) {
           const int t = superOf_[rk[p1]];
@@ -576,8 +703,11 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
           head[t] = k;
         }
       }
-      // L_D L_Dᴴ = D and X := X L_D⁻ᴴ for the rows below, in one panel factorisation.
-      if (const int bad = dense::panelCholesky(isa, m, cols, L.data(), m); bad >= 0) {
+      // L_D L_Dᴴ = D and X := X L_D⁻ᴴ for the rows below, in one panel factorisation (split: its
+      // larger products in column halves).
+      const int bad = split ? dense::panelCholeskyInHalves(isa, m, cols, L, m, inHalves)
+                            : dense::panelCholesky(isa, m, cols, L, m);
+      if (bad >= 0) {
         ws.badColumn = first + bad;
         return false;
       }
@@ -590,7 +720,8 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
       return true;
     };
     // Independent subtrees (threadRanges_[w]: ranges of supernodes, children before parents) on
-    // `workers` threads, then the supernodes above them (topSupernodes_) on this one.
+    // `workers` threads, then the supernodes above them (topSupernodes_) on this one, with a helper
+    // thread for the split ones.
     std::vector<Workspace> ws(std::max(1, workers));
     auto runRanges = [&](int w) {
       try {
@@ -623,6 +754,10 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
     };
     if (Status f = failure(); !f.ok()) return f;
     if (ws[0].local.empty()) ws[0].local.assign(n_, -1);
+#ifndef __EMSCRIPTEN__
+    std::optional<HalfWorker> topHelper;
+    if (workers > 1) helper = &topHelper.emplace();
+#endif
     for (const int s : topSupernodes_)
       if (!factorSupernode(s, heads[0], ws[0])) return failure();
     factorized_ = true;

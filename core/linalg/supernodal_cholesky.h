@@ -22,6 +22,13 @@
 //     CholeskyOptions::threads threads (std::thread) and the supernodes above them after the join;
 //     each supernode applies its updates in increasing order of the updating supernode whatever the
 //     thread count, so the factor is bitwise the same on 1 or 2 threads. wasm runs one thread.
+//   * above the subtrees, a large supernode is itself done in halves on two threads: its updates by
+//     column slices, its panel's larger products by columns (dense::panelCholeskyInHalves) — each
+//     entry the same sum as in the serial code, so the factor stays bitwise the same. This is what
+//     the parameterization needs: its seam translations couple the seams densely, and minimum degree
+//     orders them last, in one dense supernode (igea at 20k quads: about 2,700 columns, a third of
+//     the factorisation's 19 GFlop; it and its updates were ~0.55 of the 0.64 s the factorisation took
+//     on two threads). igea's system: 0.64 → 0.43 s per factorisation on two threads (one: 0.71 s).
 // analyzePattern() once per sparsity pattern, factorize() per set of values (it checks the pattern
 // is the analysed one), solve() any number of times (it keeps a work vector per calling thread between
 // calls). Only the lower triangle of A is read (entries
@@ -121,6 +128,7 @@ class SupernodalCholesky {
   double factorFlops() const { return factorFlops_; }    // Σ_j nnz(L_{:,j})²: multiply-adds of the factorisation, up to lower-order terms
   bool nestedDissection() const { return nestedDissection_; }  // the ordering analyzePattern used
   int threadsUsed() const { return static_cast<int>(threadRanges_.size()); }  // threads factorize() runs on (1 when too little work)
+  int splitSupernodes() const { return splitSupernodes_; }  // of the last factorize(): supernodes done in halves on two threads
 
  private:
   int maxSupernodeRows() const {  // the tallest panel: the scratch rows a solve needs
@@ -147,6 +155,7 @@ class SupernodalCholesky {
   std::vector<int> topSupernodes_;  // factorised after the threads, in this order
   CholeskyOptions options_;
   long factorEntries_ = 0;
+  int splitSupernodes_ = 0;
   double factorFlops_ = 0;
   bool nestedDissection_ = false;
   bool analyzed_ = false;

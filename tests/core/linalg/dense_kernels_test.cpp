@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <limits>
 #include <random>
 #include <vector>
@@ -240,6 +241,44 @@ TEST(DenseKernels, PanelSolvesWithinRoundingBound) {
     checkPanelSolves<double>(m, n, 20 + m);
     checkPanelSolves<Complex>(m, n, 30 + m);
   }
+}
+
+// panelCholeskyInHalves gives panelCholesky's values exactly (the lower triangle; the strict upper
+// one is not part of the result), whatever order the halves run in: here the second half first.
+template <typename T>
+void checkPanelInHalves(int m, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  const auto G = randomMatrix<T>(m, n, m, rng);
+  std::vector<T> P0(static_cast<std::size_t>(m) * n, T(0));
+  for (int j = 0; j < n; ++j)
+    for (int i = j; i < m; ++i) {
+      T s(0);
+      for (int l = 0; l < n; ++l) s += G[i + l * m] * conjugate(G[j + l * m]);
+      P0[i + j * m] = s + (i == j ? T(n) : T(0));
+    }
+  for (const Isa isa : availableIsas()) {
+    std::vector<T> serial = P0, halves = P0;
+    ASSERT_EQ(dense::panelCholesky(isa, m, n, serial.data(), m), -1);
+    int splits = 0;
+    const dense::InHalves backwards = [&](const std::function<void()>& first, const std::function<void()>& second) {
+      ++splits;
+      second();
+      first();
+    };
+    ASSERT_EQ(dense::panelCholeskyInHalves(isa, m, n, halves.data(), m, backwards), -1);
+    EXPECT_GT(splits, 0) << "the products were not split";
+    int differing = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = j; i < m; ++i) differing += serial[i + j * m] != halves[i + j * m];
+    EXPECT_EQ(differing, 0) << dense::isaName(isa) << " m=" << m << " n=" << n;
+  }
+}
+
+TEST(DenseKernels, PanelInHalvesGivesThePanelsValues) {
+  checkPanelInHalves<double>(300, 300, 41);  // a square block: products inside the diagonal block
+  checkPanelInHalves<double>(420, 150, 42);  // rows below as well
+  checkPanelInHalves<Complex>(230, 230, 43);
+  checkPanelInHalves<Complex>(400, 160, 44);
 }
 
 // A non-positive pivot is reported at its column, also past the recursion's splits.

@@ -154,6 +154,7 @@ TEST(NestedDissection, FactorisationSolvesAndReportsItsFill) {
 }
 
 TEST(SupernodalCholeskyThreads, ResultDoesNotDependOnTheThreadCount) {
+  // (Without the dense block of the test below, no supernode above the subtrees is split.)
   // 150×150 grid: about 5e7 multiply-adds, above the threshold for a second thread.
   const Grid g = grid(150, 150);
   const Sparse<Complex> A = laplacian(g.graph, 1e-1, 3);
@@ -183,6 +184,69 @@ TEST(SupernodalCholeskyThreads, ResultDoesNotDependOnTheThreadCount) {
   const Status s = chol.compute(bad);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message.find("not positive definite"), std::string::npos) << s.message;
+}
+
+// A grid whose last unknowns are each coupled to many scattered grid points (as the seam translations
+// of a parameterization are): minimum degree puts them in one dense supernode above the subtrees,
+// which two threads factorise in halves. The factor is the same as on one thread, bit for bit.
+template <typename T>
+Sparse<T> gridWithDenseBlock(int side, int coupled, unsigned seed) {
+  const Grid g = grid(side, side);
+  const int nGrid = g.graph.vertices(), n = nGrid + coupled;
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> vertex(0, nGrid - 1);
+  std::uniform_real_distribution<double> angle(0, 6.283185307179586);
+  auto unit = [&]() -> T {
+    if constexpr (std::is_same_v<T, Complex>) return std::polar(1.0, angle(rng));
+    else return 1.0;
+  };
+  std::vector<Eigen::Triplet<T>> trip;
+  auto edge = [&](int u, int v) {  // a Laplacian edge term with a unit weight (a phase, complex)
+    const T r = unit();
+    trip.emplace_back(u, u, T(1));
+    trip.emplace_back(v, v, T(1));
+    trip.emplace_back(u, v, -r);
+    trip.emplace_back(v, u, -Eigen::numext::conj(r));
+  };
+  for (int v = 0; v < nGrid; ++v) {
+    trip.emplace_back(v, v, T(0.1));
+    for (int p = g.graph.start[v]; p < g.graph.start[v + 1]; ++p)
+      if (g.graph.adjacency[p] > v) edge(v, g.graph.adjacency[p]);
+  }
+  for (int c = nGrid; c < n; ++c) {
+    trip.emplace_back(c, c, T(0.1));
+    for (int k = 0; k < 12; ++k) edge(c, vertex(rng));
+  }
+  Sparse<T> A(n, n);
+  A.setFromTriplets(trip.begin(), trip.end());
+  A.makeCompressed();
+  return A;
+}
+
+template <typename T>
+void checkSplitSupernodes(unsigned seed) {
+  const Sparse<T> A = gridWithDenseBlock<T>(60, 400, seed);
+  using Vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+  const Vector b = Vector::Random(A.rows());
+  Vector x1;
+  for (const int threads : {1, 2}) {
+    CholeskyOptions o;
+    o.threads = threads;
+    SupernodalCholesky<T> chol(o);
+    ASSERT_TRUE(chol.compute(A).ok());
+#ifndef __EMSCRIPTEN__
+    EXPECT_EQ(chol.splitSupernodes() > 0, threads == 2) << "threads " << threads;
+#endif
+    const Vector x = chol.solve(b);
+    EXPECT_LT((A * x - b).norm() / b.norm(), 1e-10);
+    if (threads == 1) x1 = x;
+    else EXPECT_EQ((x - x1).cwiseAbs().maxCoeff(), 0.0);  // bitwise: the same sums in the same order
+  }
+}
+
+TEST(SupernodalCholeskyThreads, SplitSupernodesGiveTheSerialFactor) {
+  checkSplitSupernodes<double>(7);
+  checkSplitSupernodes<Complex>(8);
 }
 
 }  // namespace
