@@ -952,8 +952,11 @@ int jacobiCg(const Eigen::SparseMatrix<Scalar>& A, const Eigen::Matrix<Scalar, E
   Vector p(n), z(n), Ap(n);
   p = precond.solve(residual);
   double absNew = Eigen::numext::real(residual.dot(p));
-  int k = 0;
-  for (; k < maxIterations; ++k) {
+  // One iteration per call of a function of its own (not inlined): a wasm engine runs a function in
+  // its baseline tier until it is called again after its optimized code is ready, so the iterations
+  // inlined in jacobiCg's single call would all run unoptimized (igea's metric in node: 5.9 s, 3.8 s
+  // with every function optimized from the start, node --no-liftoff). Returns true once converged.
+  auto iterate = [&]() __attribute__((noinline)) -> bool {
     product(p, Ap);
     const Scalar alpha = absNew / p.dot(Ap);
     overTwoHalves(n, [&](int i0, int i1) {
@@ -961,13 +964,17 @@ int jacobiCg(const Eigen::SparseMatrix<Scalar>& A, const Eigen::Matrix<Scalar, E
       residual.segment(i0, i1 - i0) -= alpha * Ap.segment(i0, i1 - i0);
     });
     residualNorm2 = residual.squaredNorm();
-    if (residualNorm2 < threshold) break;
+    if (residualNorm2 < threshold) return true;
     z = precond.solve(residual);
     const double absOld = absNew;
     absNew = Eigen::numext::real(residual.dot(z));
     const double beta = absNew / absOld;
     overTwoHalves(n, [&](int i0, int i1) { p.segment(i0, i1 - i0) = z.segment(i0, i1 - i0) + beta * p.segment(i0, i1 - i0); });
-  }
+    return false;
+  };
+  int k = 0;
+  for (; k < maxIterations; ++k)
+    if (iterate()) break;
   converged = std::sqrt(residualNorm2 / bNorm2) <= tolerance;
   return k;
 }
