@@ -655,6 +655,8 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
           secondHalf();
         } catch (const std::exception& e) {
           helperError = e.what()[0] ? e.what() : "exception";
+        } catch (...) {
+          helperError = "exception";
         }
       });
       try {
