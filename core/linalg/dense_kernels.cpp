@@ -142,25 +142,27 @@ int panelCholesky(Isa isa, int m, int n, std::complex<double>* P, int ld) {
 }
 
 namespace {
-// panelReal/panelComplex's recursion (dense_kernels_impl.inc), with each product whose work is at
-// least kHalvesMinWork multiply-adds split by columns into two halves for inHalves. A product's
-// entries are the same sums however its columns are sliced, so the panel ends with the values
-// panelCholesky gives (its strict upper triangle, which nothing reads, aside).
-constexpr double kHalvesMinWork = 5e5;
+// panelReal/panelComplex's recursion (dense_kernels_impl.inc), with each product of at least
+// kHalvesMinWork multiply-adds (~40 µs; a hand-off to another thread costs ~10 µs) split by columns
+// into two halves for inHalves. A product's entries are the same sums however its columns are
+// sliced, so the panel ends with the values panelCholesky gives (its strict upper triangle, which
+// nothing reads, aside).
+constexpr double kHalvesMinWork = 1e6;
 template <typename Scalar>
 int panelInHalves(Isa isa, int m, int n, Scalar* P, int ld, const InHalves& inHalves) {
-  const double work = static_cast<double>(m) * n * n;  // about 3× the panel's multiply-adds
-  if (n <= kNB || work < 3 * kHalvesMinWork) return panelCholesky(isa, m, n, P, ld);
+  if (n <= kNB) return panelCholesky(isa, m, n, P, ld);
   const int n1 = (n / 2 + 3) & ~3;
+  const int rows = m - n1, cols = n - n1;
+  // This level's product is the largest of the recursion below it: when it is not split, none is.
+  if (static_cast<double>(rows) * cols * n1 < kHalvesMinWork) return panelCholesky(isa, m, n, P, ld);
   int bad = panelInHalves(isa, m, n1, P, ld, inHalves);
   if (bad >= 0) return bad;
   Scalar* P22 = P + static_cast<long>(n1) * ld + n1;
-  const int rows = m - n1, cols = n - n1;
   // P22 −= P21 P21ᴴ, lower part; column j of it has rows − j entries: halve Σ (rows − j).
   const double half = 0.5 * (static_cast<double>(rows) * cols - 0.5 * static_cast<double>(cols) * (cols - 1));
   int cut = 0;
   for (double sum = 0; cut < cols - 1 && sum + (rows - cut) <= half; ++cut) sum += rows - cut;
-  if (static_cast<double>(rows) * cols * n1 < 2 * kHalvesMinWork || cut == 0) {
+  if (cut == 0) {
     gemmSubNH(isa, rows, cols, n1, P + n1, ld, P + n1, ld, P22, ld, true);
   } else {
     inHalves([&] { gemmSubNH(isa, rows, cut, n1, P + n1, ld, P + n1, ld, P22, ld, true); },
