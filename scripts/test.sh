@@ -28,6 +28,9 @@ since
 echo "== sanitizers (ASan + UBSan + LSan: the untrusted-input suites, mesh and design)"
 MF_TARGETS="test_mesh test_design" bash scripts/sanitize.sh || failed+=(sanitizers)
 since
+echo "== ThreadSanitizer (the Cholesky's threads: linalg suites)"
+bash scripts/tsan.sh || failed+=(tsan)
+since
 echo "== fuzzing (libFuzzer, bounded: 20 s per harness; npm run fuzz runs longer)"
 bash scripts/fuzz.sh 20 || failed+=(fuzz)
 since

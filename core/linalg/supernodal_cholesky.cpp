@@ -681,7 +681,7 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
       }
       std::sort(ws.updaters.begin(), ws.updaters.end());
       const bool split = helper && panelWork(m, cols) >= kSplitMinWork;
-      splitSupernodes_ += split;
+      if (split) ++splitSupernodes_;  // (only above the subtrees, on this thread)
       if (!split) {
         applyUpdates(s, ws.updaters, 0, cols, ws.local, ws.W);
       } else {
