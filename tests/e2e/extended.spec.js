@@ -263,10 +263,10 @@ if (have('hele_shaw.obj')) {
 
 // A result whose map lives on a refinement of the input (plate_holes: its top and bottom are fans of
 // slivers the map cannot bend in, so the solver splits them for the parameterization). The
-// checkerboard is drawn on the refined mesh, the UV export writes that mesh (as the CLI's --out-uv),
-// and a click on the checker view still picks an input face.
+// checkerboard and the field's glyphs are drawn on the refined mesh, the UV export writes that mesh (as
+// the CLI's --out-uv), and a click on the checker view still picks an input face.
 if (have('plate_holes.obj')) {
-  test('a map on the refined mesh: checkerboard, UV export and picking', async ({ page }) => {
+  test('a map on the refined mesh: checkerboard, glyphs, UV export and picking', async ({ page }) => {
     test.setTimeout(240_000);
     const errors = collectErrors(page);
     await openApp(page, '?mesh=cube');
@@ -291,6 +291,12 @@ if (have('plate_holes.obj')) {
     // slivers across the plate, far larger than the patches).
     expect((await state(page)).quadIssues).toEqual({ repaired: q.repaired_quads, problems: (q.problems || []).flatMap((p) => p.faces).length, repairedAs: 'quads' });
     await page.screenshot({ path: 'tests/e2e/screenshots/plate_holes-quads.png' });
+    // The field's glyphs sit on the refined faces (the input's slivers would each get one glyph, long
+    // lines across the plate), each with its input face's vectors.
+    expect((await state(page)).glyphSamples).toEqual({ on: 'refined', faces: q.map_faces });
+    await page.uncheck('#view-quads');
+    await page.screenshot({ path: 'tests/e2e/screenshots/plate_holes-field.png' });
+    await page.check('#view-quads');
     await page.selectOption('#surface-mode', 'checker');
     expect((await state(page)).surfaceMode).toBe('checker');
     await page.screenshot({ path: 'tests/e2e/screenshots/plate_holes-checker.png' });

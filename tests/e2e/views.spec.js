@@ -56,6 +56,8 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   expect(r.quad_count).toBeGreaterThan(0);
   expect(r.quad_count).toBe(r.report.quads.count);
   expect(r.has_uv).toBe(true);
+  // No refinement here: one glyph per input face (subsampled only above 20k faces).
+  expect(s.glyphSamples).toEqual({ on: 'input', faces: s.mesh.faces });
   // The repair patches are drawn as their own quads (lime: the solver's quadPatch names them, as many
   // as the report's repaired_quads), the remaining problems on the input faces they name (charcoal:
   // palette.js); both are listed in the result panel.

@@ -368,7 +368,7 @@ export class App {
       lap('read');
       await nextTask();
       t = performance.now();
-      this.viewer.setField(field);
+      this.viewer.setField(field, answer.uvMesh || null);
       lap('field');
       await nextTask();
       t = performance.now();
@@ -962,6 +962,7 @@ export class App {
       frameLog: this.viewer.frameLog.slice(-60),
       standInFaces: this.viewer.standInFaces,
       quadIssues: this.viewer.quadIssueCounts,
+      glyphSamples: this.viewer.glyphSamples ? { ...this.viewer.glyphSamples } : null,
       quadStatus: this.quadStatus ? { ...this.quadStatus } : null,
       layerLegend: (this.layerLegendRows || []).map((x) => ({ ...x })),
       convergencePoints: this.convergencePoints ?? 0,

@@ -2,6 +2,7 @@
 // N world vectors) and singularities as spheres coloured by index (in units of 1/N).
 import * as THREE from 'three';
 import { kPalette, kIndexColors, kIndexColorsBeyond } from './palette.js';
+import { computeMeshInfo } from './mesh_info.js';
 
 export const kMaxGlyphs = 20000;     // above this many faces, every k-th face gets a glyph (GPU and clutter)
 const kGlyphScale = 0.36;            // glyph arm length / the face's size (mesh_info.js): neighbours' arms do not touch
@@ -24,6 +25,26 @@ export function formatIndex(k, N) {
 function gcd(a, b) { return b ? gcd(b, a % b) : a; }
 
 export function glyphStride(faceCount) { return Math.max(1, Math.ceil(faceCount / kMaxGlyphs)); }
+
+// Where the glyphs go when the solver refined the input for the parameterization (uvMesh: {positions,
+// indices, parentFace}): at the refined faces, each with its input face's vectors. A CAD mesh's fans
+// of slivers (plate_holes: 254 long, 0.024° angles) give one glyph per sliver, long lines across the
+// part between tiny ones; the refined faces are well shaped and cover it evenly. The field drawn is the
+// input's (as the singularities, the field export and the measures are), sampled more finely.
+// Returns {info, vectors} for buildFieldGlyphs, or null when uvMesh is absent or does not fit.
+export function refinedGlyphSamples(uvMesh, vectors, N, inputFaces) {
+  if (!uvMesh || !uvMesh.positions || !uvMesh.indices || !uvMesh.parentFace) return null;
+  const F = uvMesh.indices.length / 3;
+  if (uvMesh.parentFace.length !== F || vectors.length !== inputFaces * N * 3) return null;
+  const info = computeMeshInfo(uvMesh.positions, uvMesh.indices);
+  const sampled = new Float32Array(F * N * 3);
+  for (let f = 0; f < F; f++) {
+    const p = uvMesh.parentFace[f];
+    if (!(p >= 0 && p < inputFaces)) return null;
+    sampled.set(vectors.subarray(p * N * 3, (p + 1) * N * 3), f * N * 3);
+  }
+  return { info, vectors: sampled };
+}
 
 export function buildFieldGlyphs(info, vectors, N) {
   const F = info.faceCount;

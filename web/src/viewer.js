@@ -6,7 +6,7 @@
 // clear() disposes what it drew. Knows nothing of the UI or the solver: it is handed plain arrays.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { buildFieldGlyphs, buildSingularities } from './field_view.js';
+import { buildFieldGlyphs, buildSingularities, refinedGlyphSamples } from './field_view.js';
 import { buildMetricEllipses, buildQuads, checkerTexture, buildPolylines, buildTube, buildFacePatch, buildQuadSubset, buildStreamlines } from './views.js';
 import { pointAt } from './surface_tools.js';
 import { kPalette, kPatchOpacity } from './palette.js';
@@ -595,11 +595,16 @@ export class Viewer {
   }
 
   // field: {symmetry, vectors, singularities}; drawn as N-fold glyphs and index-coloured spheres.
-  setField(field) {
+  // uvMesh (optional): the refinement the solver made of the input; the glyphs then sit on its faces
+  // (refinedGlyphSamples), each with its input face's vectors.
+  setField(field, uvMesh = null) {
     this.clearField();
     if (!this.info || !field) return;
     this.field = field;
-    this.fieldGroup.add(buildFieldGlyphs(this.info, field.vectors, field.symmetry));
+    const refined = refinedGlyphSamples(uvMesh, field.vectors, field.symmetry, this.info.faceCount);
+    this.glyphSamples = refined ? { on: 'refined', faces: refined.info.faceCount } : { on: 'input', faces: this.info.faceCount };
+    this.fieldGroup.add(refined ? buildFieldGlyphs(refined.info, refined.vectors, field.symmetry)
+                                : buildFieldGlyphs(this.info, field.vectors, field.symmetry));
     const s = buildSingularities(this.info, field.singularities || [], field.symmetry);
     if (s) this.singularityGroup.add(s);
     this.applyVisibility();
@@ -607,6 +612,7 @@ export class Viewer {
 
   clearField() {
     this.field = null;
+    this.glyphSamples = null;
     for (const g of [this.fieldGroup, this.singularityGroup, this.streamlineGroup]) disposeChildren(g);
     this.requestRender();
   }
