@@ -95,6 +95,9 @@ constexpr int kSmallInner = 4;
 // (factorize()). Below it the halves' hand-offs and repeated packing cost CPU for little wall time:
 // fandisk's metric (18 factorisations) at 1e6 took 10 % more CPU and no less wall time.
 constexpr double kSplitMinWork = 1.6e7;
+// A refactorisation computes only the supernodes a change of A reaches (factorize()) while they carry
+// at most this share of the work; above it, the whole factor (no bookkeeping for little gain).
+constexpr double kPartialMaxShare = 0.9;
 double panelWork(int m, int cols) {
   double work = 0;
   for (int c = 0; c < cols; ++c) work += static_cast<double>(m - c) * static_cast<double>(m - c);
@@ -441,6 +444,27 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
       panelStart_[s + 1] = panelStart_[s] + m * cols;
     }
 
+    // ---------------------------------------------------------------- updaters per supernode
+    // (k, p) in s's list: supernode k < s has rows in s's columns from its p-th row on (its rows are
+    // sorted, so they are the ones up to s's last column); listed by increasing k, the order the
+    // updates are applied in.
+    updaterStart_.assign(S + 1, 0);
+    auto forEachTarget = [&](int k, auto&& visit) {
+      const int cols = superFirst_[k + 1] - superFirst_[k];
+      for (int p = rowStart_[k] + cols; p < rowStart_[k + 1];) {
+        const int t = superOf_[rowIndex_[p]];
+        visit(t, p - rowStart_[k]);
+        while (p < rowStart_[k + 1] && rowIndex_[p] < superFirst_[t + 1]) ++p;
+      }
+    };
+    for (int k = 0; k < S; ++k) forEachTarget(k, [&](int t, int) { ++updaterStart_[t + 1]; });
+    for (int t = 0; t < S; ++t) updaterStart_[t + 1] += updaterStart_[t];
+    updaters_.resize(static_cast<std::size_t>(updaterStart_[S]));
+    {
+      std::vector<int> fill(updaterStart_.begin(), updaterStart_.end() - 1);
+      for (int k = 0; k < S; ++k) forEachTarget(k, [&](int t, int p) { updaters_[fill[t]++] = {k, p}; });
+    }
+
     // ---------------------------------------------------------------- thread schedule
     // Subtrees of the supernodal elimination tree are independent (a supernode is updated only by
     // its descendants). Starting from the roots, the heaviest subtree is split into its root (done
@@ -455,8 +479,11 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
 #ifdef __EMSCRIPTEN__
       threads = 1;  // wasm is built without pthreads
 #endif
-      std::vector<int> sParent(S, -1), firstDescendant(S);
-      std::vector<double> work(S, 0.0);
+      std::vector<int>& sParent = superParent_;
+      sParent.assign(S, -1);
+      std::vector<int> firstDescendant(S);
+      std::vector<double>& work = superWork_;
+      work.assign(S, 0.0);
       double total = 0;
       for (int s = 0; s < S; ++s) {
         const int m = rowStart_[s + 1] - rowStart_[s], cols = superFirst_[s + 1] - superFirst_[s];
@@ -522,6 +549,7 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
 
     // ---------------------------------------------------------------- where A's entries go
     scatter_.assign(static_cast<std::size_t>(A.nonZeros()), -1);
+    entryStart_.assign(S + 1, 0);
     {
       std::vector<int> local(n, -1);
       // Entries are visited column by column of the permuted matrix's supernodes through a list per
@@ -554,9 +582,27 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
             const long k = entries[e].second >> 1, conj = entries[e].second & 1;
             const long position = panelStart_[s] + static_cast<long>(c - superFirst_[s]) * m + local[r];
             scatter_[k] = 2 * position + conj;
+            entryStart_[s + 1] += 1;
           }
       }
     }
+    // A's entries by the supernode whose panel they go to (a partial refactorisation re-scatters only
+    // the refactorised supernodes' entries).
+    for (int t = 0; t < S; ++t) entryStart_[t + 1] += entryStart_[t];
+    entryOf_.resize(static_cast<std::size_t>(entryStart_[S]));
+    {
+      std::vector<long> fill(entryStart_.begin(), entryStart_.end() - 1);
+      std::size_t t = 0;
+      for (std::size_t k = 0; k < scatter_.size(); ++k) {
+        if (scatter_[k] < 0) continue;
+        const long position = scatter_[k] >> 1;
+        // the supernode holding the position: panels are contiguous and in order
+        if (position < panelStart_[t] || position >= panelStart_[t + 1])
+          t = static_cast<std::size_t>(std::upper_bound(panelStart_.begin(), panelStart_.end(), position) - panelStart_.begin() - 1);
+        entryOf_[fill[t]++] = static_cast<long>(k);
+      }
+    }
+    previousValues_.clear();
     patternOuter_.assign(A.outerIndexPtr(), A.outerIndexPtr() + n + 1);
     patternInner_.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
     values_.clear();
@@ -572,6 +618,7 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
 
 template <typename Scalar>
 Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
+  const bool hadFactor = factorized_;
   factorized_ = false;
   splitSupernodes_ = 0;
   if (!analyzed_) return Status::internal("cholesky: factorize() before analyzePattern()");
@@ -585,41 +632,79 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
     using Dense = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
     using Panel = Eigen::Map<Dense>;
     const int S = supernodes();
-    values_.assign(static_cast<std::size_t>(panelStart_[S]), Scalar(0));
     const Scalar* a = A.valuePtr();
-    for (std::size_t k = 0; k < scatter_.size(); ++k) {
-      if (scatter_[k] < 0) continue;
-      const Scalar v = a[k];
-      values_[scatter_[k] >> 1] += (scatter_[k] & 1) ? Eigen::numext::conj(v) : v;
+    // Which supernodes to compute: all, or — after a factorisation of the same pattern — only those
+    // whose panel holds a changed entry of A and their ancestors (refactorized, 1 = compute). A
+    // supernode's values depend only on its entries of A and its descendants' values, so the others
+    // keep theirs and the factor is bitwise the one a whole factorisation gives. (When the changed
+    // part carries most of the work, the whole factor is computed.)
+    std::vector<char> refactorized;
+    if (hadFactor && previousValues_.size() == static_cast<std::size_t>(A.nonZeros())) {
+      refactorized.assign(S, 0);
+      for (int t = 0; t < S; ++t) {
+        bool changed = false;
+        for (long e = entryStart_[t]; e < entryStart_[t + 1] && !changed; ++e) {
+          const long k = entryOf_[e];
+          changed = !(a[k] == previousValues_[k]);
+        }
+        if (!changed) continue;
+        for (int u = t; u != -1 && !refactorized[u]; u = superParent_[u]) refactorized[u] = 1;
+      }
+      double work = 0, total = 0;
+      for (int t = 0; t < S; ++t) {
+        total += superWork_[t];
+        if (refactorized[t]) work += superWork_[t];
+      }
+      if (work > kPartialMaxShare * total) refactorized.clear();
     }
-    // Left-looking: supernode K, once factorised, waits in a list of the supernode holding its next
-    // unused row (updateRow[K] indexes its rows), updates it, and moves on. The lists are per thread
-    // (heads[worker]); a supernode gathers its updaters from every list and applies them in
-    // increasing K, so the sums run in the same order whatever the number of threads.
+    refactorizedSupernodes_ = 0;
+    if (refactorized.empty()) {
+      values_.assign(static_cast<std::size_t>(panelStart_[S]), Scalar(0));
+      for (std::size_t k = 0; k < scatter_.size(); ++k) {
+        if (scatter_[k] < 0) continue;
+        const Scalar v = a[k];
+        values_[scatter_[k] >> 1] += (scatter_[k] & 1) ? Eigen::numext::conj(v) : v;
+      }
+      refactorizedSupernodes_ = S;
+    } else {
+      for (int t = 0; t < S; ++t) {
+        if (!refactorized[t]) continue;
+        ++refactorizedSupernodes_;
+        std::fill(values_.begin() + panelStart_[t], values_.begin() + panelStart_[t + 1], Scalar(0));
+        for (long e = entryStart_[t]; e < entryStart_[t + 1]; ++e) {  // in increasing k, as above
+          const long k = entryOf_[e];
+          const Scalar v = a[k];
+          values_[scatter_[k] >> 1] += (scatter_[k] & 1) ? Eigen::numext::conj(v) : v;
+        }
+      }
+    }
+    previousValues_.clear();  // valid again once this factorisation succeeds
+    auto compute = [&](int t) { return refactorized.empty() || refactorized[t]; };
+    // Left-looking: each supernode applies the updates of its updaters (updaters_: the earlier
+    // supernodes with rows in its columns) in increasing order of the updater, so the sums run in the
+    // same order whatever the number of threads.
     const dense::Isa isa = options_.wide_kernels ? dense::bestIsa() : dense::Isa::Baseline;
     const int workers = static_cast<int>(threadRanges_.size());
-    std::vector<std::vector<int>> heads(std::max(1, workers), std::vector<int>(S, -1));
-    std::vector<int> next(S, -1), updateRow(S, 0);
     struct Workspace {
-      std::vector<int> local, updaters;
+      std::vector<int> local;
       std::vector<Scalar> W;  // one update block, grown to the largest block met
       std::vector<Scalar> secondW;  // the same for the second half of a split supernode's updates
       int badColumn = -1;     // first column whose pivot was not positive
       std::string error;      // an exception's message
     };
-    // The updates of `updaters` (increasing K) into the columns [c0, c1) of supernode s: one dense
+    // The updates of s's updaters (increasing K) into the columns [c0, c1) of supernode s: one dense
     // product W = −B Cᴴ per updater K over K's rows from the first one among those columns, scattered
     // into s's panel (local: s's row → panel row). Each entry of W is the same sum whatever [c0, c1)
     // is, and each panel entry gets its updaters' sums in the same order, so column slices may be
     // updated apart (on two threads) with the same result.
-    auto applyUpdates = [&](int s, const std::vector<int>& updaters, int c0, int c1, const std::vector<int>& local,
-                            std::vector<Scalar>& W) {
+    auto applyUpdates = [&](int s, int c0, int c1, const std::vector<int>& local, std::vector<Scalar>& W) {
       const int first = superFirst_[s], m = rowStart_[s + 1] - rowStart_[s];
       Scalar* Ls = values_.data() + panelStart_[s];
-      for (const int k : updaters) {
+      for (int u = updaterStart_[s]; u < updaterStart_[s + 1]; ++u) {
+        const int k = updaters_[u].first;
         const int mk = rowStart_[k + 1] - rowStart_[k], ck = superFirst_[k + 1] - superFirst_[k];
         const int* rk = rowIndex_.data() + rowStart_[k];
-        int a = updateRow[k];
+        int a = updaters_[u].second;
         while (a < mk && rk[a] < first + c0) ++a;
         int b = a;
         while (b < mk && rk[b] < first + c1) ++b;
@@ -668,42 +753,24 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
       helper->wait();
       if (!helperError.empty()) throw std::runtime_error(helperError);
     };
-    auto factorSupernode = [&](int s, std::vector<int>& head, Workspace& ws) -> bool {
+    auto factorSupernode = [&](int s, Workspace& ws) -> bool {
       const int first = superFirst_[s], last = superFirst_[s + 1] - 1, cols = last - first + 1;
       const int m = rowStart_[s + 1] - rowStart_[s];
       const int* rows = rowIndex_.data() + rowStart_[s];
       for (int p = 0; p < m; ++p) ws.local[rows[p]] = p;
       Scalar* L = values_.data() + panelStart_[s];
-      ws.updaters.clear();
-      for (std::vector<int>& h : heads) {
-        for (int k = h[s]; k != -1; k = next[k]) ws.updaters.push_back(k);
-        h[s] = -1;
-      }
-      std::sort(ws.updaters.begin(), ws.updaters.end());
       const bool split = helper && panelWork(m, cols) >= kSplitMinWork;
       if (split) ++splitSupernodes_;  // (only above the subtrees, on this thread)
       if (!split) {
-        applyUpdates(s, ws.updaters, 0, cols, ws.local, ws.W);
+        applyUpdates(s, 0, cols, ws.local, ws.W);
       } else {
         // Column c receives about (m − c) rows of each update: halve Σ (m − c).
         const double half = 0.5 * (static_cast<double>(m) * cols - 0.5 * static_cast<double>(cols) * (cols - 1));
         int cut = 0;
         for (double sum = 0; cut < cols - 1 && sum + (m - cut) <= half; ++cut) sum += m - cut;
         cut = std::max(1, cut);
-        inHalves([&] { applyUpdates(s, ws.updaters, 0, cut, ws.local, ws.W); },
-                 [&] { applyUpdates(s, ws.updaters, cut, cols, ws.local, ws.secondW); });
-      }
-      for (const int k : ws.updaters) {  // K's next target: the supernode of its first row past s
-        const int mk = rowStart_[k + 1] - rowStart_[k];
-        const int* rk = rowIndex_.data() + rowStart_[k];
-        int p1 = updateRow[k];
-        while (p1 < mk && rk[p1] <= last) ++p1;
-        updateRow[k] = p1;
-        if (p1 < mk) {
-          const int t = superOf_[rk[p1]];
-          next[k] = head[t];
-          head[t] = k;
-        }
+        inHalves([&] { applyUpdates(s, 0, cut, ws.local, ws.W); },
+                 [&] { applyUpdates(s, cut, cols, ws.local, ws.secondW); });
       }
       // L_D L_Dᴴ = D and X := X L_D⁻ᴴ for the rows below, in one panel factorisation (split: its
       // larger products in column halves).
@@ -712,12 +779,6 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
       if (bad >= 0) {
         ws.badColumn = first + bad;
         return false;
-      }
-      if (m > cols) {
-        updateRow[s] = cols;
-        const int t = superOf_[rows[cols]];
-        next[s] = head[t];
-        head[t] = s;
       }
       return true;
     };
@@ -730,7 +791,7 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
         ws[w].local.assign(n_, -1);
         for (const auto& range : threadRanges_[w])
           for (int s = range.first; s < range.second; ++s)
-            if (!factorSupernode(s, heads[w], ws[w])) return;
+            if (compute(s) && !factorSupernode(s, ws[w])) return;
       } catch (const std::exception& e) {
         ws[w].error = e.what();
         if (ws[w].error.empty()) ws[w].error = "exception";
@@ -761,7 +822,8 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
     if (workers > 1) helper = &topHelper.emplace();
 #endif
     for (const int s : topSupernodes_)
-      if (!factorSupernode(s, heads[0], ws[0])) return failure();
+      if (compute(s) && !factorSupernode(s, ws[0])) return failure();
+    previousValues_.assign(a, a + A.nonZeros());
     factorized_ = true;
     return Status::success();
   } catch (const std::bad_alloc&) {

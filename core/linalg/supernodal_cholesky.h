@@ -29,6 +29,12 @@
 //     orders them last, in one dense supernode (igea at 20k quads: about 2,700 columns, a third of
 //     the factorisation's 19 GFlop; it and its updates were ~0.55 of the 0.64 s the factorisation took
 //     on two threads). igea's system: 0.64 → 0.43 s per factorisation on two threads (one: 0.71 s).
+//   * a refactorisation (factorize() again after a successful one) computes only the supernodes
+//     whose panels hold changed entries of A and their ancestors, the others keeping their values:
+//     bitwise the whole factorisation's factor, since a supernode's values depend only on its
+//     entries and its descendants'. The parameterization's stiffening rounds change a few faces:
+//     igea at 20k quads, ~70 % of the work per round, its parameterization 5.8 → 5.45 s (5k quads:
+//     5.3 → 4.8 s). When the change reaches 90 % of the work, the whole factor is computed.
 // analyzePattern() once per sparsity pattern, factorize() per set of values (it checks the pattern
 // is the analysed one), solve() any number of times (it keeps a work vector per calling thread between
 // calls). Only the lower triangle of A is read (entries
@@ -129,6 +135,7 @@ class SupernodalCholesky {
   bool nestedDissection() const { return nestedDissection_; }  // the ordering analyzePattern used
   int threadsUsed() const { return static_cast<int>(threadRanges_.size()); }  // threads factorize() runs on (1 when too little work)
   int splitSupernodes() const { return splitSupernodes_; }  // of the last factorize(): supernodes done in halves on two threads
+  int refactorizedSupernodes() const { return refactorizedSupernodes_; }  // of the last factorize(): supernodes computed (all, or those a change reached)
 
  private:
   int maxSupernodeRows() const {  // the tallest panel: the scratch rows a solve needs
@@ -149,6 +156,13 @@ class SupernodalCholesky {
   std::vector<int> rowIndex_;
   std::vector<long> panelStart_;  // s's panel (rows × columns, column-major) starts at values_[panelStart_[s]]
   std::vector<long> scatter_;     // per stored entry of A: 2·(position in values_) + (1 if conjugated), or −1 if upper
+  std::vector<long> entryStart_;  // A's lower entries by supernode: entryOf_[entryStart_[s] .. entryStart_[s + 1]), increasing
+  std::vector<long> entryOf_;
+  std::vector<int> updaterStart_;  // s's updaters: updaters_[updaterStart_[s] .. updaterStart_[s + 1]), increasing K
+  std::vector<std::pair<int, int>> updaters_;  // (K, K's first row in s's columns)
+  std::vector<int> superParent_;   // the supernodal elimination tree (−1: a root)
+  std::vector<double> superWork_;  // per supernode: Σ over its columns of (rows below)²
+  std::vector<Scalar> previousValues_;  // A's values at the last successful factorize() (empty: none)
   std::vector<int> patternOuter_, patternInner_;  // A's pattern, to check factorize() gets the same one
   std::vector<Scalar, LargeAllocator<Scalar>> values_;
   std::vector<std::vector<std::pair<int, int>>> threadRanges_;  // per thread: supernode ranges [first, last) of its subtrees
@@ -156,6 +170,7 @@ class SupernodalCholesky {
   CholeskyOptions options_;
   long factorEntries_ = 0;
   int splitSupernodes_ = 0;
+  int refactorizedSupernodes_ = 0;
   double factorFlops_ = 0;
   bool nestedDissection_ = false;
   bool analyzed_ = false;

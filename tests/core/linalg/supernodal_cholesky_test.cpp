@@ -142,6 +142,55 @@ TEST(SupernodalCholesky, RefactorisesNewValuesOnTheSamePattern) {
   }
 }
 
+// A refactorisation after a local change of A computes only the supernodes the change reaches (its
+// panels and their ancestors), and the factor is bitwise the one of a whole factorisation: here a few
+// diagonal entries in one corner of a grid change (as a stiffening round changes a few faces), on 1
+// and 2 threads, real and complex. A change everywhere computes everything; so does the first
+// factorisation after a failed one.
+template <typename T>
+void checkLocalRefactorisation() {
+  const Sparse<T> A = gridLaplacian<T>(70, 2, 1e-1, 21);
+  Sparse<T> B = A;
+  for (int i : {0, 1, 70, 71, 140}) B.coeffRef(i, i) += T(3);
+  const auto b = randomVector<T>(A.rows(), 22);
+  for (const int threads : {1, 2}) {
+    CholeskyOptions o;
+    o.threads = threads;
+    SupernodalCholesky<T> kept(o), fresh(o);
+    ASSERT_TRUE(kept.compute(A).ok());
+    ASSERT_EQ(kept.refactorizedSupernodes(), kept.supernodes());
+    ASSERT_TRUE(kept.factorize(B).ok());
+    EXPECT_GT(kept.refactorizedSupernodes(), 0);
+    EXPECT_LT(kept.refactorizedSupernodes(), kept.supernodes() / 2) << "a corner's change reaches a few paths to the root";
+    ASSERT_TRUE(fresh.compute(B).ok());
+    const auto x = kept.solve(b), y = fresh.solve(b);
+    EXPECT_LT(relativeResidual(B, x, b), 1e-10);
+    EXPECT_EQ((x - y).cwiseAbs().maxCoeff(), 0.0) << "threads " << threads;
+    // Back to A: the same supernodes change back.
+    ASSERT_TRUE(kept.factorize(A).ok());
+    EXPECT_LT(kept.refactorizedSupernodes(), kept.supernodes() / 2);
+    ASSERT_TRUE(fresh.compute(A).ok());
+    EXPECT_EQ((kept.solve(b) - fresh.solve(b)).cwiseAbs().maxCoeff(), 0.0);
+    // Every value changed: the whole factor.
+    const Sparse<T> C = A * T(2);
+    ASSERT_TRUE(kept.factorize(C).ok());
+    EXPECT_EQ(kept.refactorizedSupernodes(), kept.supernodes());
+    // A failed factorisation leaves no factor to build on: the next one computes everything.
+    Sparse<T> bad = B;
+    bad.coeffRef(4899, 4899) = T(-100);
+    EXPECT_FALSE(kept.factorize(bad).ok());
+    ASSERT_TRUE(kept.factorize(B).ok());
+    EXPECT_EQ(kept.refactorizedSupernodes(), kept.supernodes());
+    ASSERT_TRUE(fresh.compute(B).ok());
+    EXPECT_EQ((kept.solve(b) - fresh.solve(b)).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+TEST(SupernodalCholesky, LocalChangeRefactorisesOnlyWhatItReaches) {
+  checkLocalRefactorisation<double>();
+  checkLocalRefactorisation<Complex>();
+}
+
 TEST(SupernodalCholesky, DisconnectedBlocksAndDiagonal) {
   std::vector<Eigen::Triplet<double>> trip;
   const int n = 50;
