@@ -269,6 +269,13 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
       rowIndex_.clear();
       panelStart_.assign(1, 0);
       scatter_.clear();
+      entryStart_.assign(1, 0);
+      entryOf_.clear();
+      updaterStart_.assign(1, 0);
+      updaters_.clear();
+      superParent_.clear();
+      superWork_.clear();
+      previousValues_.clear();
       patternOuter_.assign(1, 0);
       patternInner_.clear();
       threadRanges_.assign(1, {{0, 0}});
