@@ -28,12 +28,12 @@
 //     the parameterization needs: its seam translations couple the seams densely, and minimum degree
 //     orders them last, in one dense supernode (igea at 20k quads: about 2,700 columns, a third of
 //     the factorisation's 19 GFlop; it and its updates were ~0.55 of the 0.64 s the factorisation took
-//     on two threads). igea's system: 0.64 → 0.43 s per factorisation on two threads (one: 0.71 s).
+//     on two threads). igea's system: 0.64 → 0.41–0.43 s per factorisation on two threads (one: 0.71 s).
 //   * a refactorisation (factorize() again after a successful one) computes only the supernodes
 //     whose panels hold changed entries of A and their ancestors, the others keeping their values:
 //     bitwise the whole factorisation's factor, since a supernode's values depend only on its
 //     entries and its descendants'. The parameterization's stiffening rounds change a few faces:
-//     igea at 20k quads, ~70 % of the work per round, its parameterization 5.8 → 5.45 s (5k quads:
+//     igea at 20k quads, 43–75 % of the work per round, its parameterization 5.8 → 5.45 s (5k quads:
 //     5.3 → 4.8 s). When the change reaches 90 % of the work, the whole factor is computed.
 // analyzePattern() once per sparsity pattern, factorize() per set of values (it checks the pattern
 // is the analysed one), solve() any number of times (it keeps a work vector per calling thread between
