@@ -158,10 +158,8 @@ int panelInHalves(Isa isa, int m, int n, Scalar* P, int ld, const InHalves& inHa
   int bad = panelInHalves(isa, m, n1, P, ld, inHalves);
   if (bad >= 0) return bad;
   Scalar* P22 = P + static_cast<long>(n1) * ld + n1;
-  // P22 −= P21 P21ᴴ, lower part; column j of it has rows − j entries: halve Σ (rows − j).
-  const double half = 0.5 * (static_cast<double>(rows) * cols - 0.5 * static_cast<double>(cols) * (cols - 1));
-  int cut = 0;
-  for (double sum = 0; cut < cols - 1 && sum + (rows - cut) <= half; ++cut) sum += rows - cut;
+  // P22 −= P21 P21ᴴ, lower part.
+  const int cut = halvingColumn(rows, cols);
   if (cut == 0) {
     gemmSubNH(isa, rows, cols, n1, P + n1, ld, P + n1, ld, P22, ld, true);
   } else {
@@ -175,6 +173,13 @@ int panelInHalves(Isa isa, int m, int n, Scalar* P, int ld, const InHalves& inHa
   return bad >= 0 ? bad + n1 : -1;
 }
 }  // namespace
+
+int halvingColumn(int rows, int cols) {
+  const double half = 0.5 * (static_cast<double>(rows) * cols - 0.5 * static_cast<double>(cols) * (cols - 1));
+  int cut = 0;
+  for (double sum = 0; cut < cols - 1 && sum + (rows - cut) <= half; ++cut) sum += rows - cut;
+  return cut;
+}
 
 int panelCholeskyInHalves(Isa isa, int m, int n, double* P, int ld, const InHalves& inHalves) {
   return n <= 0 ? -1 : panelInHalves(isa, m, n, P, ld, inHalves);

@@ -51,6 +51,9 @@ int panelCholesky(Isa isa, int m, int n, std::complex<double>* P, int ld);
 // panelCholesky with its larger products split by columns in two halves, which inHalves runs (one
 // after the other, or at once on two threads); the panel gets the same values as from panelCholesky.
 using InHalves = std::function<void(const std::function<void()>&, const std::function<void()>&)>;
+// The column c that halves the entries of a lower trapezoid of `rows` rows and `cols` columns (column
+// j holds rows − j): columns [0, c) hold about as many as [c, cols). 0 when there is nothing to split.
+int halvingColumn(int rows, int cols);
 int panelCholeskyInHalves(Isa isa, int m, int n, double* P, int ld, const InHalves& inHalves);
 int panelCholeskyInHalves(Isa isa, int m, int n, std::complex<double>* P, int ld, const InHalves& inHalves);
 

@@ -91,18 +91,13 @@ constexpr double kParallelMinWork = 2e7;
 // on igea either way, the large supernodes carry the work).
 constexpr int kSmallInner = 4;
 // Supernodes above the subtrees whose panel factorisation takes at least this many multiply-adds
-// (Σ over its columns of (rows below)², about a millisecond) are done in two halves on two threads
+// (superWork_: Σ over its columns of (rows below)², about a millisecond) are done in two halves on two threads
 // (factorize()). Below it the halves' hand-offs and repeated packing cost CPU for little wall time:
 // fandisk's metric (18 factorisations) at 1e6 took 10 % more CPU and no less wall time.
 constexpr double kSplitMinWork = 1.6e7;
 // A refactorisation computes only the supernodes a change of A reaches (factorize()) while they carry
 // at most this share of the work; above it, the whole factor (no bookkeeping for little gain).
 constexpr double kPartialMaxShare = 0.9;
-double panelWork(int m, int cols) {
-  double work = 0;
-  for (int c = 0; c < cols; ++c) work += static_cast<double>(m - c) * static_cast<double>(m - c);
-  return work;
-}
 
 // Lower-triangular pattern of P A Pᵀ in compressed columns (row indices sorted, diagonal included).
 struct LowerPattern {
@@ -766,16 +761,13 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
       const int* rows = rowIndex_.data() + rowStart_[s];
       for (int p = 0; p < m; ++p) ws.local[rows[p]] = p;
       Scalar* L = values_.data() + panelStart_[s];
-      const bool split = helper && panelWork(m, cols) >= kSplitMinWork;
+      const bool split = helper && superWork_[s] >= kSplitMinWork;
       if (split) ++splitSupernodes_;  // (only above the subtrees, on this thread)
       if (!split) {
         applyUpdates(s, 0, cols, ws.local, ws.W);
       } else {
-        // Column c receives about (m − c) rows of each update: halve Σ (m − c).
-        const double half = 0.5 * (static_cast<double>(m) * cols - 0.5 * static_cast<double>(cols) * (cols - 1));
-        int cut = 0;
-        for (double sum = 0; cut < cols - 1 && sum + (m - cut) <= half; ++cut) sum += m - cut;
-        cut = std::max(1, cut);
+        // Column c receives about (m − c) rows of each update.
+        const int cut = std::max(1, dense::halvingColumn(m, cols));
         inHalves([&] { applyUpdates(s, 0, cut, ws.local, ws.W); },
                  [&] { applyUpdates(s, cut, cols, ws.local, ws.secondW); });
       }
@@ -825,8 +817,10 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
     if (Status f = failure(); !f.ok()) return f;
     if (ws[0].local.empty()) ws[0].local.assign(n_, -1);
 #ifndef __EMSCRIPTEN__
-    std::optional<HalfWorker> topHelper;
-    if (workers > 1) helper = &topHelper.emplace();
+    std::optional<HalfWorker> topHelper;  // only when a top supernode is split
+    if (workers > 1 && std::any_of(topSupernodes_.begin(), topSupernodes_.end(),
+                                   [&](int t) { return compute(t) && superWork_[t] >= kSplitMinWork; }))
+      helper = &topHelper.emplace();
 #endif
     for (const int s : topSupernodes_)
       if (compute(s) && !factorSupernode(s, ws[0])) return failure();

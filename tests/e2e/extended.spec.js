@@ -294,9 +294,10 @@ if (have('plate_holes.obj')) {
     // The field's glyphs sit on the refined faces (the input's slivers would each get one glyph, long
     // lines across the plate), each with its input face's vectors.
     expect((await state(page)).glyphSamples).toEqual({ on: 'refined', faces: q.map_faces });
-    await page.uncheck('#view-quads');
+    await page.uncheck('#view-quad-issues');   // the field alone, without the repair patches
+    expect((await state(page)).views.quadIssues).toBe(false);
     await page.screenshot({ path: 'tests/e2e/screenshots/plate_holes-field.png' });
-    await page.check('#view-quads');
+    await page.check('#view-quad-issues');
     await page.selectOption('#surface-mode', 'checker');
     expect((await state(page)).surfaceMode).toBe('checker');
     await page.screenshot({ path: 'tests/e2e/screenshots/plate_holes-checker.png' });

@@ -127,20 +127,28 @@ T conjugate(T x) {
   else return x;
 }
 
+// The lower triangle of an m×n panel of a random Hermitian positive definite matrix, G Gᴴ + n I with
+// G m×n Gaussian (κ of a few), leading dimension ld; the rest zero.
+template <typename T>
+std::vector<T> hpdPanel(int m, int n, int ld, std::mt19937& rng) {
+  const auto G = randomMatrix<T>(m, n, m, rng);
+  std::vector<T> P(static_cast<std::size_t>(ld) * n, T(0));
+  for (int j = 0; j < n; ++j)
+    for (int i = j; i < m; ++i) {
+      T s(0);
+      for (int l = 0; l < n; ++l) s += G[i + l * m] * conjugate(G[j + l * m]);
+      P[i + j * ld] = s + (i == j ? T(n) : T(0));
+    }
+  return P;
+}
+
 // Panel m×n of a random Hermitian positive definite matrix (G Gᴴ + n I, κ of a few): factorised by
 // every isa; residuals of L_D L_Dᴴ = D and X L_Dᴴ = B within γ·|L||Lᴴ|.
 template <typename T>
 void checkPanel(int m, int n, unsigned seed) {
   std::mt19937 rng(seed);
   const int ld = m + 1;
-  const auto G = randomMatrix<T>(m, n, m, rng);
-  std::vector<T> P0(static_cast<std::size_t>(ld) * n, T(0));
-  for (int j = 0; j < n; ++j)
-    for (int i = j; i < m; ++i) {
-      T s(0);
-      for (int l = 0; l < n; ++l) s += G[i + l * m] * conjugate(G[j + l * m]);
-      P0[i + j * ld] = s + (i == j ? T(n) : T(0));
-    }
+  const std::vector<T> P0 = hpdPanel<T>(m, n, ld, rng);
   const bool complex = std::is_same_v<T, Complex>;
   const double g = complex ? gamma(2 * n + 2) : gamma(n + 1);
   for (const Isa isa : availableIsas()) {
@@ -189,14 +197,7 @@ TEST(DenseKernels, ComplexPanelCholeskyWithinRoundingBound) {
 template <typename T>
 void checkPanelSolves(int m, int n, unsigned seed) {
   std::mt19937 rng(seed);
-  const auto G = randomMatrix<T>(m, n, m, rng);
-  std::vector<T> P(static_cast<std::size_t>(m) * n, T(0));
-  for (int j = 0; j < n; ++j)
-    for (int i = j; i < m; ++i) {
-      T s(0);
-      for (int l = 0; l < n; ++l) s += G[i + l * m] * conjugate(G[j + l * m]);
-      P[i + j * m] = s + (i == j ? T(n) : T(0));
-    }
+  std::vector<T> P = hpdPanel<T>(m, n, m, rng);
   const bool complex = std::is_same_v<T, Complex>;
   const double factor = complex ? std::sqrt(2.0) : 1.0;
   const auto b = randomMatrix<T>(m, 1, m, rng);
@@ -248,14 +249,7 @@ TEST(DenseKernels, PanelSolvesWithinRoundingBound) {
 template <typename T>
 void checkPanelInHalves(int m, int n, unsigned seed) {
   std::mt19937 rng(seed);
-  const auto G = randomMatrix<T>(m, n, m, rng);
-  std::vector<T> P0(static_cast<std::size_t>(m) * n, T(0));
-  for (int j = 0; j < n; ++j)
-    for (int i = j; i < m; ++i) {
-      T s(0);
-      for (int l = 0; l < n; ++l) s += G[i + l * m] * conjugate(G[j + l * m]);
-      P0[i + j * m] = s + (i == j ? T(n) : T(0));
-    }
+  const std::vector<T> P0 = hpdPanel<T>(m, n, m, rng);
   for (const Isa isa : availableIsas()) {
     std::vector<T> serial = P0, halves = P0;
     ASSERT_EQ(dense::panelCholesky(isa, m, n, serial.data(), m), -1);

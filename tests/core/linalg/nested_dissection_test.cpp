@@ -2,12 +2,15 @@
 // Tolerances: as in supernodal_cholesky_test.cpp — Cholesky is backward stable, ‖A x − b‖ ≤
 // c·n·ε·‖A‖‖x‖ (Higham, Thm 10.4); for these grids (κ ≤ 8/shift ≤ 1e3, n ≤ 2.3e4) c·n·ε·κ ≤ 1e-8·c,
 // and 1e-10 on the relative residual leaves a margin of ~10² over n·ε (the bound is far from tight
-// for a Laplacian: measured residuals are ~1e-15).
+// for a Laplacian: measured residuals are ~1e-15). The grid with coupled vertices below: κ ≤
+// (shift + 2·max degree)/shift ≲ 4e2 (Gershgorin; the Laplacian part is positive semidefinite),
+// n = 4e3, the same orders.
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <complex>
+#include <optional>
 #include <random>
 
 #include "core/linalg/nested_dissection.h"
@@ -39,24 +42,27 @@ Grid grid(int a, int b) {
   return g;
 }
 
-// Hermitian positive definite connection Laplacian on the grid graph: random unit phases, shift.
-Sparse<Complex> laplacian(const AdjacencyGraph& g, double shift, unsigned seed) {
+// Positive definite (connection) Laplacian on a graph plus a shift: complex, with random unit phases
+// on the edges (Hermitian); real, with unit weights.
+template <typename T = Complex>
+Sparse<T> laplacian(const AdjacencyGraph& g, double shift, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> angle(0, 6.283185307179586);
-  std::vector<Eigen::Triplet<Complex>> trip;
+  std::vector<Eigen::Triplet<T>> trip;
   for (int v = 0; v < g.vertices(); ++v) {
-    trip.emplace_back(v, v, Complex(shift, 0));
+    trip.emplace_back(v, v, T(shift));
     for (int p = g.start[v]; p < g.start[v + 1]; ++p) {
       const int u = g.adjacency[p];
       if (u <= v) continue;
-      const Complex r = std::polar(1.0, angle(rng));
-      trip.emplace_back(v, v, 1.0);
-      trip.emplace_back(u, u, 1.0);
+      T r(1);
+      if constexpr (std::is_same_v<T, Complex>) r = std::polar(1.0, angle(rng));
+      trip.emplace_back(v, v, T(1));
+      trip.emplace_back(u, u, T(1));
       trip.emplace_back(u, v, -r);
-      trip.emplace_back(v, u, -std::conj(r));
+      trip.emplace_back(v, u, -Eigen::numext::conj(r));
     }
   }
-  Sparse<Complex> A(g.vertices(), g.vertices());
+  Sparse<T> A(g.vertices(), g.vertices());
   A.setFromTriplets(trip.begin(), trip.end());
   A.makeCompressed();
   return A;
@@ -153,28 +159,36 @@ TEST(NestedDissection, FactorisationSolvesAndReportsItsFill) {
   EXPECT_EQ(amd.factorEntries(), ref.matrixL().nestedExpression().nonZeros());
 }
 
-TEST(SupernodalCholeskyThreads, ResultDoesNotDependOnTheThreadCount) {
-  // (Without the dense block of the test below, no supernode above the subtrees is split.)
-  // 150×150 grid: about 5e7 multiply-adds, above the threshold for a second thread.
-  const Grid g = grid(150, 150);
-  const Sparse<Complex> A = laplacian(g.graph, 1e-1, 3);
-  const Eigen::VectorXcd b = randomVector(A.rows(), 4);
-  Eigen::VectorXcd x1;
+// A factorised on 1 and 2 threads: a second thread is used (natively), the solve of b is accurate,
+// and both threads' solutions are the same bit for bit (the same sums in the same order).
+// splitTop: whether 2 threads split a supernode above the subtrees into halves (not checked if unset).
+template <typename T>
+void expectTheSameOnTwoThreads(const Sparse<T>& A, const Eigen::Matrix<T, Eigen::Dynamic, 1>& b,
+                               std::optional<bool> splitTop = std::nullopt) {
+  Eigen::Matrix<T, Eigen::Dynamic, 1> x1;
   for (const int threads : {1, 2}) {
     CholeskyOptions o;
     o.threads = threads;
-    SupernodalCholesky<Complex> chol(o);
+    SupernodalCholesky<T> chol(o);
     ASSERT_TRUE(chol.compute(A).ok());
 #ifdef __EMSCRIPTEN__
     EXPECT_EQ(chol.threadsUsed(), 1);
 #else
     EXPECT_EQ(chol.threadsUsed(), threads);
+    if (splitTop) EXPECT_EQ(chol.splitSupernodes() > 0, *splitTop && threads == 2) << "threads " << threads;
 #endif
-    const Eigen::VectorXcd x = chol.solve(b);
+    const Eigen::Matrix<T, Eigen::Dynamic, 1> x = chol.solve(b);
     EXPECT_LT((A * x - b).norm() / b.norm(), 1e-10);
     if (threads == 1) x1 = x;
-    else EXPECT_EQ((x - x1).cwiseAbs().maxCoeff(), 0.0);  // bitwise: the same sums in the same order
+    else EXPECT_EQ((x - x1).cwiseAbs().maxCoeff(), 0.0);
   }
+}
+
+TEST(SupernodalCholeskyThreads, ResultDoesNotDependOnTheThreadCount) {
+  // 150×150 grid: about 5e7 multiply-adds, above the threshold for a second thread.
+  const Grid g = grid(150, 150);
+  const Sparse<Complex> A = laplacian(g.graph, 1e-1, 3);
+  expectTheSameOnTwoThreads(A, randomVector(A.rows(), 4));
   // A failing pivot inside a thread's subtree is reported like the serial one.
   Sparse<Complex> bad = A;
   bad.coeffRef(5, 5) = -1.0;
@@ -189,59 +203,33 @@ TEST(SupernodalCholeskyThreads, ResultDoesNotDependOnTheThreadCount) {
 // A grid whose last unknowns are each coupled to many scattered grid points (as the seam translations
 // of a parameterization are): minimum degree puts them in one dense supernode above the subtrees,
 // which two threads factorise in halves. The factor is the same as on one thread, bit for bit.
-template <typename T>
-Sparse<T> gridWithDenseBlock(int side, int coupled, unsigned seed) {
-  const Grid g = grid(side, side);
-  const int nGrid = g.graph.vertices(), n = nGrid + coupled;
+// Here: the side×side grid graph with `coupled` more vertices, each joined to 12 random grid vertices.
+AdjacencyGraph gridWithCoupledVertices(int side, int coupled, unsigned seed) {
+  const AdjacencyGraph grid2 = grid(side, side).graph;
+  const int nGrid = grid2.vertices(), n = nGrid + coupled;
+  std::vector<std::vector<int>> adjacent(n);
+  for (int v = 0; v < nGrid; ++v) adjacent[v].assign(grid2.adjacency.begin() + grid2.start[v], grid2.adjacency.begin() + grid2.start[v + 1]);
   std::mt19937 rng(seed);
   std::uniform_int_distribution<int> vertex(0, nGrid - 1);
-  std::uniform_real_distribution<double> angle(0, 6.283185307179586);
-  auto unit = [&]() -> T {
-    if constexpr (std::is_same_v<T, Complex>) return std::polar(1.0, angle(rng));
-    else return 1.0;
-  };
-  std::vector<Eigen::Triplet<T>> trip;
-  auto edge = [&](int u, int v) {  // a Laplacian edge term with a unit weight (a phase, complex)
-    const T r = unit();
-    trip.emplace_back(u, u, T(1));
-    trip.emplace_back(v, v, T(1));
-    trip.emplace_back(u, v, -r);
-    trip.emplace_back(v, u, -Eigen::numext::conj(r));
-  };
-  for (int v = 0; v < nGrid; ++v) {
-    trip.emplace_back(v, v, T(0.1));
-    for (int p = g.graph.start[v]; p < g.graph.start[v + 1]; ++p)
-      if (g.graph.adjacency[p] > v) edge(v, g.graph.adjacency[p]);
+  for (int c = nGrid; c < n; ++c)
+    for (int k = 0; k < 12; ++k) {
+      const int v = vertex(rng);
+      if (std::find(adjacent[c].begin(), adjacent[c].end(), v) != adjacent[c].end()) continue;
+      adjacent[c].push_back(v);
+      adjacent[v].push_back(c);
+    }
+  AdjacencyGraph g;
+  for (const auto& a : adjacent) {
+    g.adjacency.insert(g.adjacency.end(), a.begin(), a.end());
+    g.start.push_back(static_cast<int>(g.adjacency.size()));
   }
-  for (int c = nGrid; c < n; ++c) {
-    trip.emplace_back(c, c, T(0.1));
-    for (int k = 0; k < 12; ++k) edge(c, vertex(rng));
-  }
-  Sparse<T> A(n, n);
-  A.setFromTriplets(trip.begin(), trip.end());
-  A.makeCompressed();
-  return A;
+  return g;
 }
 
 template <typename T>
 void checkSplitSupernodes(unsigned seed) {
-  const Sparse<T> A = gridWithDenseBlock<T>(60, 400, seed);
-  using Vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
-  const Vector b = Vector::Random(A.rows());
-  Vector x1;
-  for (const int threads : {1, 2}) {
-    CholeskyOptions o;
-    o.threads = threads;
-    SupernodalCholesky<T> chol(o);
-    ASSERT_TRUE(chol.compute(A).ok());
-#ifndef __EMSCRIPTEN__
-    EXPECT_EQ(chol.splitSupernodes() > 0, threads == 2) << "threads " << threads;
-#endif
-    const Vector x = chol.solve(b);
-    EXPECT_LT((A * x - b).norm() / b.norm(), 1e-10);
-    if (threads == 1) x1 = x;
-    else EXPECT_EQ((x - x1).cwiseAbs().maxCoeff(), 0.0);  // bitwise: the same sums in the same order
-  }
+  const Sparse<T> A = laplacian<T>(gridWithCoupledVertices(60, 400, seed), 0.1, seed);
+  expectTheSameOnTwoThreads<T>(A, Eigen::Matrix<T, Eigen::Dynamic, 1>::Random(A.rows()), true);
 }
 
 TEST(SupernodalCholeskyThreads, SplitSupernodesGiveTheSerialFactor) {
