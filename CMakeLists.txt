@@ -51,6 +51,13 @@ if(EMSCRIPTEN)
   set(MF_WASM_FLAGS -fexceptions)
   add_compile_options(-fexceptions)
   add_link_options(-fexceptions)
+  # The threaded wasm build (build/wasm-threads): every object is compiled with -pthread (atomics and
+  # shared memory), so it is a tree of its own; the page loads it when it is cross-origin isolated.
+  option(MF_WASM_THREADS "wasm: build with pthreads (the module metricframe_wasm_threads)" OFF)
+  if(MF_WASM_THREADS)
+    add_compile_options(-pthread)
+    add_link_options(-pthread)
+  endif()
 endif()
 if(MF_SANITIZE OR MF_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -177,6 +184,13 @@ if(MF_TESTS)
           # NODERAWFS: the test reads the real file system under node, as the native test does.
           target_link_options(test_${module} PRIVATE -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sEXIT_RUNTIME=1
             -sINITIAL_MEMORY=64MB -O2)
+          if(MF_WASM_THREADS)
+            # A pool as the module's (wasm/CMakeLists.txt). Emscripten's pthread worker script,
+            # test_<module>.worker.js, is CommonJS: the suites go to a folder whose package.json says so.
+            target_link_options(test_${module} PRIVATE -sPTHREAD_POOL_SIZE=2)
+            set_target_properties(test_${module} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/suites")
+            file(WRITE "${CMAKE_BINARY_DIR}/suites/package.json" "{\"type\": \"commonjs\"}\n")
+          endif()
           # .cjs: package.json says "type": "module", and emscripten's node output is CommonJS.
           # --no-experimental-fetch: node 20's fetch breaks the 3.1.6 loader (TOOLCHAIN.md).
           set_target_properties(test_${module} PROPERTIES SUFFIX ".cjs")

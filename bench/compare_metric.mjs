@@ -29,4 +29,5 @@ for (const n of read(nativeFile)) {
 }
 const widths = rows[0].map((_, c) => Math.max(...rows.map((r) => (r[c] ?? '').length)));
 for (const r of rows) console.log(r.map((v, c) => (v ?? '').padEnd(widths[c])).join('  '));
+console.log(`wasm: the ${[...wasm.values()].find((r) => r.build)?.build ?? 'single'} module (MF_WASM_BUILD: threads, what a cross-origin-isolated page runs; single, what other pages run).`);
 console.log('S/D/L/A/C: uniform scales / double constraints / lengths / angles / curve faces per design.');

@@ -34,6 +34,7 @@ for (const n of read(nativeFile)) {
 }
 const widths = rows[0].map((_, c) => Math.max(...rows.map((r) => (r[c] ?? '').length)));
 for (const r of rows) console.log(r.map((v, c) => (v ?? '').padEnd(widths[c])).join('  '));
+console.log(`wasm: the ${[...wasm.values()].find((r) => r.build)?.build ?? 'single'} module (MF_WASM_BUILD: threads, what a cross-origin-isolated page runs; single, what other pages run).`);
 console.log('Peers on a 2-core machine (issue 6): fandisk → 4.4k quads: QuadriFlow 3.7 s, Instant Meshes 0.3 s, ' +
   'libigl MIQ + libQEx 2.0 s; igea → 18k quads: QuadriFlow 23–27 s, Instant Meshes 3.2 s, MIQ + libQEx 324 s. ' +
   'Target: full pipeline on igea ≤ 10 s native, ≤ 20 s wasm.');

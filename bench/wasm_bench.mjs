@@ -5,18 +5,17 @@
 // beside the native numbers (bench/bench_load etc.):
 //   {"bench":"wasm","what":"load","mesh":"igea.obj","faces":268686,"runs":5,"median_s":…,"min_s":…,"max_s":…}
 // Usage: node bench/wasm_bench.mjs [--runs N] [--no-solve] [--metric] MESH...
-//   MF_WASM_DIST: folder of metricframe_wasm.{js,wasm} (default build/wasm-dist).
+//   MF_WASM_DIST: folder of the built modules (default build/wasm-dist); MF_WASM_BUILD: threads (default) or single.
 // Note: node's tiered compilation runs a single long wasm call partly in the baseline tier;
 // `node --no-liftoff bench/wasm_bench.mjs` measures the optimized code only (TOOLCHAIN.md).
 import fs from 'node:fs';
 import path from 'node:path';
 import { performance } from 'node:perf_hooks';
-import { fileURLToPath, pathToFileURL } from 'node:url';
+import { fileURLToPath } from 'node:url';
 
-import { createMetricframeWith } from '../wasm/metricframe-core.js';
+import { openWasmModule, wasmBuild } from './wasm_bench_module.mjs';
 
 const repoDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
-const dist = process.env.MF_WASM_DIST ? path.resolve(process.env.MF_WASM_DIST) : path.join(repoDir, 'build', 'wasm-dist');
 
 function parseArgs(argv) {
   const o = { runs: 5, solve: true, metric: false, meshes: [] };
@@ -51,16 +50,12 @@ function time(fn) {
 
 async function main() {
   const o = parseArgs(process.argv.slice(2));
-  const js = path.join(dist, 'metricframe_wasm.js');
-  const wasm = path.join(dist, 'metricframe_wasm.wasm');
-  if (!fs.existsSync(js) || !fs.existsSync(wasm)) throw new Error(`${dist} has no metricframe_wasm.js/.wasm: build the wasm module or set MF_WASM_DIST`);
-  const factory = (await import(pathToFileURL(js).href)).default;
   const [initS, mf] = await (async () => {
     const t0 = performance.now();
-    const m = await createMetricframeWith(factory, { wasmBinary: fs.readFileSync(wasm), moduleUrl: pathToFileURL(js).href });
+    const m = await openWasmModule();
     return [(performance.now() - t0) / 1000, m];
   })();
-  console.log(JSON.stringify({ bench: 'wasm', what: 'instantiate', seconds: +initS.toFixed(6), node: process.version }));
+  console.log(JSON.stringify({ bench: 'wasm', build: wasmBuild, what: 'instantiate', seconds: +initS.toFixed(6), node: process.version }));
   // Field only: no constraints, Euclidean metric. Metric: curvature-aligned (auto.curvature).
   const fieldDesign = { format: 'metricframe-design', version: 1 };
   const metricDesign = { format: 'metricframe-design', version: 1, auto: { curvature: true } };

@@ -12,11 +12,11 @@
 // Usage: node --no-experimental-fetch bench/wasm_bench_metric.mjs [--runs N] [--warmup W]
 //          [--auto curvature,features,boundary,sizing] [--w-perp W] MESH...
 //   --w-perp W: the design's curve orthogonality weight (parameters.w_perp; 0 by default, as bench_metric).
-//   MF_WASM_DIST: folder of metricframe_wasm.{js,wasm} (default build/wasm-dist).
+//   MF_WASM_DIST: folder of the built modules (default build/wasm-dist); MF_WASM_BUILD: threads (default) or single.
 import fs from 'node:fs';
 import path from 'node:path';
 
-import { autosFrom, median, openWasmModule } from './wasm_bench_module.mjs';
+import { autosFrom, median, openWasmModule, wasmBuild } from './wasm_bench_module.mjs';
 
 
 function parseArgs(argv) {
@@ -59,7 +59,7 @@ async function main() {
       }
       const m = report.metric ?? {};
       console.log(JSON.stringify({
-        bench: 'metric_wasm', mesh: name, faces: mesh.report?.mesh?.faces ?? mesh.faces, design: o.auto, runs: o.runs,
+        bench: 'metric_wasm', build: wasmBuild, mesh: name, faces: mesh.report?.mesh?.faces ?? mesh.faces, design: o.auto, runs: o.runs,
         warmup: o.warmup, time_s: +median(times).toFixed(6), time_first_s: +first.toFixed(6), iterations: m.iterations, converged: m.converged,
         energy_final: m.energy_final, size_deviation_pct: m.size_deviation_pct, angle_deviation_deg: m.angle_deviation_deg,
         memory: mf.memory(),

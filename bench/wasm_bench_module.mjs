@@ -10,12 +10,24 @@ import { createMetricframeWith } from '../wasm/metricframe-core.js';
 const repoDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const dist = process.env.MF_WASM_DIST ? path.resolve(process.env.MF_WASM_DIST) : path.join(repoDir, 'build', 'wasm-dist');
 
+// MF_WASM_BUILD: "threads" (default: the threaded build, what a cross-origin-isolated page loads) or
+// "single" (the single-threaded build, what every other page loads).
+export const wasmBuild = process.env.MF_WASM_BUILD ?? 'threads';
+
 export async function openWasmModule() {
-  const js = path.join(dist, 'metricframe_wasm.js');
-  const wasm = path.join(dist, 'metricframe_wasm.wasm');
-  if (!fs.existsSync(js) || !fs.existsSync(wasm)) throw new Error(`${dist} has no metricframe_wasm.js/.wasm: build the wasm module or set MF_WASM_DIST`);
+  if (wasmBuild !== 'threads' && wasmBuild !== 'single') throw new Error(`MF_WASM_BUILD must be threads or single, not ${wasmBuild}`);
+  const name = wasmBuild === 'threads' ? 'metricframe_wasm_threads' : 'metricframe_wasm';
+  const js = path.join(dist, `${name}.js`);
+  const wasm = path.join(dist, `${name}.wasm`);
+  const worker = path.join(dist, `${name}.worker.cjs`);
+  const files = wasmBuild === 'threads' ? [js, wasm, worker] : [js, wasm];
+  if (files.some((f) => !fs.existsSync(f))) throw new Error(`${dist} has no ${files.map((f) => path.basename(f)).join(', ')}: build the wasm module or set MF_WASM_DIST`);
   const factory = (await import(pathToFileURL(js).href)).default;
-  return createMetricframeWith(factory, { wasmBinary: fs.readFileSync(wasm), moduleUrl: pathToFileURL(js).href });
+  return createMetricframeWith(factory, {
+    wasmBinary: fs.readFileSync(wasm),
+    moduleUrl: pathToFileURL(js).href,
+    ...(wasmBuild === 'threads' ? { workerUrl: pathToFileURL(worker).href } : {}),
+  });
 }
 
 export const median = (v) => {

@@ -6,12 +6,12 @@
 // the two side by side.
 // Usage: node --no-experimental-fetch bench/wasm_bench_quads.mjs [--runs N] [--targets 5000,20000]
 //          [--auto curvature,features,boundary] MESH...
-//   MF_WASM_DIST: folder of metricframe_wasm.{js,wasm} (default build/wasm-dist).
+//   MF_WASM_DIST: folder of the built modules (default build/wasm-dist); MF_WASM_BUILD: threads (default) or single.
 import fs from 'node:fs';
 import path from 'node:path';
 import { performance } from 'node:perf_hooks';
 
-import { autosFrom, median, openWasmModule } from './wasm_bench_module.mjs';
+import { autosFrom, median, openWasmModule, wasmBuild } from './wasm_bench_module.mjs';
 
 
 function parseArgs(argv) {
@@ -60,7 +60,7 @@ async function main() {
         if (Array.isArray(quads.repairs)) quads.repairs = quads.repairs.map(({ faces, ...rest }) => rest);
         const sorted = [...seconds].sort((a, b) => a - b);
         console.log(JSON.stringify({
-          bench: 'wasm', what: 'quads', mesh: name, faces: mesh.report?.mesh?.faces ?? mesh.faces, target_quads: target, runs: o.runs,
+          bench: 'wasm', build: wasmBuild, what: 'quads', mesh: name, faces: mesh.report?.mesh?.faces ?? mesh.faces, target_quads: target, runs: o.runs,
           median_s: +median(seconds).toFixed(6), min_s: +sorted[0].toFixed(6), max_s: +sorted[sorted.length - 1].toFixed(6),
           timings_s: report.timings_s, quads,
         }));

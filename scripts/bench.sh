@@ -31,13 +31,17 @@ if [ -d "$M" ]; then  # the three designs of Table 1's kinds
 else
   METRIC_ROWS=(); for m in "${METRIC_MESHES[@]}"; do METRIC_ROWS+=("curvature $m"); done
 fi
-: > build/bench/metric_native.jsonl; : > build/bench/metric_wasm.jsonl
+: > build/bench/metric_native.jsonl; : > build/bench/metric_wasm.jsonl; : > build/bench/metric_wasm_single.jsonl
+# wasm: the threaded module (a cross-origin-isolated page) and the single-threaded one (any other page)
 for row in "${METRIC_ROWS[@]}"; do
   read -r autos mesh <<< "$row"
   $B/bench_metric --json --runs 3 --warmup 1 --auto "$autos" "$mesh" >> build/bench/metric_native.jsonl || true
   node --no-experimental-fetch bench/wasm_bench_metric.mjs --runs 3 --warmup 1 --auto "$autos" "$mesh" >> build/bench/metric_wasm.jsonl || true
+  MF_WASM_BUILD=single node --no-experimental-fetch bench/wasm_bench_metric.mjs --runs 3 --warmup 1 --auto "$autos" "$mesh" >> build/bench/metric_wasm_single.jsonl || true
 done
 node bench/compare_metric.mjs build/bench/metric_native.jsonl build/bench/metric_wasm.jsonl
+echo "-- the same rows against the single-threaded wasm module"
+node bench/compare_metric.mjs build/bench/metric_native.jsonl build/bench/metric_wasm_single.jsonl
 if [ -d "$M" ]; then
   echo "== curvature tensor: every face's own ball vs the seeded interpolation (native, side by side)"
   run $B/bench_curvature --runs 3 "$M/skull.obj" "$M/igea.obj"
@@ -51,6 +55,11 @@ if [ ${#SCAN_QUAD_MESHES[@]} -gt 0 ]; then
   node --no-experimental-fetch bench/wasm_bench_quads.mjs --targets 5000,20000 --auto curvature,boundary "${SCAN_QUAD_MESHES[@]}" >> build/bench/quads_wasm.jsonl || true
 fi
 node bench/compare_quads.mjs build/bench/quads_native.jsonl build/bench/quads_wasm.jsonl
+if [ ${#SCAN_QUAD_MESHES[@]} -gt 0 ]; then
+  echo "-- the scans against the single-threaded wasm module"
+  MF_WASM_BUILD=single node --no-experimental-fetch bench/wasm_bench_quads.mjs --targets 5000,20000 --auto curvature,boundary "${SCAN_QUAD_MESHES[@]}" > build/bench/quads_wasm_single.jsonl || true
+  node bench/compare_quads.mjs build/bench/quads_native.jsonl build/bench/quads_wasm_single.jsonl
+fi
 echo "== field factorisation: Eigen SimplicialLDLT vs our SupernodalCholesky (native, side by side)"
 run $B/bench_cholesky --runs 3 "${FIELD_MESHES[@]}"
 echo "== field solve, metric + field, and g-connection + field: native and wasm (node), side by side, medians of 5 (the first run of a process pays its page faults)"

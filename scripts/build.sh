@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds native (CLI, tests, benchmarks), wasm (module + wasm test suites) and the web app.
+# Builds native (CLI, tests, benchmarks), wasm (module + wasm test suites; the threaded module) and the web app.
 # Incremental: a second run with nothing changed takes seconds.
 #   scripts/build.sh            everything
 #   scripts/build.sh native     only the native build
@@ -31,6 +31,16 @@ if [ "$what" = all ] || [ "$what" = wasm ]; then
       -DMF_WASM_DIST="$PWD/build/wasm-dist" >/dev/null \
     || die "cmake configure (wasm) failed; run scripts/setup.sh"
   cmake --build build/wasm -j"$JOBS" || die "wasm build failed (compiler errors above)"
+  # The threaded module (pthreads; pages that are cross-origin isolated load it): every object is
+  # compiled with -pthread, so it is a tree of its own. Of the suites only linalg's is built there (the
+  # threads split the Cholesky; its tests check the bits on 1 and 2 threads); tests/wasm runs on both modules.
+  say "wasm, threaded module, in build/wasm-threads"
+  [ -f build/wasm-threads/CMakeCache.txt ] || emcmake cmake -S . -B build/wasm-threads -DCMAKE_BUILD_TYPE=Release $UNITY \
+      -DMF_WASM_THREADS=ON -DMF_WASM_TEST_MODULES=linalg \
+      -DOPENMESH_SOURCE_DIR="$PWD/build/deps/openmesh-9.0" -DCMAKE_CROSSCOMPILING_EMULATOR=/usr/bin/node \
+      -DMF_WASM_DIST="$PWD/build/wasm-dist" >/dev/null \
+    || die "cmake configure (wasm, threaded) failed; run scripts/setup.sh"
+  cmake --build build/wasm-threads -j"$JOBS" || die "threaded wasm build failed (compiler errors above)"
 fi
 if [ "$what" = all ] || [ "$what" = web ]; then
   say "web app in web/dist"

@@ -30,12 +30,31 @@ target_link_options(metricframe_wasm PRIVATE
   -sNODEJS_CATCH_EXIT=0       # under node, leave process exit and errors to the host (node:test)
   -sNODEJS_CATCH_REJECTION=0
 )
+# The threaded build is the same module under another name, metricframe_wasm_threads.{js,wasm} plus
+# emscripten's pthread worker metricframe_wasm_threads.worker.js. The core splits its work over at
+# most two threads at a time (the caller and one more), so a pool of 2 workers, started with the
+# module, is enough: a thread is never waited for before its worker has loaded.
+set(MF_WASM_NAME metricframe_wasm)
+set(MF_WASM_OUTPUTS "$<TARGET_FILE_DIR:metricframe_wasm>/metricframe_wasm.js"
+                    "$<TARGET_FILE_DIR:metricframe_wasm>/metricframe_wasm.wasm")
+if(MF_WASM_THREADS)
+  set(MF_WASM_NAME metricframe_wasm_threads)
+  set_target_properties(metricframe_wasm PROPERTIES OUTPUT_NAME ${MF_WASM_NAME})
+  target_link_options(metricframe_wasm PRIVATE -sPTHREAD_POOL_SIZE=2)
+  set(MF_WASM_OUTPUTS "$<TARGET_FILE_DIR:metricframe_wasm>/${MF_WASM_NAME}.js"
+                      "$<TARGET_FILE_DIR:metricframe_wasm>/${MF_WASM_NAME}.wasm"
+                      "$<TARGET_FILE_DIR:metricframe_wasm>/${MF_WASM_NAME}.worker.js")
+endif()
 
 add_custom_command(TARGET metricframe_wasm POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E make_directory "${MF_WASM_DIST}"
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different
-          "$<TARGET_FILE_DIR:metricframe_wasm>/metricframe_wasm.js"
-          "$<TARGET_FILE_DIR:metricframe_wasm>/metricframe_wasm.wasm"
-          "${MF_WASM_DIST}/"
-  COMMENT "metricframe_wasm → ${MF_WASM_DIST}")
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${MF_WASM_OUTPUTS} "${MF_WASM_DIST}/"
+  COMMENT "${MF_WASM_NAME} → ${MF_WASM_DIST}")
+if(MF_WASM_THREADS)
+  # node's worker_threads run the worker script as CommonJS only under a .cjs name (package.json says
+  # "type": "module"); browsers take the .js.
+  add_custom_command(TARGET metricframe_wasm POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different "$<TARGET_FILE_DIR:metricframe_wasm>/${MF_WASM_NAME}.worker.js"
+            "${MF_WASM_DIST}/${MF_WASM_NAME}.worker.cjs")
+endif()
 

@@ -71,18 +71,28 @@ async function readWasmInNode(wasmUrl) {
   }
 }
 
+// A file: URL as a path (node's worker_threads takes paths, not URL strings).
+async function filePathInNode(url) {
+  const nodeUrl = 'node:url';
+  const { fileURLToPath } = await import(/* @vite-ignore */ nodeUrl);
+  return url.startsWith('file:') ? fileURLToPath(url) : url;
+}
+
 /**
  * Instantiates the wasm module and returns the API object.
  * @param {Function} factory  the default export of metricframe_wasm.js (Emscripten MODULARIZE factory)
  * @param {object} [options]
  * @param {Uint8Array|ArrayBuffer} [options.wasmBinary]  the .wasm bytes (skips fetching)
  * @param {string|URL} [options.wasmUrl]  where the .wasm is (fetched in browsers, read from disk in node)
- * @param {string} [options.moduleUrl]  URL of metricframe_wasm.js (node: base of require/__dirname)
+ * @param {string} [options.moduleUrl]  URL of metricframe_wasm.js (node: base of require/__dirname; the threaded
+ *   build's workers import it from there)
+ * @param {string|URL} [options.workerUrl]  the threaded build only: its pthread worker script (under node the
+ *   CommonJS copy, metricframe_wasm_threads.worker.cjs)
  */
 export async function createMetricframeWith(factory, options = {}) {
   if (typeof factory !== 'function') fail('createMetricframeWith: factory must be the metricframe_wasm.js default export', TypeError);
   options = checkOptions(options, 'createMetricframe options');
-  const { wasmUrl, moduleUrl } = options;
+  const { wasmUrl, moduleUrl, workerUrl } = options;
   let { wasmBinary } = options;
   if (wasmBinary !== undefined && !(wasmBinary instanceof Uint8Array) && !(wasmBinary instanceof ArrayBuffer)) {
     fail('wasmBinary must be a Uint8Array or an ArrayBuffer', TypeError);
@@ -99,13 +109,25 @@ export async function createMetricframeWith(factory, options = {}) {
     printErr: (text) => console.warn(`[metricframe_wasm] ${text}`),
   };
   if (wasmBinary !== undefined) moduleArgs.wasmBinary = wasmBinary;
-  else if (wasmUrl !== undefined) moduleArgs.locateFile = (file) => (file.endsWith('.wasm') ? String(wasmUrl) : file);
+  // The threaded build also starts its pthread workers from workerUrl, which import the module from
+  // moduleUrl (a file path for node's worker_threads; node needs the .cjs copy, the file is CommonJS).
+  const workerFile = workerUrl === undefined ? undefined : isNode ? await filePathInNode(String(workerUrl)) : String(workerUrl);
+  if ((wasmBinary === undefined && wasmUrl !== undefined) || workerFile !== undefined) {
+    moduleArgs.locateFile = (file, prefix) => {
+      if (file.endsWith('.wasm') && wasmUrl !== undefined) return String(wasmUrl);
+      if (file.endsWith('.worker.js') && workerFile !== undefined) return workerFile;
+      return prefix + file;
+    };
+  }
+  if (moduleUrl !== undefined) moduleArgs.mainScriptUrlOrBlob = String(moduleUrl);
   let Module;
   try {
     Module = await factory(moduleArgs);
   } catch (e) {
     throw new Error(`cannot instantiate the metricframe wasm module: ${e?.message ?? e}`);
   }
+  // The threaded build's pthread workers must not keep node running once the caller is done.
+  if (isNode && Module.PThread) for (const w of [...Module.PThread.unusedWorkers, ...Module.PThread.runningWorkers]) w.unref?.();
   return new Metricframe(Module);
 }
 
@@ -116,6 +138,11 @@ class Metricframe {
   constructor(Module) {
     this.#Module = Module;
     this.#session = new Module.Session();
+  }
+
+  /** 'threads' (the pthread build: the core's work splits over 2 threads) or 'single'. */
+  get build() {
+    return this.#Module.PThread ? 'threads' : 'single';
   }
 
   #live() {
@@ -214,6 +241,12 @@ class Metricframe {
     if (this.#session) {
       this.#session.delete();
       this.#session = null;
+      const pool = this.#Module.PThread;   // the threaded build: stop its workers
+      if (pool) {
+        pool.terminateAllThreads();
+        for (const w of pool.unusedWorkers) w.terminate();
+        pool.unusedWorkers.length = 0;
+      }
     }
   }
 }

@@ -42,7 +42,7 @@ export function attachSolverWorker(scope, createInstance) {
       switch (msg.type) {
         case 'load': {
           const r = mf.loadMesh(msg.bytes, msg.name);
-          post({ type: 'loaded', id, ...r }, transferablesOf(r));
+          post({ type: 'loaded', id, ...r, build: mf.build }, transferablesOf(r));
           break;
         }
         case 'geometry': {

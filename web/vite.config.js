@@ -61,11 +61,27 @@ function embedPagePlugin() {
   };
 }
 
+// Cross-origin isolation (COOP same-origin + COEP require-corp) gives the page SharedArrayBuffer, so the
+// solver worker loads the threaded wasm module (wasm/metricframe.js). The documentation page /embed/ is
+// served without it, as a host page usually is: there the viewers run the single-threaded module.
+function crossOriginIsolationPlugin() {
+  const isolate = (server) => {   // returns nothing: a returned function would run after vite's own middlewares
+    server.middlewares.use((req, res, next) => {
+      if (!(req.url || '').startsWith('/embed/')) {
+        res.setHeader('Cross-Origin-Opener-Policy', 'same-origin');
+        res.setHeader('Cross-Origin-Embedder-Policy', 'require-corp');
+      }
+      next();
+    });
+  };
+  return { name: 'metricframe-cross-origin-isolation', configureServer: isolate, configurePreviewServer: isolate };
+}
+
 export default defineConfig({
   root: webDir,
   base: './',
   publicDir: false,
-  plugins: [wasmDistPlugin(), embedPagePlugin()],
+  plugins: [crossOriginIsolationPlugin(), wasmDistPlugin(), embedPagePlugin()],
   resolve: { alias: { '@metricframe/solver-client': solverClient } },
   build: {
     outDir: process.env.MF_WEB_OUT ? path.resolve(process.env.MF_WEB_OUT) : path.join(webDir, 'dist'),

@@ -1,5 +1,6 @@
 // computeCurvatureTensor: Cohen-Steiner & Morvan 2003 normal-cycle estimator, see curvature_tensor.h.
 #include "core/geometry/curvature_tensor.h"
+#include "core/common/threads.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -11,7 +12,7 @@
 #include <numeric>
 #include <string>
 #include <vector>
-#ifndef __EMSCRIPTEN__
+#if MF_HAS_THREADS
 #include <thread>
 #endif
 
@@ -301,7 +302,7 @@ CurvatureTensorResult computeCurvatureTensor(const Mesh& mesh, const Geometry& g
     auto seedTensors = [&](BallWalker& w, std::vector<int>& ball, std::size_t k0, std::size_t k1) {
       for (std::size_t k = k0; k < k1; ++k) seedHasBall[k] = ballTensorWith(w, ball, seeds[k], seedTensor[k]);
     };
-#ifndef __EMSCRIPTEN__
+#if MF_HAS_THREADS
     if (nSeeds >= 2) {
       std::string secondError;
       std::thread second([&] {

@@ -1,4 +1,5 @@
 #include "core/linalg/supernodal_cholesky.h"
+#include "core/common/threads.h"
 
 #include "core/linalg/dense_kernels.h"
 #include "core/linalg/nested_dissection.h"
@@ -17,7 +18,7 @@
 #include <functional>
 #include <optional>
 #include <stdexcept>
-#ifndef __EMSCRIPTEN__
+#if MF_HAS_THREADS
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -25,7 +26,7 @@
 
 namespace mf {
 
-#ifndef __EMSCRIPTEN__
+#if MF_HAS_THREADS
 // One more thread for the second halves of the split supernodes above the subtrees: run() hands it a
 // task, wait() returns once the task is done.
 class HalfWorker {
@@ -478,8 +479,8 @@ Status SupernodalCholesky<Scalar>::analyze(const SparseMatrix& Ain, const std::v
     topSupernodes_.clear();
     {
       int threads = std::max(1, options_.threads);
-#ifdef __EMSCRIPTEN__
-      threads = 1;  // wasm is built without pthreads
+#if !MF_HAS_THREADS
+      threads = 1;  // the single-threaded wasm build
 #endif
       std::vector<int>& sParent = superParent_;
       sParent.assign(S, -1);
@@ -796,7 +797,7 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
         if (ws[w].error.empty()) ws[w].error = "exception";
       }
     };
-#ifndef __EMSCRIPTEN__
+#if MF_HAS_THREADS
     if (workers > 1) {
       std::vector<std::thread> pool;
       for (int w = 1; w < workers; ++w) pool.emplace_back(runRanges, w);
@@ -816,7 +817,7 @@ Status SupernodalCholesky<Scalar>::factorize(const SparseMatrix& Ain) {
     };
     if (Status f = failure(); !f.ok()) return f;
     if (ws[0].local.empty()) ws[0].local.assign(n_, -1);
-#ifndef __EMSCRIPTEN__
+#if MF_HAS_THREADS
     std::optional<HalfWorker> topHelper;  // only when a top supernode is split
     if (workers > 1 && std::any_of(topSupernodes_.begin(), topSupernodes_.end(),
                                    [&](int t) { return compute(t) && superWork_[t] >= kSplitMinWork; }))

@@ -1,6 +1,7 @@
 // optimizeMetric: Gauss–Newton / Levenberg–Marquardt in log space (paper Sec. 3.3); see the header
 // for the energy.
 #include "core/metric/optimize_metric.h"
+#include "core/common/threads.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -14,7 +15,7 @@
 #include <limits>
 #include <memory>
 #include <sstream>
-#ifndef __EMSCRIPTEN__
+#if MF_HAS_THREADS
 #include <thread>
 #endif
 
@@ -203,7 +204,7 @@ void normalMatrices(const LinearPart& L, int nF, SpMat& Hm, SpMatC& Hz) {
   };
   const int half = nF / 2;
   Part parts[2];
-#ifndef __EMSCRIPTEN__
+#if MF_HAS_THREADS
   bool secondFailed = false;
   std::thread second([&] {
     try {
@@ -876,7 +877,7 @@ struct SplitSystem {
 // Runs body(begin, end) over [0, n): natively the second half on another thread when n is large.
 template <typename Body>
 void overTwoHalves(int n, const Body& body) {
-#ifndef __EMSCRIPTEN__
+#if MF_HAS_THREADS
   if (n >= 8192) {
     std::thread second([&] { body(n / 2, n); });
     body(0, n / 2);

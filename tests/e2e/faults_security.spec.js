@@ -1,6 +1,7 @@
 // Browser faults and the app's network / CSP rules (issue 8): a crashed solver worker is replaced,
 // the page says what happened, the design survives and the next solve works; the app requests
-// nothing but its own assets; both pages carry a Content-Security-Policy.
+// nothing but its own assets; both pages carry a Content-Security-Policy; the app is cross-origin
+// isolated (the threaded solver), the embed page is not.
 import { test, expect } from '@playwright/test';
 import { collectErrors, state, openApp, visibleFaceNearCentre, drag, solveAndWait } from './helpers.js';
 
@@ -16,8 +17,9 @@ test('a crashed solver worker is replaced; the page says so; the design and the 
 
   // An uncaught exception in the worker's global scope: the Worker's 'error' event, as a wasm
   // abort or a bug in the worker would raise it.
-  const workers = page.workers();
-  expect(workers.length).toBeGreaterThan(0);
+  // The solver's worker, not the threaded module's pthread workers it started (they are the page's too).
+  const workers = page.workers().filter((w) => !w.url().includes('metricframe_wasm_threads'));
+  expect(workers.length).toBe(1);
   await Promise.all(workers.map((w) => w.evaluate(() => { setTimeout(() => { throw new Error('simulated worker crash'); }, 0); })));
   await page.waitForFunction(() => (window.__metricframe.state.error || '').includes('restarted'));
   const after = await state(page);
@@ -53,4 +55,17 @@ test('the app requests only its own assets, and both pages carry a Content-Secur
     expect(csp).not.toMatch(/'unsafe-eval'/);  // 'wasm-unsafe-eval' (compiling the wasm) is allowed
   }
   expect(foreign).toEqual([]);
+});
+
+test('the app is cross-origin isolated and solves on the threaded module; the embed page is not, and its viewers run the single one', async ({ page }) => {
+  const errors = collectErrors(page);
+  await openApp(page, '?mesh=bob_small');
+  expect(await page.evaluate(() => crossOriginIsolated)).toBe(true);
+  await solveAndWait(page);
+  const s = await state(page);
+  expect(s.solverBuild).toBe('threads');
+  await expect(page.locator('#solver-build')).toHaveText('(wasm, 2 threads)');
+  await page.goto('/embed/');
+  expect(await page.evaluate(() => crossOriginIsolated)).toBe(false);   // embed.spec.js solves there
+  expect(errors).toEqual([]);
 });

@@ -1,5 +1,6 @@
 // Shared by the tests/wasm suites: where the built module, the meshes and the native build are.
-//   MF_WASM_DIST     folder holding metricframe_wasm.{js,wasm} (default build/wasm-dist)
+//   MF_WASM_DIST     folder holding the built modules (default build/wasm-dist)
+//   MF_WASM_BUILD    single (default) or threads: the module the suites run on
 //   MF_NATIVE_BUILD  native build folder holding the metricframe CLI (default build/native)
 import fs from 'node:fs';
 import path from 'node:path';
@@ -18,25 +19,33 @@ export const examplesDir = path.join(repoDir, 'examples', 'meshes');
 export const sharedDir = path.resolve(repoDir, '..', 'shared', 'meshes');
 export const hasShared = fs.existsSync(path.join(sharedDir, 'README.md'));
 
-export function modulePaths() {
-  const js = path.join(distDir, 'metricframe_wasm.js');
-  const wasm = path.join(distDir, 'metricframe_wasm.wasm');
-  for (const f of [js, wasm]) {
+// MF_WASM_BUILD: which module the suites run on, "single" (default, metricframe_wasm) or "threads"
+// (metricframe_wasm_threads, the pthread build; scripts/test.sh runs the suites on both).
+export const wasmBuild = process.env.MF_WASM_BUILD ?? 'single';
+if (wasmBuild !== 'single' && wasmBuild !== 'threads') throw new Error(`MF_WASM_BUILD must be single or threads, not ${wasmBuild}`);
+
+// The files of a build in distDir: {js, wasm} and, for the threaded build, worker (node's .cjs copy).
+export function modulePaths(build = wasmBuild) {
+  const name = build === 'threads' ? 'metricframe_wasm_threads' : 'metricframe_wasm';
+  const files = { js: path.join(distDir, `${name}.js`), wasm: path.join(distDir, `${name}.wasm`) };
+  if (build === 'threads') files.worker = path.join(distDir, `${name}.worker.cjs`);
+  for (const f of Object.values(files)) {
     if (!fs.existsSync(f)) {
-      throw new Error(`${f} is missing: build the wasm module (cmake --build build/wasm --target metricframe_wasm) or point MF_WASM_DIST at a folder holding it`);
+      throw new Error(`${f} is missing: build the wasm module (scripts/build.sh wasm) or point MF_WASM_DIST at a folder holding it`);
     }
   }
-  return { js, wasm };
+  return files;
 }
 
-let factoryPromise = null;
-// A fresh API instance over the module under test (each has its own wasm memory).
-export async function createInstance() {
-  const { js, wasm } = modulePaths();
-  factoryPromise ??= import(pathToFileURL(js).href).then((m) => m.default);
-  return createMetricframeWith(await factoryPromise, {
+const factories = new Map();
+// A fresh API instance over the module under test, or over `build` (each has its own wasm memory).
+export async function createInstance(build = wasmBuild) {
+  const { js, wasm, worker } = modulePaths(build);
+  if (!factories.has(build)) factories.set(build, import(pathToFileURL(js).href).then((m) => m.default));
+  return createMetricframeWith(await factories.get(build), {
     wasmBinary: fs.readFileSync(wasm),
     moduleUrl: pathToFileURL(js).href,
+    ...(worker ? { workerUrl: pathToFileURL(worker).href } : {}),
   });
 }
 

@@ -143,7 +143,8 @@ export class App {
       // repair, plus the transfer), for the per-face info, and for building the drawn mesh.
       const t0 = performance.now();
       // The client transfers (detaches) what it is given: it gets a copy, `bytes` stays for restoring.
-      const { positions, indices, report } = await this.client.loadMesh(bytes.slice(), name);
+      const { positions, indices, report, build } = await this.client.loadMesh(bytes.slice(), name);
+      this.solverBuild = build ?? null;   // 'threads' on a cross-origin-isolated page, else 'single'
       const t1 = performance.now();
       const info = computeMeshInfo(positions, indices);
       const t2 = performance.now();
@@ -734,6 +735,7 @@ export class App {
       fillStats($('result-stats'), this.result ? resultStats(this.result) : []);
       this.renderQuadStatus();
       fillStats($('timings'), this.result ? timingRows(this.result.timings) : []);
+      $('solver-build').textContent = solverBuildText(this.solverBuild);
       this.convergencePoints = drawConvergence($('convergence'), this.result ? this.result.energyHistory : []).points;
     }
     this.renderLegend();
@@ -967,6 +969,7 @@ export class App {
       layerLegend: (this.layerLegendRows || []).map((x) => ({ ...x })),
       convergencePoints: this.convergencePoints ?? 0,
       lastSolveSeconds: { ...this.lastSolveSeconds },
+      solverBuild: this.solverBuild ?? null,
       autoSolveCheap: this.solveIsCheap(),
       loadTimes: this.loadTimes ? { ...this.loadTimes } : null,
     };
@@ -1077,6 +1080,12 @@ function fillStats(dl, rows) {
   }));
 }
 
+// Which wasm module the solver runs, beside the timings: the threaded one needs a cross-origin-isolated page.
+function solverBuildText(build) {
+  if (build === 'threads') return '(wasm, 2 threads)';
+  if (build === 'single') return '(wasm, 1 thread: the page is not cross-origin isolated)';
+  return '';
+}
 function fmt(x) { return typeof x === 'number' && !Number.isInteger(x) ? String(Number(x.toPrecision(4))) : String(x); }
 // Yields to the event loop (a new task): the browser may paint and handle input in between.
 function nextTask() { return new Promise((resolve) => { const c = new MessageChannel(); c.port1.onmessage = () => resolve(); c.port2.postMessage(null); }); }

@@ -13,6 +13,7 @@
 #include <optional>
 #include <random>
 
+#include "core/common/threads.h"
 #include "core/linalg/nested_dissection.h"
 #include "core/linalg/supernodal_cholesky.h"
 
@@ -171,8 +172,8 @@ void expectTheSameOnTwoThreads(const Sparse<T>& A, const Eigen::Matrix<T, Eigen:
     o.threads = threads;
     SupernodalCholesky<T> chol(o);
     ASSERT_TRUE(chol.compute(A).ok());
-#ifdef __EMSCRIPTEN__
-    EXPECT_EQ(chol.threadsUsed(), 1);
+#if !MF_HAS_THREADS
+    EXPECT_EQ(chol.threadsUsed(), 1);  // the single-threaded wasm build
 #else
     EXPECT_EQ(chol.threadsUsed(), threads);
     if (splitTop) EXPECT_EQ(chol.splitSupernodes() > 0, *splitTop && threads == 2) << "threads " << threads;
