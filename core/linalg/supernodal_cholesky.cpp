@@ -1,4 +1,5 @@
 #include "core/linalg/supernodal_cholesky.h"
+#include "core/common/half_worker.h"
 #include "core/common/threads.h"
 
 #include "core/linalg/dense_kernels.h"
@@ -19,69 +20,10 @@
 #include <optional>
 #include <stdexcept>
 #if MF_HAS_THREADS
-#include <condition_variable>
-#include <mutex>
 #include <thread>
 #endif
 
 namespace mf {
-
-#if MF_HAS_THREADS
-// One more thread for the second halves of the split supernodes above the subtrees: run() hands it a
-// task, wait() returns once the task is done.
-class HalfWorker {
- public:
-  HalfWorker() : thread_([this] { loop(); }) {}
-  HalfWorker(const HalfWorker&) = delete;
-  HalfWorker& operator=(const HalfWorker&) = delete;
-  ~HalfWorker() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      quit_ = true;
-    }
-    wake_.notify_all();
-    thread_.join();
-  }
-  void run(std::function<void()> task) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      task_ = std::move(task);
-      pending_ = true;
-    }
-    wake_.notify_all();
-  }
-  void wait() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    wake_.wait(lock, [&] { return !pending_; });
-  }
-
- private:
-  void loop() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    for (;;) {
-      wake_.wait(lock, [&] { return pending_ || quit_; });
-      if (!pending_) return;
-      std::function<void()> task = std::move(task_);
-      lock.unlock();
-      task();
-      lock.lock();
-      pending_ = false;
-      wake_.notify_all();
-    }
-  }
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::function<void()> task_;
-  bool pending_ = false, quit_ = false;
-  std::thread thread_;  // last: starts once the members above exist
-};
-#else
-class HalfWorker {  // wasm runs one thread (factorize() never makes one; this runs the task at once)
- public:
-  void run(const std::function<void()>& task) { task(); }
-  void wait() {}
-};
-#endif
 
 namespace {
 

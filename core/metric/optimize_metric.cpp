@@ -1,6 +1,7 @@
 // optimizeMetric: Gauss–Newton / Levenberg–Marquardt in log space (paper Sec. 3.3); see the header
 // for the energy.
 #include "core/metric/optimize_metric.h"
+#include "core/common/half_worker.h"
 #include "core/common/threads.h"
 
 #include <Eigen/Cholesky>
@@ -14,6 +15,7 @@
 #include <new>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #if MF_HAS_THREADS
 #include <thread>
@@ -874,17 +876,27 @@ struct SplitSystem {
   const VecXC& bz;
 };
 
-// Runs body(begin, end) over [0, n): natively the second half on another thread when n is large.
+// Rows from which a CG step is split over two threads. Not in wasm: there handing a step of a
+// fraction of a millisecond to the other thread and waking this one costs more than it saves — the
+// threaded module's curvature rows (bench_metric's, 354–465 iterations) ran slower split than
+// single-threaded: dragon 0.28 s against 0.23–0.24, igea 2.77 against 2.60–2.66 (polling instead of
+// sleeping between steps made it worse, and fandisk's factorizations too: 4.8 → 6.3 s).
+#ifdef __EMSCRIPTEN__
+constexpr int kTwoHalvesMinRows = std::numeric_limits<int>::max();
+#else
+constexpr int kTwoHalvesMinRows = 8192;
+#endif
+
+// Runs body(begin, end) over [0, n): the second half on the helper thread, if there is one (the bodies
+// are arithmetic on preallocated vectors: they do not throw).
 template <typename Body>
-void overTwoHalves(int n, const Body& body) {
-#if MF_HAS_THREADS
-  if (n >= 8192) {
-    std::thread second([&] { body(n / 2, n); });
+void overTwoHalves(int n, HalfWorker* helper, const Body& body) {
+  if (helper) {
+    helper->run([&] { body(n / 2, n); });
     body(0, n / 2);
-    second.join();
+    helper->wait();
     return;
   }
-#endif
   body(0, n);
 }
 
@@ -918,8 +930,12 @@ int jacobiCg(const Eigen::SparseMatrix<Scalar>& A, const Eigen::Matrix<Scalar, E
   const Scalar* value = kComplex ? rowCopy.valuePtr() : A.valuePtr();
   Eigen::DiagonalPreconditioner<Scalar> precond;
   precond.compute(A);
+  // One helper thread for the whole solve: a thread started per step cost more than the step in wasm.
+  std::optional<HalfWorker> twoHalves;
+  if (MF_HAS_THREADS && n >= kTwoHalvesMinRows) twoHalves.emplace();
+  HalfWorker* helper = twoHalves ? &*twoHalves : nullptr;
   auto product = [&](const Vector& v, Vector& out) {  // out = A v
-    overTwoHalves(n, [&](int i0, int i1) {
+    overTwoHalves(n, helper, [&](int i0, int i1) {
       for (int i = i0; i < i1; ++i) {
         Scalar sum(0);
         for (int q = outer[i]; q < outer[i + 1]; ++q) sum += value[q] * v[inner[q]];
@@ -928,7 +944,7 @@ int jacobiCg(const Eigen::SparseMatrix<Scalar>& A, const Eigen::Matrix<Scalar, E
     });
   };
   Vector residual(n);  // b − A x
-  overTwoHalves(n, [&](int i0, int i1) {
+  overTwoHalves(n, helper, [&](int i0, int i1) {
     for (int i = i0; i < i1; ++i) {
       if (kComplex) {  // Eigen: b, then each entry's product with −x added
         Scalar r = b[i];
@@ -960,7 +976,7 @@ int jacobiCg(const Eigen::SparseMatrix<Scalar>& A, const Eigen::Matrix<Scalar, E
   auto iterate = [&]() __attribute__((noinline)) -> bool {
     product(p, Ap);
     const Scalar alpha = absNew / p.dot(Ap);
-    overTwoHalves(n, [&](int i0, int i1) {
+    overTwoHalves(n, helper, [&](int i0, int i1) {
       x.segment(i0, i1 - i0) += alpha * p.segment(i0, i1 - i0);
       residual.segment(i0, i1 - i0) -= alpha * Ap.segment(i0, i1 - i0);
     });
@@ -970,7 +986,7 @@ int jacobiCg(const Eigen::SparseMatrix<Scalar>& A, const Eigen::Matrix<Scalar, E
     const double absOld = absNew;
     absNew = Eigen::numext::real(residual.dot(z));
     const double beta = absNew / absOld;
-    overTwoHalves(n, [&](int i0, int i1) { p.segment(i0, i1 - i0) = z.segment(i0, i1 - i0) + beta * p.segment(i0, i1 - i0); });
+    overTwoHalves(n, helper, [&](int i0, int i1) { p.segment(i0, i1 - i0) = z.segment(i0, i1 - i0) + beta * p.segment(i0, i1 - i0); });
     return false;
   };
   int k = 0;
