@@ -40,8 +40,9 @@ export function canRunThreads() {
 
 /**
  * @param {{threads?: boolean|'auto', wasmBinary?: Uint8Array|ArrayBuffer, wasmUrl?: string|URL}} [options]
- *   threads: 'auto' (default) loads the threaded build where canRunThreads(), else the single one;
- *   true requires the threaded build (an Error where shared memory is missing); false, the single one.
+ *   threads: 'auto' (default) loads the threaded build where canRunThreads(), else — or when it fails to
+ *   start — the single one; true requires the threaded build (an Error where shared memory is missing or
+ *   it fails to start); false, the single one.
  *   wasmBinary / wasmUrl: the single build's .wasm from elsewhere (implies threads: false).
  * @returns {Promise<object>} the API object: loadMesh, geometry, solve, memory, dispose, build
  */
@@ -55,12 +56,19 @@ export async function createMetricframe(options = {}) {
     throw new Error('the threaded solver needs SharedArrayBuffer: serve the page cross-origin isolated (COOP same-origin, COEP require-corp)');
   }
   if (!custom && (threads === true || (threads === 'auto' && canRunThreads()))) {
-    const factory = (await import(/* @vite-ignore */ threaded.module.href)).default;
-    return createMetricframeWith(factory, {
-      wasmUrl: threaded.wasm.href,
-      moduleUrl: threaded.module.href,
-      workerUrl: isNode ? threaded.worker.href.replace(/\.worker\.js$/, '.worker.cjs') : threaded.worker.href,
-    });
+    try {
+      const factory = (await import(/* @vite-ignore */ threaded.module.href)).default;
+      return await createMetricframeWith(factory, {
+        wasmUrl: threaded.wasm.href,
+        moduleUrl: threaded.module.href,
+        workerUrl: isNode ? threaded.worker.href.replace(/\.worker\.js$/, '.worker.cjs') : threaded.worker.href,
+      });
+    } catch (e) {
+      // 'auto': a browser that isolates the page but cannot start the module's workers (or reserve its
+      // shared memory) still gets a solver, the single-threaded one, with the same results.
+      if (threads === true) throw e;
+      console.warn(`metricframe: the threaded wasm module did not start (${e?.message ?? e}); using the single-threaded one`);
+    }
   }
   return createMetricframeWith(createMetricframeModule, { wasmUrl: single.wasm.href, moduleUrl: single.module.href, ...rest });
 }

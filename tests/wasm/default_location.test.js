@@ -57,6 +57,31 @@ test('without shared memory (a page that is not cross-origin isolated) the threa
   }
 });
 
+test('a threaded module that fails to start: auto falls back to the single one, threads: true says why', async () => {
+  const dist = path.join(root, 'build', 'wasm-dist');
+  const wasm = path.join(dist, 'metricframe_wasm_threads.wasm');
+  const good = fs.readFileSync(wasm);
+  const { createMetricframe } = await import(pathToFileURL(path.join(root, 'wasm', 'metricframe.js')).href);
+  const warn = console.warn;
+  const warnings = [];
+  try {
+    fs.writeFileSync(wasm, good.subarray(0, 1000));   // truncated: it does not compile
+    console.warn = (text) => warnings.push(String(text));
+    await assert.rejects(createMetricframe({ threads: true }), /cannot instantiate the metricframe wasm module/);
+    const mf = await createMetricframe();
+    try {
+      assert.equal(mf.build, 'single');
+      assert.ok(mf.loadMesh(readMesh(path.join(examplesDir, 'cube.obj')), 'cube.obj').faces > 0);
+    } finally {
+      mf.dispose();
+    }
+    assert.ok(warnings.some((w) => /threaded wasm module did not start.*single-threaded/.test(w)), warnings.join('\n'));
+  } finally {
+    console.warn = warn;
+    fs.writeFileSync(wasm, good);
+  }
+});
+
 test('a missing .wasm is an Error naming the file', async () => {
   const { createMetricframe } = await import(pathToFileURL(path.join(root, 'wasm', 'metricframe.js')).href);
   await assert.rejects(createMetricframe({ wasmUrl: pathToFileURL(path.join(root, 'nope.wasm')).href }), /nope\.wasm/);
