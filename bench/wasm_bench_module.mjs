@@ -1,11 +1,10 @@
 // Shared by the wasm benchmarks under node (wasm_bench_metric.mjs, wasm_bench_quads.mjs): the module
 // from MF_WASM_DIST (default build/wasm-dist), the median, and a design's automatic constraints from
 // a --auto list such as "curvature,features,boundary,sizing".
-import fs from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
+import { fileURLToPath } from 'node:url';
 
-import { createMetricframeWith } from '../wasm/metricframe-core.js';
+import { createMetricframeFromFolder } from '../wasm/metricframe-core.js';
 
 const repoDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const dist = process.env.MF_WASM_DIST ? path.resolve(process.env.MF_WASM_DIST) : path.join(repoDir, 'build', 'wasm-dist');
@@ -16,18 +15,7 @@ export const wasmBuild = process.env.MF_WASM_BUILD ?? 'threads';
 
 export async function openWasmModule() {
   if (wasmBuild !== 'threads' && wasmBuild !== 'single') throw new Error(`MF_WASM_BUILD must be threads or single, not ${wasmBuild}`);
-  const name = wasmBuild === 'threads' ? 'metricframe_wasm_threads' : 'metricframe_wasm';
-  const js = path.join(dist, `${name}.js`);
-  const wasm = path.join(dist, `${name}.wasm`);
-  const worker = path.join(dist, `${name}.worker.cjs`);
-  const files = wasmBuild === 'threads' ? [js, wasm, worker] : [js, wasm];
-  if (files.some((f) => !fs.existsSync(f))) throw new Error(`${dist} has no ${files.map((f) => path.basename(f)).join(', ')}: build the wasm module or set MF_WASM_DIST`);
-  const factory = (await import(pathToFileURL(js).href)).default;
-  return createMetricframeWith(factory, {
-    wasmBinary: fs.readFileSync(wasm),
-    moduleUrl: pathToFileURL(js).href,
-    ...(wasmBuild === 'threads' ? { workerUrl: pathToFileURL(worker).href } : {}),
-  });
+  return createMetricframeFromFolder(dist, wasmBuild);
 }
 
 export const median = (v) => {

@@ -71,11 +71,55 @@ async function readWasmInNode(wasmUrl) {
   }
 }
 
+// Terminates the threaded build's pthread workers (Emscripten's PThread pool; undefined for the single build).
+function stopPthreadWorkers(pool) {
+  if (!pool) return;
+  pool.terminateAllThreads();
+  for (const w of pool.unusedWorkers) w.terminate();
+  pool.unusedWorkers.length = 0;
+}
+
 // A file: URL as a path (node's worker_threads takes paths, not URL strings).
 async function filePathInNode(url) {
   const nodeUrl = 'node:url';
   const { fileURLToPath } = await import(/* @vite-ignore */ nodeUrl);
   return url.startsWith('file:') ? fileURLToPath(url) : url;
+}
+
+/**
+ * The files of a built module in its folder (build/wasm-dist or MF_WASM_DIST): 'single' (metricframe_wasm)
+ * or 'threads' (metricframe_wasm_threads and its pthread worker script; under node its CommonJS copy).
+ * @returns {{js: string, wasm: string, worker?: string}} file names
+ */
+export function moduleFileNames(build) {
+  if (build === 'single') return { js: 'metricframe_wasm.js', wasm: 'metricframe_wasm.wasm' };
+  if (build === 'threads') {
+    return { js: 'metricframe_wasm_threads.js', wasm: 'metricframe_wasm_threads.wasm',
+             worker: isNode ? 'metricframe_wasm_threads.worker.cjs' : 'metricframe_wasm_threads.worker.js' };
+  }
+  return fail(`the wasm build must be 'single' or 'threads', not ${build}`, TypeError);
+}
+
+/**
+ * Node only: the API object over the module `build` whose files are in `folder` (a path), for tools and
+ * tests that load a build from anywhere. A missing file is an Error naming it.
+ */
+export async function createMetricframeFromFolder(folder, build) {
+  if (!isNode) fail('createMetricframeFromFolder runs under node; in a browser use createMetricframe');
+  const nodeFs = 'node:fs', nodePath = 'node:path', nodeUrl = 'node:url';
+  const fs = await import(/* @vite-ignore */ nodeFs);
+  const path = await import(/* @vite-ignore */ nodePath);
+  const { pathToFileURL } = await import(/* @vite-ignore */ nodeUrl);
+  const files = Object.fromEntries(Object.entries(moduleFileNames(build)).map(([k, f]) => [k, path.join(folder, f)]));
+  for (const f of Object.values(files)) {
+    if (!fs.existsSync(f)) fail(`${f} is missing: build the wasm modules (scripts/build.sh wasm) or point MF_WASM_DIST at a folder holding them`);
+  }
+  const factory = (await import(pathToFileURL(files.js).href)).default;
+  return createMetricframeWith(factory, {
+    wasmBinary: fs.readFileSync(files.wasm),
+    moduleUrl: pathToFileURL(files.js).href,
+    ...(files.worker ? { workerUrl: pathToFileURL(files.worker).href } : {}),
+  });
 }
 
 /**
@@ -124,6 +168,8 @@ export async function createMetricframeWith(factory, options = {}) {
   try {
     Module = await factory(moduleArgs);
   } catch (e) {
+    // The threaded build starts its workers before it compiles: stop them (Emscripten's Module is moduleArgs).
+    stopPthreadWorkers(moduleArgs.PThread);
     throw new Error(`cannot instantiate the metricframe wasm module: ${e?.message ?? e}`);
   }
   // The threaded build's pthread workers must not keep node running once the caller is done.
@@ -241,12 +287,7 @@ class Metricframe {
     if (this.#session) {
       this.#session.delete();
       this.#session = null;
-      const pool = this.#Module.PThread;   // the threaded build: stop its workers
-      if (pool) {
-        pool.terminateAllThreads();
-        for (const w of pool.unusedWorkers) w.terminate();
-        pool.unusedWorkers.length = 0;
-      }
+      stopPthreadWorkers(this.#Module.PThread);
     }
   }
 }

@@ -4,9 +4,9 @@
 //   MF_NATIVE_BUILD  native build folder holding the metricframe CLI (default build/native)
 import fs from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
+import { fileURLToPath } from 'node:url';
 
-import { createMetricframeWith } from '../../wasm/metricframe-core.js';
+import { createMetricframeFromFolder, moduleFileNames } from '../../wasm/metricframe-core.js';
 
 export const repoDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 export const distDir = process.env.MF_WASM_DIST
@@ -26,27 +26,18 @@ if (wasmBuild !== 'single' && wasmBuild !== 'threads') throw new Error(`MF_WASM_
 
 // The files of a build in distDir: {js, wasm} and, for the threaded build, worker (node's .cjs copy).
 export function modulePaths(build = wasmBuild) {
-  const name = build === 'threads' ? 'metricframe_wasm_threads' : 'metricframe_wasm';
-  const files = { js: path.join(distDir, `${name}.js`), wasm: path.join(distDir, `${name}.wasm`) };
-  if (build === 'threads') files.worker = path.join(distDir, `${name}.worker.cjs`);
+  const files = Object.fromEntries(Object.entries(moduleFileNames(build)).map(([k, f]) => [k, path.join(distDir, f)]));
   for (const f of Object.values(files)) {
     if (!fs.existsSync(f)) {
-      throw new Error(`${f} is missing: build the wasm module (scripts/build.sh wasm) or point MF_WASM_DIST at a folder holding it`);
+      throw new Error(`${f} is missing: build the wasm modules (scripts/build.sh wasm) or point MF_WASM_DIST at a folder holding them`);
     }
   }
   return files;
 }
 
-const factories = new Map();
 // A fresh API instance over the module under test, or over `build` (each has its own wasm memory).
-export async function createInstance(build = wasmBuild) {
-  const { js, wasm, worker } = modulePaths(build);
-  if (!factories.has(build)) factories.set(build, import(pathToFileURL(js).href).then((m) => m.default));
-  return createMetricframeWith(await factories.get(build), {
-    wasmBinary: fs.readFileSync(wasm),
-    moduleUrl: pathToFileURL(js).href,
-    ...(worker ? { workerUrl: pathToFileURL(worker).href } : {}),
-  });
+export function createInstance(build = wasmBuild) {
+  return createMetricframeFromFolder(distDir, build);
 }
 
 export function readMesh(file) {
