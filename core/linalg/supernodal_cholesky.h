@@ -21,7 +21,7 @@
 //   * natively, independent subtrees of the supernodal elimination tree are factorised on
 //     CholeskyOptions::threads threads (std::thread) and the supernodes above them after the join;
 //     each supernode applies its updates in increasing order of the updating supernode whatever the
-//     thread count, so the factor is bitwise the same on 1 or 2 threads. wasm runs one thread.
+//     thread count, so the factor is bitwise the same on 1 or 2 threads. The single-threaded wasm module runs one.
 //   * above the subtrees, a large supernode is itself done in halves on two threads: its updates by
 //     column slices, its panel's larger products by columns (dense::panelCholeskyInHalves) — each
 //     entry the same sum as in the serial code, so the factor stays bitwise the same. This is what
@@ -84,7 +84,7 @@ enum class CholeskyOrdering {
 struct CholeskyOptions {
   CholeskyOrdering ordering = CholeskyOrdering::MinimumDegree;  // fill-reducing ordering of analyzePattern
   bool wide_kernels = true;  // dense kernels for the widest instruction set the CPU has (dense_kernels.h: AVX2 + FMA on x86-64); false: the baseline build's
-  int threads = 2;  // factorize() splits independent elimination subtrees over this many threads (native; always 1 in wasm); the result does not depend on it
+  int threads = 2;  // factorize() splits independent elimination subtrees over this many threads (1 in the single-threaded wasm module); the result does not depend on it
 };
 
 template <typename Scalar>

@@ -127,7 +127,7 @@ struct ParameterizeOptions {
 #endif
   bool resolve_after_rounding = false;  // after the last rounding, factorize once more even when the stiffening that
                                       // follows (the map folds) starts with a factorization (true: as before; same map)
-  int threads = 2;                    // factorization threads (CholeskyOptions::threads; wasm always 1); same result on any
+  int threads = 2;                    // factorization threads (CholeskyOptions::threads; 1 in the single-threaded wasm module); same result on any
   bool low_rank_stiffening = true;    // a stiffening round re-solves with the kept factor and a Woodbury correction for the
                                       // stiffened faces (K changes by U D Uᵀ, U = those faces' rows of P) instead of
                                       // factorizing (false: one factorization per round, as before; same map up to rounding)
