@@ -932,7 +932,7 @@ int jacobiCg(const Eigen::SparseMatrix<Scalar>& A, const Eigen::Matrix<Scalar, E
   precond.compute(A);
   // One helper thread for the whole solve: a thread started per step cost more than the step in wasm.
   std::optional<HalfWorker> twoHalves;
-  if (MF_HAS_THREADS && n >= kTwoHalvesMinRows) twoHalves.emplace();
+  if (n >= kTwoHalvesMinRows) twoHalves.emplace();
   HalfWorker* helper = twoHalves ? &*twoHalves : nullptr;
   auto product = [&](const Vector& v, Vector& out) {  // out = A v
     overTwoHalves(n, helper, [&](int i0, int i1) {

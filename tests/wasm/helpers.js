@@ -26,13 +26,7 @@ if (wasmBuild !== 'single' && wasmBuild !== 'threads') throw new Error(`MF_WASM_
 
 // The files of a build in distDir: {js, wasm} and, for the threaded build, worker (node's .cjs copy).
 export function modulePaths(build = wasmBuild) {
-  const files = Object.fromEntries(Object.entries(moduleFileNames(build)).map(([k, f]) => [k, path.join(distDir, f)]));
-  for (const f of Object.values(files)) {
-    if (!fs.existsSync(f)) {
-      throw new Error(`${f} is missing: build the wasm modules (scripts/build.sh wasm) or point MF_WASM_DIST at a folder holding them`);
-    }
-  }
-  return files;
+  return Object.fromEntries(Object.entries(moduleFileNames(build)).map(([k, f]) => [k, path.join(distDir, f)]));
 }
 
 // A fresh API instance over the module under test, or over `build` (each has its own wasm memory).
