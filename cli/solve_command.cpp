@@ -244,6 +244,18 @@ int runSolveCommand(int argc, char** argv) {
       std::fprintf(stderr, "metricframe: warning: quads: %s: %s (input faces %s%s)\n", p.kind.c_str(), p.message.c_str(),
                    where.c_str(), p.count > p.faces.size() ? ",..." : "");
     }
+    // The curves on quad edges, on stdout with the summary (not a warning: the mesh is valid).
+    const auto& cov = result.quads.curves;
+    if (cov.gaps > 0) {
+      std::string where;
+      for (int f : cov.faces) where += (where.empty() ? "" : ",") + std::to_string(f);
+      std::printf("%s: %zu of %zu feature and boundary curves leave the quad edges in %zu stretches over %zu input edges, "
+                  "%.1f %% of their length (input faces %s%s)\n",
+                  meshPath.c_str(), cov.curvesWithGaps, cov.curves, cov.gaps, cov.gapEdges,
+                  cov.length > 0 ? 100 * cov.gapLength / cov.length : 0.0, where.c_str(), cov.faces.size() >= 20 ? ",..." : "");
+    } else if (cov.curves > 0) {
+      std::printf("%s: all %zu feature and boundary curves on quad edges\n", meshPath.c_str(), cov.curves);
+    }
   }
   const nlohmann::json& f = report["field"];
   std::printf("%s: %ld faces, N=%d, %zu singularities (%d on the boundary), index sum %g, %.3f s\n",

@@ -108,6 +108,12 @@ void mapQuadsToInput(QuadrangulateResult& r, const FaceData<int>& parent, std::s
       p.faces = std::move(faces);
       p.message += " (counted on the mesh refined for the parameterization)";
     }
+  {
+    std::vector<int> faces;
+    for (int f : r.curves.faces)
+      if (std::find(faces.begin(), faces.end(), up(f)) == faces.end()) faces.push_back(up(f));
+    r.curves.faces = std::move(faces);
+  }
   for (int& f : r.map.flippedFaces) f = up(f);
   std::sort(r.map.flippedFaces.begin(), r.map.flippedFaces.end());
   r.map.flippedFaces.erase(std::unique(r.map.flippedFaces.begin(), r.map.flippedFaces.end()), r.map.flippedFaces.end());
@@ -206,6 +212,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
   r.quality = measureQuadQuality(mesh, geometry, cut.cut, r.quads, r.gridSpacing, r.problems.empty());
   r.quality.repairedRegions = r.repairs.size();
   for (const auto& p : r.repairs) r.quality.repairedQuads += p.quadsFilled;
+  r.curves = measureCurveCoverage(mesh, geometry, r.quads);
   reportProgress(progress, "quads", 1.0, std::to_string(r.quality.count) + " quads");
   return r;
 }

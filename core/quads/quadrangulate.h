@@ -10,6 +10,7 @@
 #include "core/field/solve_field.h"
 #include "core/geometry/geometry.h"
 #include "core/mesh/mesh.h"
+#include "core/quads/curve_coverage.h"
 #include "core/quads/cut_graph.h"
 #include "core/quads/extract_quads.h"
 #include "core/quads/parameterize.h"
@@ -39,6 +40,7 @@ struct QuadrangulateResult {
   QuadMesh quads;
   SeamlessMap map;
   QuadQuality quality;
+  CurveCoverage curves;                  // the input's feature and boundary curves on quad edges (curve_coverage.h)
   std::vector<QuadProblem> problems;     // what is still wrong with the output, where and why (empty: valid mesh)
   std::vector<QuadProblem> repairs;      // regions closed by a quad patch (valid, but not the field-aligned grid)
   std::vector<QuadProblem> mapProblems;  // the integer-grid map's own problems the repair worked around

@@ -79,3 +79,19 @@ test('on a mesh refined for the parameterization the repair share is of the refi
   assert.equal(small.level, 'repaired');  // 500 of 9,724: small; against the 1,252 input faces it read as coarse
   assert.equal(quadStatus({ ...q, repairs: [{ kind: 'repaired_region', count: 500 }], map_faces: undefined }, 1252, null).level, 'coarse');
 });
+
+test('curves off the quad edges are said, on any level; a clean grid is then not called clean', () => {
+  const gaps = { curves: 35, curve_gaps: 11, curves_with_gaps: 9, curve_gap_edges: 53, curve_gap_length_pct: 0.84 };
+  const ok = quadStatus({ ...base, ...gaps }, 1000, 100);
+  assert.equal(ok.level, 'ok');
+  assert.doesNotMatch(ok.title, /clean/);
+  assert.match(ok.detail, /11 stretches of 9 feature or boundary curves \(53 input edges, 0\.8 % of their length\) are not on quad edges/);
+  const repaired = quadStatus({ ...base, ...gaps, repairs: [{ kind: 'repaired_region', faces: [1] }], repaired_regions: 1, repaired_quads: 4 }, 1000, 100);
+  assert.equal(repaired.level, 'repaired');
+  assert.match(repaired.detail, /4 quads in repair patches.*11 stretches/);
+  const one = quadStatus({ ...base, curves: 4, curve_gaps: 1, curves_with_gaps: 1, curve_gap_edges: 2, curve_gap_length_pct: 25 }, 1000, 100);
+  assert.match(one.detail, /1 stretch of 1 feature or boundary curve \(2 input edges, 25 % of their length\) is not on quad edges: the quads cut across it/);
+  const none = quadStatus({ ...base, curves: 4, curve_gaps: 0, curves_with_gaps: 0, curve_gap_edges: 0 }, 1000, 100);
+  assert.equal(none.title, quadStatus(base, 1000, 100).title);
+  assert.doesNotMatch(none.detail, /not on quad edges/);
+});

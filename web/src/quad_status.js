@@ -20,6 +20,26 @@ const kSmallRepairShare = 0.1;
 // detail, suggestQuads (a finer density to try, or null)}. The solver already retried finer grids
 // (×2 each, density_retries times) before it fell back; the suggestion goes one step past those.
 export function quadStatus(q, faceCount, targetQuads) {
+  const st = gridStatus(q, faceCount, targetQuads);
+  const note = curveNote(q);
+  if (!note) return st;
+  return { ...st, title: st.level === 'ok' ? 'field-aligned grid, curves left in places' : st.title, detail: `${st.detail} ${note}` };
+}
+
+// Feature and boundary curves the quads do not follow everywhere (quads.curve_gaps, measured on the
+// output: core/quads/curve_coverage.h), or '' when every curve is on quad edges.
+function curveNote(q) {
+  const gaps = Number.isInteger(q.curve_gaps) ? q.curve_gaps : 0;
+  if (gaps <= 0) return '';
+  const curves = Number.isInteger(q.curves_with_gaps) ? q.curves_with_gaps : gaps;
+  const pct = Number.isFinite(q.curve_gap_length_pct) ? `, ${q.curve_gap_length_pct < 1 ? q.curve_gap_length_pct.toFixed(1) : Math.round(q.curve_gap_length_pct)} % of their length` : '';
+  const edges = Number.isInteger(q.curve_gap_edges) ? ` (${q.curve_gap_edges} input edges${pct})` : '';
+  return `${gaps} stretch${gaps > 1 ? 'es' : ''} of ${curves} feature or boundary curve${curves > 1 ? 's' : ''}${edges} ` +
+    `${gaps > 1 ? 'are' : 'is'} not on quad edges: the quads cut across ${curves > 1 ? 'them' : 'it'} there ` +
+    '(the grid could not hold the curve as an iso-line, or a repair patch closed the region).';
+}
+
+function gridStatus(q, faceCount, targetQuads) {
   const repairs = Array.isArray(q.repairs) ? q.repairs : [];
   const problems = Array.isArray(q.problems) ? q.problems : [];
   const remeshed = repairs.filter((r) => r.kind === 'remeshed_component');

@@ -174,10 +174,14 @@ TEST(QuadCurves, OutputIsValidWithBoundariesAndFeaturesOnQuadEdges) {
     if (r.droppedIsoLines == 0) {
       EXPECT_EQ(c.curvesOffEdges, 0u) << c.firstCurveFailure;
       EXPECT_EQ(c.curvesMissed, 0u) << c.firstCurveFailure;
+      EXPECT_EQ(r.curves.gaps, 0u);
     }
-    std::printf("[curves] %s: %zu quads, %zu repaired regions, min SJ %.3f, %zu curves, %zu off edges, %zu missed, %d dropped iso-lines\n",
+    // The report's own measure (curve_coverage.h) finds at least what this check finds: each pair
+    // off the quad edges is one of its gaps, each missed curve one more.
+    EXPECT_GE(r.curves.gaps, c.curvesOffEdges + c.curvesMissed);
+    std::printf("[curves] %s: %zu quads, %zu repaired regions, min SJ %.3f, %zu curves, %zu off edges, %zu missed, %d dropped iso-lines, %zu gaps reported\n",
                 path.c_str(), r.quality.count, r.repairs.size(), c.minScaledJacobian, g.curves.size(), c.curvesOffEdges,
-                c.curvesMissed, r.droppedIsoLines);
+                c.curvesMissed, r.droppedIsoLines, r.curves.gaps);
   }
 }
 

@@ -1,0 +1,146 @@
+#include "core/quads/curve_coverage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_set>
+#include <utility>
+
+namespace mf {
+
+namespace {
+
+std::uint64_t edgeKey(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+}  // namespace
+
+CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, const QuadMesh& quads) {
+  CurveCoverage c;
+  c.curves = geometry.curves.size();
+  if (geometry.curves.empty()) return c;
+  const int nE = static_cast<int>(mesh.n_edges());
+  // Each curve edge: its curve, its place along it, and whether the curve runs along halfedge(e, 0).
+  struct Place {
+    int curve = -1, index = 0;
+    bool forward = true;
+  };
+  std::vector<Place> place(nE);
+  for (int k = 0; k < static_cast<int>(geometry.curves.size()); ++k) {
+    const auto& hs = geometry.curves[k].halfedges;
+    for (int i = 0; i < static_cast<int>(hs.size()); ++i) {
+      Mesh::HalfedgeHandle h(hs[i]);
+      const int e = mesh.edge_handle(h).idx();
+      place[e] = {k, i, h == mesh.halfedge_handle(Mesh::EdgeHandle(e), 0)};
+    }
+  }
+  std::unordered_set<std::uint64_t> quadEdges;
+  std::vector<char> used(quads.positions.size(), 0);
+  for (const auto& q : quads.quads)
+    for (int k = 0; k < 4; ++k) {
+      quadEdges.insert(edgeKey(q[k], q[(k + 1) % 4]));
+      used[q[k]] = 1;
+    }
+  const double tol = 1e-7 * geometry.bboxDiagonal;
+  // Per curve: (arc parameter = edge index + fraction along it, quad vertex).
+  std::vector<std::vector<std::pair<double, int>>> onCurve(geometry.curves.size());
+  std::vector<int> candidates;
+  for (int v = 0; v < static_cast<int>(quads.positions.size()); ++v) {
+    const int f = v < static_cast<int>(quads.sourceFace.size()) ? quads.sourceFace[v] : -1;
+    if (!used[v] || f < 0 || f >= static_cast<int>(mesh.n_faces())) continue;
+    candidates.clear();
+    for (auto fv : mesh.fv_range(Mesh::FaceHandle(f)))
+      for (auto h : mesh.voh_range(fv)) {
+        const int e = mesh.edge_handle(h).idx();
+        if (place[e].curve >= 0) candidates.push_back(e);
+      }
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    const Vec3& p = quads.positions[v];
+    for (int e : candidates) {
+      auto h = mesh.halfedge_handle(Mesh::EdgeHandle(e), 0);
+      const Vec3 a = vertexPosition(mesh, mesh.from_vertex_handle(h)), b = vertexPosition(mesh, mesh.to_vertex_handle(h));
+      const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      if ((a + t * (b - a) - p).norm() >= tol) continue;
+      const Place& pl = place[e];
+      onCurve[pl.curve].push_back({pl.index + (pl.forward ? t : 1 - t), v});
+    }
+  }
+  // The ends of open curves that must be quad vertices: where another curve ends too (a corner or a
+  // junction of features, which is an integer point of the grid) or on the boundary. A feature
+  // that fades out in a smooth region (a dangling end, only this curve's) ends wherever its
+  // iso-line meets the grid.
+  auto curveEnd = [&](const FeatureCurve& curve, bool last) {
+    Mesh::HalfedgeHandle h(last ? curve.halfedges.back() : curve.halfedges.front());
+    return (last ? mesh.to_vertex_handle(h) : mesh.from_vertex_handle(h)).idx();
+  };
+  std::vector<int> ends(mesh.n_vertices(), 0);
+  for (const FeatureCurve& curve : geometry.curves)
+    if (!curve.closed && !curve.halfedges.empty()) ++ends[curveEnd(curve, false)], ++ends[curveEnd(curve, true)];
+  std::vector<char> anchored(mesh.n_vertices(), 0);
+  for (auto vh : mesh.vertices()) anchored[vh.idx()] = ends[vh.idx()] >= 2 || mesh.is_boundary(vh);
+  std::vector<char> faceListed(mesh.n_faces(), 0), inGap(nE, 0);
+  auto noteEdges = [&](const FeatureCurve& curve, int from, int to) {  // curve edges from..to-1 (indices mod size)
+    const int n = static_cast<int>(curve.halfedges.size());
+    for (int i = from; i < to; ++i) {
+      Mesh::HalfedgeHandle h(curve.halfedges[((i % n) + n) % n]);
+      const int e = mesh.edge_handle(h).idx();
+      if (inGap[e]) continue;
+      inGap[e] = 1;
+      ++c.gapEdges;
+      c.gapLength += geometry.length[e];
+      for (auto side : {h, mesh.opposite_halfedge_handle(h)}) {
+        auto fh = mesh.face_handle(side);
+        if (!fh.is_valid() || faceListed[fh.idx()]) continue;
+        faceListed[fh.idx()] = 1;
+        if (c.faces.size() < 20) c.faces.push_back(fh.idx());
+      }
+    }
+  };
+  for (std::size_t k = 0; k < geometry.curves.size(); ++k) {
+    const FeatureCurve& curve = geometry.curves[k];
+    const int n = static_cast<int>(curve.halfedges.size());
+    if (n == 0) continue;
+    for (int hi : curve.halfedges) c.length += geometry.length[mesh.edge_handle(Mesh::HalfedgeHandle(hi)).idx()];
+    auto& pts = onCurve[k];
+    std::sort(pts.begin(), pts.end());
+    std::vector<std::pair<double, int>> seq;
+    for (const auto& pv : pts)
+      if (seq.empty() || seq.back().second != pv.second) seq.push_back(pv);
+    if (curve.closed && seq.size() > 1 && seq.front().second == seq.back().second) seq.pop_back();
+    std::size_t gapsHere = 0;
+    if (seq.size() < (curve.closed ? 3u : 2u)) {
+      gapsHere = 1;
+      noteEdges(curve, 0, n);
+    } else {
+      if (!curve.closed) {  // an anchored end must be a quad vertex
+        const Vec3 first = vertexPosition(mesh, mesh.from_vertex_handle(Mesh::HalfedgeHandle(curve.halfedges.front())));
+        const Vec3 last = vertexPosition(mesh, mesh.to_vertex_handle(Mesh::HalfedgeHandle(curve.halfedges.back())));
+        if (anchored[curveEnd(curve, false)] && (quads.positions[seq.front().second] - first).norm() >= tol) {
+          ++gapsHere;
+          noteEdges(curve, 0, std::max(1, static_cast<int>(std::ceil(seq.front().first))));
+        }
+        if (anchored[curveEnd(curve, true)] && (quads.positions[seq.back().second] - last).norm() >= tol) {
+          ++gapsHere;
+          noteEdges(curve, static_cast<int>(std::floor(seq.back().first)), n);
+        }
+      }
+      const std::size_t pairs = curve.closed ? seq.size() : seq.size() - 1;
+      for (std::size_t i = 0; i < pairs; ++i) {
+        const auto& [sa, a] = seq[i];
+        const auto& [sb0, b] = seq[(i + 1) % seq.size()];
+        if (quadEdges.count(edgeKey(a, b))) continue;
+        ++gapsHere;
+        const double sb = i + 1 < seq.size() ? sb0 : sb0 + n;  // the closing pair wraps past the curve's start
+        noteEdges(curve, static_cast<int>(std::floor(sa)), std::max(static_cast<int>(std::ceil(sb)), static_cast<int>(std::floor(sa)) + 1));
+      }
+    }
+    c.gaps += gapsHere;
+    c.curvesWithGaps += gapsHere > 0;
+  }
+  return c;
+}
+
+}  // namespace mf

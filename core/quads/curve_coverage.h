@@ -1,0 +1,36 @@
+// measureCurveCoverage: are the input's feature and boundary curves on quad edges (issue 6:
+// "boundaries and features preserved")? Measured on the output alone, independently of how the
+// extraction or a repair made it, so a curve lost anywhere (a repair patch filled across a
+// feature, an iso-line the parameterization dropped) is found and named.
+//
+// Quad vertices lying on a curve edge (within 1e-7 of the bbox diagonal: vertices are interpolated
+// from barycentric coordinates, so their distance to an edge they lie on is round-off, far below
+// that, and any quad edge is far longer) are ordered along the curve. Each pair that follows each
+// other along the curve must be joined by a quad edge; a pair that is not is a gap. A closed curve
+// needs 3 quad vertices on it, an open one 2; with fewer the whole curve is a gap. An open curve's
+// end where another curve ends too (a corner, a junction) or on the boundary is an integer point of
+// the grid, so a quad vertex must be there; the stretch up to the first on-curve quad vertex is a gap
+// otherwise. A dangling end (a crease fading out in a smooth region) is not checked.
+#pragma once
+#include <cstddef>
+#include <vector>
+
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+#include "core/quads/extract_quads.h"
+
+namespace mf {
+
+struct CurveCoverage {
+  std::size_t curves = 0;          // the input's feature and boundary curves (geometry.curves)
+  std::size_t curvesWithGaps = 0;  // curves with at least one gap
+  std::size_t gaps = 0;            // stretches between consecutive on-curve quad vertices with no quad edge
+  std::size_t gapEdges = 0;        // curve edges inside those stretches (touched by them)
+  double length = 0;               // the curves' length (sum of their edges)
+  double gapLength = 0;            // the gap edges' length
+  std::vector<int> faces;          // input faces along the gaps (those of the gap's curve edges; up to 20)
+};
+
+CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, const QuadMesh& quads);
+
+}  // namespace mf

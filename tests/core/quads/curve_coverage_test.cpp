@@ -1,0 +1,120 @@
+// measureCurveCoverage on hand-made quad meshes over two small inputs: a flat square (four
+// boundary curves, corners at its corners) and the same square folded by 90° along x = 1 (a sharp
+// feature from boundary to boundary). The quads are a 2×2 grid on the input's vertices; moving
+// one quad vertex off a curve must make exactly the gaps the definition says, on the faces there.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include "core/geometry/geometry.h"
+#include "core/quads/curve_coverage.h"
+#include "mesh_builders.h"
+
+namespace mf {
+namespace {
+
+// 3×3 vertices (i, j) → index 3j + i, two triangles per unit cell; folded: x > 1 turns down into z.
+Mesh square(bool folded) {
+  std::vector<Vec3> p;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) p.push_back(folded && i == 2 ? Vec3(1, j, -1) : Vec3(i, j, 0));
+  std::vector<std::array<int, 3>> f;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      int a = 3 * j + i, b = a + 1, c = a + 4, d = a + 3;
+      f.push_back({a, b, c});
+      f.push_back({a, c, d});
+    }
+  return test::makeMesh(p, f);
+}
+
+// The 2×2 quads on the input's vertices; each quad vertex's source face is one that holds it.
+QuadMesh gridQuads(const Mesh& mesh) {
+  QuadMesh q;
+  for (auto v : mesh.vertices()) {
+    q.positions.push_back(vertexPosition(mesh, v));
+    q.sourceFace.push_back(mesh.cvf_begin(v)->idx());
+  }
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      int a = 3 * j + i;
+      q.quads.push_back({a, a + 1, a + 4, a + 3});
+    }
+  return q;
+}
+
+std::vector<int> sorted(std::vector<int> v) {
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+TEST(CurveCoverage, TheGridOnTheInputsVerticesHasNoGap) {
+  for (bool folded : {false, true}) {
+    Mesh m = square(folded);
+    auto g = computeGeometry(m);
+    ASSERT_TRUE(g.status.ok());
+    CurveCoverage c = measureCurveCoverage(m, g.geometry, gridQuads(m));
+    EXPECT_EQ(c.curves, folded ? 7u : 4u);  // folded: each side with the fold on it is two curves, and the fold
+    EXPECT_EQ(c.gaps, 0u);
+    EXPECT_EQ(c.curvesWithGaps, 0u);
+    EXPECT_TRUE(c.faces.empty());
+  }
+}
+
+TEST(CurveCoverage, AVertexMovedOffASideMakesOneGapOverItsTwoEdges) {
+  Mesh m = square(false);
+  auto g = computeGeometry(m);
+  ASSERT_TRUE(g.status.ok());
+  QuadMesh q = gridQuads(m);
+  q.positions[1] = Vec3(1, 0.3, 0);  // the bottom side's midpoint, into the square
+  CurveCoverage c = measureCurveCoverage(m, g.geometry, q);
+  EXPECT_EQ(c.gaps, 1u);  // (0,0) and (2,0) follow each other on the bottom side, no quad edge joins them
+  EXPECT_EQ(c.curvesWithGaps, 1u);
+  EXPECT_EQ(c.gapEdges, 2u);
+  EXPECT_EQ(sorted(c.faces), (std::vector<int>{0, 2}));  // the faces on the bottom row's boundary edges
+  EXPECT_NEAR(c.length, 8.0, 1e-12);  // the four sides
+  EXPECT_NEAR(c.gapLength, 2.0, 1e-12);
+}
+
+TEST(CurveCoverage, AMissingCornerIsAGapOnBothItsSides) {
+  Mesh m = square(false);
+  auto g = computeGeometry(m);
+  ASSERT_TRUE(g.status.ok());
+  QuadMesh q = gridQuads(m);
+  q.positions[0] = Vec3(0.2, 0.2, 0);
+  CurveCoverage c = measureCurveCoverage(m, g.geometry, q);
+  EXPECT_EQ(c.gaps, 2u);  // the bottom and the left side each miss their end at (0,0)
+  EXPECT_EQ(c.curvesWithGaps, 2u);
+  EXPECT_EQ(c.gapEdges, 2u);
+  EXPECT_NEAR(c.gapLength, 2.0, 1e-12);
+}
+
+TEST(CurveCoverage, AFeatureLeftByItsMiddleVertexIsAGap) {
+  Mesh m = square(true);
+  auto g = computeGeometry(m);
+  ASSERT_TRUE(g.status.ok());
+  std::size_t features = 0;
+  for (const auto& curve : g.geometry.curves) features += !curve.boundary;
+  ASSERT_EQ(features, 1u);
+  QuadMesh q = gridQuads(m);
+  q.positions[4] = Vec3(0.8, 1, 0);  // (1, 1, 0), on the fold, moved onto the flat half
+  CurveCoverage c = measureCurveCoverage(m, g.geometry, q);
+  EXPECT_EQ(c.gaps, 1u);
+  EXPECT_EQ(c.gapEdges, 2u);
+  EXPECT_EQ(c.faces.size(), 4u);  // both sides of both fold edges
+}
+
+TEST(CurveCoverage, NoCurvesNothingToCover) {
+  Mesh m = test::icosphere(1, 1);
+  auto g = computeGeometry(m);
+  ASSERT_TRUE(g.status.ok());
+  ASSERT_TRUE(g.geometry.curves.empty());
+  CurveCoverage c = measureCurveCoverage(m, g.geometry, QuadMesh{});
+  EXPECT_EQ(c.curves, 0u);
+  EXPECT_EQ(c.gaps, 0u);
+}
+
+}  // namespace
+}  // namespace mf
