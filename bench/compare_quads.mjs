@@ -19,7 +19,7 @@ const fmt = (v, d) => (v === null || v === undefined || Number.isNaN(v) ? '-' : 
 const yn = (b) => (b ? 'yes' : 'no');
 const stages = (t) => (t ? `m ${fmt(t.metric, 2)} f ${fmt(t.field, 2)} p ${fmt(t.parameterization, 2)} q ${fmt(t.quads, 2)}` : '-');
 const rows = [['mesh', '#T', 'target', 'native s', 'wasm s', 'wasm/native', 'native stages (metric field param quads)',
-  'quads', 'pure', 'manifold', 'closed', 'repaired', 'problems', 'irregular', 'angle dev °', 'min SJ', 'size dev %', 'hausdorff']];
+  'quads', 'pure', 'manifold', 'closed', 'repaired', 'problems', 'irregular', 'angle dev °', 'min SJ', 'size dev %', 'hausdorff', 'curve gaps (% length)']];
 for (const n of read(nativeFile)) {
   const w = wasm.get(key(n));
   if (n.error) { rows.push([n.mesh ?? '-', '-', String(n.target_quads ?? '-'), `error: ${n.error}`]); continue; }
@@ -30,7 +30,8 @@ for (const n of read(nativeFile)) {
     w ? (w.error ? `error: ${w.error}` : fmt(w.median_s, 2)) : '-', w && !w.error ? fmt(w.median_s / n.median_s, 2) : '-',
     stages(n.timings_s), String(q.count) + (same ? '' : ` (wasm ${wq.count})`), yn(q.pure_quad), yn(q.manifold), yn(q.closed),
     String(q.repaired_regions ?? 0), String((q.problems ?? []).length), String(q.irregular_vertices),
-    fmt(q.angle_deviation_mean_deg, 2), fmt(q.min_scaled_jacobian, 3), fmt(q.size_deviation_pct, 1), fmt(q.hausdorff_rel, 4)]);
+    fmt(q.angle_deviation_mean_deg, 2), fmt(q.min_scaled_jacobian, 3), fmt(q.size_deviation_pct, 1), fmt(q.hausdorff_rel, 4),
+    q.curve_gaps === undefined ? '-' : `${q.curve_gaps} (${fmt(q.curve_gap_length_pct, 1)} %)`]);
 }
 const widths = rows[0].map((_, c) => Math.max(...rows.map((r) => (r[c] ?? '').length)));
 for (const r of rows) console.log(r.map((v, c) => (v ?? '').padEnd(widths[c])).join('  '));

@@ -248,11 +248,11 @@ int runSolveCommand(int argc, char** argv) {
     const auto& cov = result.quads.curves;
     if (cov.gaps > 0) {
       std::string where;
-      for (int f : cov.faces) where += (where.empty() ? "" : ",") + std::to_string(f);
+      for (std::size_t i = 0; i < cov.faces.size() && i < 20; ++i) where += (i ? "," : "") + std::to_string(cov.faces[i]);
       std::printf("%s: %zu of %zu feature and boundary curves leave the quad edges in %zu stretches over %zu input edges, "
                   "%.1f %% of their length (input faces %s%s)\n",
                   meshPath.c_str(), cov.curvesWithGaps, cov.curves, cov.gaps, cov.gapEdges,
-                  cov.length > 0 ? 100 * cov.gapLength / cov.length : 0.0, where.c_str(), cov.faces.size() >= 20 ? ",..." : "");
+                  cov.length > 0 ? 100 * cov.gapLength / cov.length : 0.0, where.c_str(), cov.faces.size() > 20 ? ",..." : "");
     } else if (cov.curves > 0) {
       std::printf("%s: all %zu feature and boundary curves on quad edges\n", meshPath.c_str(), cov.curves);
     }

@@ -81,6 +81,24 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
     if (!curve.closed && !curve.halfedges.empty()) ++ends[curveEnd(curve, false)], ++ends[curveEnd(curve, true)];
   std::vector<char> anchored(mesh.n_vertices(), 0);
   for (auto vh : mesh.vertices()) anchored[vh.idx()] = ends[vh.idx()] >= 2 || mesh.is_boundary(vh);
+  // A quad edge joining two vertices on a curve cuts across it when the curve's vertices between
+  // them stray from the segment by more than kMaxChordSagitta of its length: a circular arc does
+  // so when it turns by more than ~110° (a chord of a smooth curve's grid cells strays by
+  // cell/(8·radius), ~0.1 where a cell is a radius long); a repair patch's chord over a
+  // finger tip of the boundary strays by half its length.
+  constexpr double kMaxChordSagitta = 0.25;
+  auto cutsAcross = [&](const FeatureCurve& curve, double sa, double sb, const Vec3& a, const Vec3& b) {
+    const int n = static_cast<int>(curve.halfedges.size());
+    const Vec3 d = b - a;
+    const double len2 = d.squaredNorm();
+    if (!(len2 > 0)) return false;
+    for (int i = static_cast<int>(std::floor(sa)) + 1; i < sb; ++i) {  // curve vertices strictly between
+      const Vec3 p = vertexPosition(mesh, mesh.from_vertex_handle(Mesh::HalfedgeHandle(curve.halfedges[i % n])));
+      const double t = std::clamp((p - a).dot(d) / len2, 0.0, 1.0);
+      if ((a + t * d - p).norm() > kMaxChordSagitta * std::sqrt(len2)) return true;
+    }
+    return false;
+  };
   std::vector<char> faceListed(mesh.n_faces(), 0), inGap(nE, 0);
   auto noteEdges = [&](const FeatureCurve& curve, int from, int to) {  // curve edges from..to-1 (indices mod size)
     const int n = static_cast<int>(curve.halfedges.size());
@@ -95,7 +113,7 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
         auto fh = mesh.face_handle(side);
         if (!fh.is_valid() || faceListed[fh.idx()]) continue;
         faceListed[fh.idx()] = 1;
-        if (c.faces.size() < 20) c.faces.push_back(fh.idx());
+        c.faces.push_back(fh.idx());
       }
     }
   };
@@ -131,9 +149,9 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
       for (std::size_t i = 0; i < pairs; ++i) {
         const auto& [sa, a] = seq[i];
         const auto& [sb0, b] = seq[(i + 1) % seq.size()];
-        if (quadEdges.count(edgeKey(a, b))) continue;
-        ++gapsHere;
         const double sb = i + 1 < seq.size() ? sb0 : sb0 + n;  // the closing pair wraps past the curve's start
+        if (quadEdges.count(edgeKey(a, b)) && !cutsAcross(curve, sa, sb, quads.positions[a], quads.positions[b])) continue;
+        ++gapsHere;
         noteEdges(curve, static_cast<int>(std::floor(sa)), std::max(static_cast<int>(std::ceil(sb)), static_cast<int>(std::floor(sa)) + 1));
       }
     }

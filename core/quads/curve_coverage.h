@@ -6,7 +6,8 @@
 // Quad vertices lying on a curve edge (within 1e-7 of the bbox diagonal: vertices are interpolated
 // from barycentric coordinates, so their distance to an edge they lie on is round-off, far below
 // that, and any quad edge is far longer) are ordered along the curve. Each pair that follows each
-// other along the curve must be joined by a quad edge; a pair that is not is a gap. A closed curve
+// other along the curve must be joined by a quad edge that follows it (the curve's vertices
+// between them within a quarter of its length of the segment); a pair that is not is a gap. A closed curve
 // needs 3 quad vertices on it, an open one 2; with fewer the whole curve is a gap. An open curve's
 // end where another curve ends too (a corner, a junction) or on the boundary is an integer point of
 // the grid, so a quad vertex must be there; the stretch up to the first on-curve quad vertex is a gap
@@ -28,7 +29,7 @@ struct CurveCoverage {
   std::size_t gapEdges = 0;        // curve edges inside those stretches (touched by them)
   double length = 0;               // the curves' length (sum of their edges)
   double gapLength = 0;            // the gap edges' length
-  std::vector<int> faces;          // input faces along the gaps (those of the gap's curve edges; up to 20)
+  std::vector<int> faces;          // input faces along the gaps (both sides of every gap edge), in the order found
 };
 
 CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, const QuadMesh& quads);

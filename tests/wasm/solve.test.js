@@ -116,6 +116,11 @@ describe('solve()', () => {
     const V = r.uvMesh.positions.length / 3;
     for (const v of r.uvMesh.indices) assert.ok(v < V);
     for (const f of r.uvMesh.parentFace) assert.ok(f < F, 'parents are input faces');
+    // The curve coverage is measured on the refined mesh and named on the input: its one boundary
+    // curve (the 40-gon turns by 9° at each vertex, no corner), its gap faces input faces.
+    assert.equal(q.curves, 1);
+    assert.ok(Number.isInteger(q.curve_gaps) && q.curve_gaps >= 0);
+    for (const f of q.curve_gap_faces) assert.ok(f < F, `gap face ${f} is an input face`);
     // Every input face has a child, and the refined faces cover the input's area (bisection keeps it).
     assert.equal(new Set(r.uvMesh.parentFace).size, F);
     let area = 0;

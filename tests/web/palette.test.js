@@ -40,7 +40,7 @@ for (let i = 0; i <= 20; i++) {
 }
 const grey = deviationHeatmap('size-error', new Float32Array([NaN])).legend.stops.at(-1).color;
 heatColors['no constraint grey'] = hex(grey);
-const issues = { quadRepaired: kPalette.quadRepaired, quadProblem: kPalette.quadProblem };
+const issues = { quadRepaired: kPalette.quadRepaired, quadProblem: kPalette.quadProblem, quadCurveGap: kPalette.quadCurveGap };
 
 test('the constraint colours, the selection among them, differ from each other', () => {
   const names = Object.keys(constraintColors);
@@ -60,7 +60,9 @@ test('the quad repairs / problems colours differ from every constraint colour an
       assert.ok(deltaE(c, d) >= kMinDeltaE, `${name} ${cssHex(c)} vs ${other} ${cssHex(d)}: ΔE ${deltaE(c, d).toFixed(1)}`);
     }
   }
-  assert.ok(deltaE(issues.quadRepaired, issues.quadProblem) >= kMinDeltaE);
+  const names = Object.keys(issues);
+  for (let i = 0; i < names.length; i++)
+    for (let j = i + 1; j < names.length; j++) assert.ok(deltaE(issues[names[i]], issues[names[j]]) >= kMinDeltaE, `${names[i]} vs ${names[j]}`);
 });
 
 test('…and from the heatmap legends and the singularity colours', () => {
@@ -75,6 +77,7 @@ test('…also as the translucent patches look on the surface (repairs vs the sca
   const patches = {
     quadRepaired: over(kPalette.quadRepaired, kPatchOpacity.quadRepaired),
     quadProblem: over(kPalette.quadProblem, kPatchOpacity.quadProblem),
+    quadCurveGap: over(kPalette.quadCurveGap, kPatchOpacity.quadCurveGap),
   };
   const regions = {
     scaleUp: over(kPalette.scaleUp, kPatchOpacity.scale), scaleDown: over(kPalette.scaleDown, kPatchOpacity.scale),
@@ -115,20 +118,20 @@ test('singularity spheres differ from each other and from the patches they sit o
 test('the layer legend lists each drawn colour once, only for visible layers', () => {
   const all = { constraints: true, glyphs: true, streamlines: false, ellipses: true, features: true, quads: true, quadOnly: false, quadIssues: true };
   const what = { kinds: new Set(['direction', 'frame', 'scaleUp', 'scaleDown', 'curve']), selected: true, field: true, symmetry: 4,
-    ellipses: true, quads: true, features: true, repaired: true, problems: true };
+    ellipses: true, quads: true, features: true, repaired: true, problems: true, curveGaps: true };
   const rows = layerLegend(what, all);
   const colors = rows.map((r) => r.color);
   assert.equal(new Set(colors).size, colors.length, 'no colour twice');
   for (const c of [kPalette.direction, kPalette.frameSecond, kPalette.scaleUp, kPalette.scaleDown, kPalette.curve, kPalette.selected,
-    kPalette.glyphU, kPalette.glyphV, kPalette.ellipse, kPalette.feature, kPalette.quadLine, kPalette.quadRepaired, kPalette.quadProblem]) {
+    kPalette.glyphU, kPalette.glyphV, kPalette.ellipse, kPalette.feature, kPalette.quadLine, kPalette.quadRepaired, kPalette.quadProblem, kPalette.quadCurveGap]) {
     assert.ok(colors.includes(cssHex(c)), `${cssHex(c)} is in the legend`);
   }
   // Hidden layers and absent things leave it.
-  const some = layerLegend({ ...what, problems: false, kinds: new Set(['scaleUp']) }, { ...all, ellipses: false, glyphs: false });
+  const some = layerLegend({ ...what, problems: false, curveGaps: false, kinds: new Set(['scaleUp']) }, { ...all, ellipses: false, glyphs: false });
   assert.deepEqual(some.map((r) => r.label), ['scale region, s ≥ 1', 'selected', 'feature curves', 'quad edges', 'quad repair patch']);
   // Quads only: the surface's layers are not drawn, so not listed.
   const quadOnly = layerLegend(what, { ...all, quadOnly: true });
-  assert.deepEqual(quadOnly.map((r) => r.layer), ['features', 'quadOnly', 'quadIssues', 'quadIssues']);
+  assert.deepEqual(quadOnly.map((r) => r.layer), ['features', 'quadOnly', 'quadIssues', 'quadIssues', 'quadIssues']);
   // A line field (N = 2) draws one glyph colour.
   assert.equal(layerLegend({ field: true, symmetry: 2 }, { glyphs: true }).length, 1);
 });

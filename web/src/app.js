@@ -884,7 +884,7 @@ export class App {
     const rows = layerLegend({
       kinds, selected: this.model.selectedId !== null, field: !!r, symmetry: r ? r.field.symmetry : 4,
       ellipses: !!r?.metricAxes, quads: !!r?.quads, features: !!(this.features && this.features.count && this.showFeatures),
-      repaired: issues.repaired > 0, problems: issues.problems > 0,
+      repaired: issues.repaired > 0, problems: issues.problems > 0, curveGaps: issues.curveGaps > 0,
     }, this.viewer.visibility);
     this.layerLegendRows = rows;
     const box = this.$('layer-legend');
@@ -1064,11 +1064,12 @@ function resultStats(result) {
   return rows;
 }
 
-// The input faces the quad report names: under repair patches, and where the output is still wrong.
+// The input faces the quad report names: under repair patches, where the output is still wrong, and
+// beside curves the quads do not follow.
 function quadIssueFaces(q) {
   if (!q) return null;
   const faces = (list) => (Array.isArray(list) ? list.flatMap((p) => (Array.isArray(p.faces) ? p.faces : [])) : []);
-  return { repaired: faces(q.repairs), problems: faces(q.problems) };
+  return { repaired: faces(q.repairs), problems: faces(q.problems), curveGaps: Array.isArray(q.curve_gap_faces) ? q.curve_gap_faces : [] };
 }
 
 function fillStats(dl, rows) {

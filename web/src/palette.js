@@ -29,10 +29,11 @@ export const kPalette = Object.freeze({
   quadSolid: 0xb9cde8,       // the quads-only view's faces
   quadRepaired: 0x94d82d,    // input faces under a patch the quad repair made (not the field's grid)
   quadProblem: 0x212529,     // input faces where the quad mesh is still wrong (a reported problem)
+  quadCurveGap: 0xff00ee,    // input faces beside a feature / boundary curve the quads do not follow (quads.curve_gap_faces)
 });
 
 // Opacity of the translucent face patches (scale regions, quad repairs / problems) over the surface.
-export const kPatchOpacity = Object.freeze({ scale: 0.35, selected: 0.55, quadRepaired: 0.6, quadProblem: 0.7 });
+export const kPatchOpacity = Object.freeze({ scale: 0.35, selected: 0.55, quadRepaired: 0.6, quadProblem: 0.7, quadCurveGap: 0.7 });
 
 // Singularities by index k (units 1/N): warm for positive, cool for negative, darker for |k| > 2.
 // k = 2 was the brush's orange (#f08c00, ΔE 0 from scaleUp): a +1/2 sphere on an s ≥ 1 region vanished;
@@ -44,8 +45,8 @@ export const cssHex = (c) => `#${c.toString(16).padStart(6, '0')}`;
 
 // The legend of the layers drawn with palette colours: one row {color (CSS), label, layer} per colour
 // in use and visible. `what` says what exists: {kinds: Set of constraint kinds with scaleUp/scaleDown
-// for regions, selected: bool, field: bool, symmetry N, ellipses, quads, features, repaired, problems:
-// bools} and `visibility` is the Viewer's (kDefaultVisibility keys).
+// for regions, selected: bool, field: bool, symmetry N, ellipses, quads, features, repaired, problems,
+// curveGaps: bools} and `visibility` is the Viewer's (kDefaultVisibility keys).
 export function layerLegend(what, visibility) {
   const v = visibility || {};
   const rows = [];
@@ -73,5 +74,6 @@ export function layerLegend(what, visibility) {
   if (what.quads && (v.quads || v.quadOnly)) add(kPalette.quadLine, 'quad edges', v.quadOnly ? 'quadOnly' : 'quads');
   if (what.repaired && v.quadIssues) add(kPalette.quadRepaired, 'quad repair patch', 'quadIssues');
   if (what.problems && v.quadIssues) add(kPalette.quadProblem, 'quad problem', 'quadIssues');
+  if (what.curveGaps && v.quadIssues) add(kPalette.quadCurveGap, 'curve off the quad edges', 'quadIssues');
   return rows;
 }

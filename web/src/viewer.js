@@ -23,6 +23,7 @@ const kCurveColor = kPalette.curve;
 const kFeatureColor = kPalette.feature;
 const kRepairedColor = kPalette.quadRepaired;
 const kProblemColor = kPalette.quadProblem;
+const kCurveGapColor = kPalette.quadCurveGap;
 
 // Layers and whether they start visible.
 export const kDefaultVisibility = Object.freeze({
@@ -145,11 +146,12 @@ export class Viewer {
 
   // What the quad repairs / problems layer draws (for the tests): repaired counts the patch quads when
   // the solver said which quads are patches (quadPatch), else the input faces under them; problems
-  // counts input faces.
+  // and curveGaps count input faces.
   get quadIssueCounts() {
     const count = (color) => this.quadIssueGroup.children.filter((m) => m.material.color.getHex() === color)
       .reduce((n, m) => n + m.geometry.attributes.position.count / (m.name === 'quad-patches' ? 6 : 3), 0);
-    return { repaired: count(kRepairedColor), problems: count(kProblemColor), repairedAs: this.repairsAsQuads ? 'quads' : 'faces' };
+    return { repaired: count(kRepairedColor), problems: count(kProblemColor), curveGaps: count(kCurveGapColor),
+      repairedAs: this.repairsAsQuads ? 'quads' : 'faces' };
   }
 
   // The stand-in's face count now, or 0 (for the tests' reports).
@@ -414,7 +416,7 @@ export class Viewer {
   // {metricAxes?, quadPositions?, quadIndices?, uv?, uvMesh?} from a solve; absent parts clear their layer.
   // uv is per corner of the input's faces, or of uvMesh's {positions, indices, parentFace} when the
   // solver refined the input for the parameterization (the checker is then drawn on that mesh).
-  // quadIssues: {repaired: face ids, problems: face ids} of the input mesh, from report.quads;
+  // quadIssues: {repaired, problems, curveGaps: face ids} of the input mesh, from report.quads;
   // quadPatch (Int32Array #Q: the repair a quad's patch belongs to, −1 for the field's grid): when
   // given, the repair layer draws those quads themselves rather than the input faces under them (on a
   // CAD mesh those are long slivers, far larger than the patches).
@@ -447,6 +449,8 @@ export class Viewer {
         this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, repaired, lift, kRepairedColor, kPatchOpacity.quadRepaired));
       }
       if (problems.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, problems, 1.5 * lift, kProblemColor, kPatchOpacity.quadProblem));
+      const curveGaps = valid(quadIssues.curveGaps);
+      if (curveGaps.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, curveGaps, 1.5 * lift, kCurveGapColor, kPatchOpacity.quadCurveGap));
     }
     if (this.surfaceMode === 'checker' && !this.uv) this.setSurfaceMode('plain');
     this.applyVisibility();

@@ -112,6 +112,26 @@ TEST(RunPipeline, CubeFeatureAlignedFieldHasEightCornerSingularities) {
   }
 }
 
+// The report's curve coverage (quads.curve_*): the cube's 12 feature edges all on quad edges, and the
+// report's numbers are the result's measure.
+TEST(RunPipeline, CubeQuadsHaveEveryFeatureOnQuadEdges) {
+  Mesh mesh = loadExample("cube.obj");
+  Design d;
+  d.autos.features = true;
+  PipelineOptions o;
+  o.quads = true;
+  PipelineResult r = runPipeline(mesh, d, o);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const auto& q = r.report["quads"];
+  EXPECT_EQ(q["curves"].get<std::size_t>(), 12u);
+  EXPECT_EQ(q["curve_gaps"].get<std::size_t>(), 0u);
+  EXPECT_EQ(q["curves_with_gaps"].get<std::size_t>(), 0u);
+  EXPECT_EQ(q["curve_gap_edges"].get<std::size_t>(), 0u);
+  EXPECT_EQ(q["curve_gap_length_pct"].get<double>(), 0.0);
+  EXPECT_TRUE(q["curve_gap_faces"].empty());
+  EXPECT_EQ(q["curves"].get<std::size_t>(), r.quads.curves.curves);
+}
+
 // autos.boundary on a flat square: boundary aligned, the four corners carry the index, Σ = χ = 1.
 TEST(RunPipeline, BoundaryAlignmentOnAFlatSquare) {
   Mesh mesh = test::flatSquare(10);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "core/geometry/geometry.h"
@@ -104,6 +105,38 @@ TEST(CurveCoverage, AFeatureLeftByItsMiddleVertexIsAGap) {
   EXPECT_EQ(c.gaps, 1u);
   EXPECT_EQ(c.gapEdges, 2u);
   EXPECT_EQ(c.faces.size(), 4u);  // both sides of both fold edges
+}
+
+// A fan of 12 triangles around the centre of a unit 12-gon: one closed boundary curve (it turns by
+// 30° at each vertex, no corner). Quads on its vertices: a square on every third one follows it
+// (each edge spans 90° of the circle, the curve strays by 1 − cos 45° = 0.29 from a chord of
+// √2, 0.21 of it); a quad on every fourth one (and the centre) cuts across it (120°: 0.5 against
+// √3, 0.29 of it) twice, and misses the third stretch.
+TEST(CurveCoverage, AQuadEdgeThatCutsAcrossACurvedBoundaryIsAGap) {
+  std::vector<Vec3> p{Vec3::Zero()};
+  std::vector<std::array<int, 3>> f;
+  for (int k = 0; k < 12; ++k) {
+    p.push_back(Vec3(std::cos(k * kPi / 6), std::sin(k * kPi / 6), 0));
+    f.push_back({0, 1 + k, 1 + (k + 1) % 12});
+  }
+  Mesh m = test::makeMesh(p, f);
+  auto g = computeGeometry(m);
+  ASSERT_TRUE(g.status.ok());
+  ASSERT_EQ(g.geometry.curves.size(), 1u);
+  ASSERT_TRUE(g.geometry.curves[0].closed);
+  auto quadOn = [&](std::array<int, 4> verts) {  // mesh vertices → a one-quad mesh
+    QuadMesh q;
+    for (int v : verts) {
+      q.positions.push_back(p[v]);
+      q.sourceFace.push_back(v == 0 ? 0 : v - 1);  // face v − 1 holds boundary vertex v
+    }
+    q.quads.push_back({0, 1, 2, 3});
+    return q;
+  };
+  EXPECT_EQ(measureCurveCoverage(m, g.geometry, quadOn({1, 4, 7, 10})).gaps, 0u);
+  CurveCoverage c = measureCurveCoverage(m, g.geometry, quadOn({1, 5, 9, 0}));
+  EXPECT_EQ(c.gaps, 3u);
+  EXPECT_EQ(c.gapEdges, 12u);
 }
 
 TEST(CurveCoverage, NoCurvesNothingToCover) {
