@@ -62,7 +62,10 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   // as the report's repaired_quads), the remaining problems on the input faces they name (charcoal:
   // palette.js); both are listed in the result panel.
   const facesOf = (list) => (list || []).flatMap((p) => p.faces);
-  expect(s.quadIssues).toEqual({ repaired: r.report.quads.repaired_quads, problems: facesOf(r.report.quads.problems).length, repairedAs: 'quads' });
+  // The faces beside curves the quads do not follow (magenta), as many as the report names.
+  expect(s.quadIssues).toEqual({ repaired: r.report.quads.repaired_quads, problems: facesOf(r.report.quads.problems).length,
+    curveGaps: r.report.quads.curve_gap_faces.length, repairedAs: 'quads' });
+  expect(r.report.quads.curve_gap_faces.length > 0).toBe(r.report.quads.curve_gaps > 0);
   if (r.report.quads.repaired_regions) await expect(page.locator('#result-stats')).toContainText('repaired (lime)');
   for (const p of r.report.quads.problems) await expect(page.locator('#result-stats')).toContainText(p.kind);
   // The result panel says what the quads are, in words: repaired patches here (bob's two), else clean.
@@ -77,6 +80,8 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   let legend = await legendOf();
   expect(legend.some((x) => x.label === 'quad repair patch' && x.color === '#94d82d')).toBe(s.quadIssues.repaired > 0);
   expect(legend.some((x) => x.label === 'quad problem')).toBe(s.quadIssues.problems > 0);
+  expect(legend.some((x) => x.label === 'curve off the quad edges' && x.color === '#ff00ee')).toBe(s.quadIssues.curveGaps > 0);
+  if (r.report.quads.curve_gaps > 0) await expect(page.locator('#quad-status')).toContainText('not on quad edges');
   expect(legend.filter((x) => x.layer === 'glyphs').map((x) => x.color)).toEqual(['#1f2d3a', '#2f7a52']);
   const kinds = new Set(file.scales.map((x) => (x.s >= 1 ? 'scale region, s ≥ 1' : 'scale region, s < 1')));
   for (const k of kinds) expect(legend.some((x) => x.label === k)).toBe(true);
@@ -85,7 +90,7 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   const singRows = await page.locator('#legend-items li').allInnerTexts();
   expect(singRows.length).toBe(Object.keys(r.singularities_by_index).length);
   expect(singRows.reduce((t, x) => t + Number(x.split('×')[1]), 0)).toBe(r.singularity_count);
-  console.log(`[views] quads: ${r.quad_count}, repaired regions ${r.report.quads.repaired_regions} (${s.quadIssues.repaired} quads), problems ${r.report.quads.problems.length} (${s.quadIssues.problems} faces)`);
+  console.log(`[views] quads: ${r.quad_count}, repaired regions ${r.report.quads.repaired_regions} (${s.quadIssues.repaired} quads), problems ${r.report.quads.problems.length} (${s.quadIssues.problems} faces), curve gaps ${r.report.quads.curve_gaps} (${s.quadIssues.curveGaps} faces)`);
   // Gauss–Newton never increases the energy (it line-searches); the plot has one point per iteration + 1.
   expect(r.energy_history.length).toBe(r.report.metric.iterations + 1);
   for (let i = 1; i < r.energy_history.length; i++) expect(r.energy_history[i]).toBeLessThanOrEqual(r.energy_history[i - 1] * (1 + 1e-12));
