@@ -249,10 +249,17 @@ int runSolveCommand(int argc, char** argv) {
     if (cov.gaps > 0) {
       std::string where;
       for (std::size_t i = 0; i < cov.faces.size() && i < 20; ++i) where += (i ? "," : "") + std::to_string(cov.faces[i]);
+      std::string why;
+      for (auto [n, what] : {std::pair{cov.gapEdgesFreed, "freed where pinning them folded the map"},
+                             {cov.gapEdgesDropped, "dropped: they would collapse a face"},
+                             {cov.gapEdgesInRepairs, "beside repair patches"},
+                             {cov.gapEdgesOther, "where the grid misses a corner or cuts across"}})
+        if (n) why += (why.empty() ? "" : ", ") + std::to_string(n) + " " + what;
       std::printf("%s: %zu of %zu feature and boundary curves leave the quad edges in %zu stretches over %zu input edges, "
-                  "%.1f %% of their length (input faces %s%s)\n",
+                  "%.1f %% of their length (%s; input faces %s%s)\n",
                   meshPath.c_str(), cov.curvesWithGaps, cov.curves, cov.gaps, cov.gapEdges,
-                  cov.length > 0 ? 100 * cov.gapLength / cov.length : 0.0, where.c_str(), cov.faces.size() > 20 ? ",..." : "");
+                  cov.length > 0 ? 100 * cov.gapLength / cov.length : 0.0, why.c_str(), where.c_str(),
+                  cov.faces.size() > 20 ? ",..." : "");
     } else if (cov.curves > 0) {
       std::printf("%s: all %zu feature and boundary curves on quad edges\n", meshPath.c_str(), cov.curves);
     }

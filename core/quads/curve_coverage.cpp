@@ -17,7 +17,8 @@ std::uint64_t edgeKey(int a, int b) {
 
 }  // namespace
 
-CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, const QuadMesh& quads) {
+CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, const QuadMesh& quads,
+                                   const std::vector<char>& curveEdgeState) {
   CurveCoverage c;
   c.curves = geometry.curves.size();
   if (geometry.curves.empty()) return c;
@@ -37,11 +38,14 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
     }
   }
   std::unordered_set<std::uint64_t> quadEdges;
-  std::vector<char> used(quads.positions.size(), 0);
-  for (const auto& q : quads.quads)
+  std::vector<char> used(quads.positions.size(), 0), inPatch(quads.positions.size(), 0);
+  const bool patches = quads.patch.size() == quads.quads.size();
+  for (std::size_t i = 0; i < quads.quads.size(); ++i)
     for (int k = 0; k < 4; ++k) {
+      const auto& q = quads.quads[i];
       quadEdges.insert(edgeKey(q[k], q[(k + 1) % 4]));
       used[q[k]] = 1;
+      if (patches && quads.patch[i] >= 0) inPatch[q[k]] = 1;
     }
   const double tol = 1e-7 * geometry.bboxDiagonal;
   // Per curve: (arc parameter = edge index + fraction along it, quad vertex).
@@ -100,7 +104,9 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
     return false;
   };
   std::vector<char> faceListed(mesh.n_faces(), 0), inGap(nE, 0);
-  auto noteEdges = [&](const FeatureCurve& curve, int from, int to) {  // curve edges from..to-1 (indices mod size)
+  // Curve edges from..to-1 (indices mod size) in a gap between quad vertices a and b (−1: none).
+  auto noteEdges = [&](const FeatureCurve& curve, int from, int to, int a, int b) {
+    const bool repaired = (a >= 0 && inPatch[a]) || (b >= 0 && inPatch[b]);
     const int n = static_cast<int>(curve.halfedges.size());
     for (int i = from; i < to; ++i) {
       Mesh::HalfedgeHandle h(curve.halfedges[((i % n) + n) % n]);
@@ -109,6 +115,11 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
       inGap[e] = 1;
       ++c.gapEdges;
       c.gapLength += geometry.length[e];
+      const char state = e < static_cast<int>(curveEdgeState.size()) ? curveEdgeState[e] : kCurveEdgeIsoLine;
+      if (state == kCurveEdgeFreed) ++c.gapEdgesFreed;
+      else if (state == kCurveEdgeDropped) ++c.gapEdgesDropped;
+      else if (repaired) ++c.gapEdgesInRepairs;
+      else ++c.gapEdgesOther;
       for (auto side : {h, mesh.opposite_halfedge_handle(h)}) {
         auto fh = mesh.face_handle(side);
         if (!fh.is_valid() || faceListed[fh.idx()]) continue;
@@ -131,18 +142,18 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
     std::size_t gapsHere = 0;
     if (seq.size() < (curve.closed ? 3u : 2u)) {
       gapsHere = 1;
-      noteEdges(curve, 0, n);
+      noteEdges(curve, 0, n, seq.empty() ? -1 : seq.front().second, seq.empty() ? -1 : seq.back().second);
     } else {
       if (!curve.closed) {  // an anchored end must be a quad vertex
         const Vec3 first = vertexPosition(mesh, mesh.from_vertex_handle(Mesh::HalfedgeHandle(curve.halfedges.front())));
         const Vec3 last = vertexPosition(mesh, mesh.to_vertex_handle(Mesh::HalfedgeHandle(curve.halfedges.back())));
         if (anchored[curveEnd(curve, false)] && (quads.positions[seq.front().second] - first).norm() >= tol) {
           ++gapsHere;
-          noteEdges(curve, 0, std::max(1, static_cast<int>(std::ceil(seq.front().first))));
+          noteEdges(curve, 0, std::max(1, static_cast<int>(std::ceil(seq.front().first))), seq.front().second, -1);
         }
         if (anchored[curveEnd(curve, true)] && (quads.positions[seq.back().second] - last).norm() >= tol) {
           ++gapsHere;
-          noteEdges(curve, static_cast<int>(std::floor(seq.back().first)), n);
+          noteEdges(curve, static_cast<int>(std::floor(seq.back().first)), n, seq.back().second, -1);
         }
       }
       const std::size_t pairs = curve.closed ? seq.size() : seq.size() - 1;
@@ -152,7 +163,7 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
         const double sb = i + 1 < seq.size() ? sb0 : sb0 + n;  // the closing pair wraps past the curve's start
         if (quadEdges.count(edgeKey(a, b)) && !cutsAcross(curve, sa, sb, quads.positions[a], quads.positions[b])) continue;
         ++gapsHere;
-        noteEdges(curve, static_cast<int>(std::floor(sa)), std::max(static_cast<int>(std::ceil(sb)), static_cast<int>(std::floor(sa)) + 1));
+        noteEdges(curve, static_cast<int>(std::floor(sa)), std::max(static_cast<int>(std::ceil(sb)), static_cast<int>(std::floor(sa)) + 1), a, b);
       }
     }
     c.gaps += gapsHere;

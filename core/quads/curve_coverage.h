@@ -19,6 +19,7 @@
 #include "core/geometry/geometry.h"
 #include "core/mesh/mesh.h"
 #include "core/quads/extract_quads.h"
+#include "core/quads/parameterize.h"
 
 namespace mf {
 
@@ -27,11 +28,16 @@ struct CurveCoverage {
   std::size_t curvesWithGaps = 0;  // curves with at least one gap
   std::size_t gaps = 0;            // stretches between consecutive on-curve quad vertices with no quad edge
   std::size_t gapEdges = 0;        // curve edges inside those stretches (touched by them)
+  // Why, per gap edge: the parameterization did not make it an iso-line (curveEdgeState: freed because
+  // pinning it folded the map, or dropped because it would collapse a face), else a repair patch
+  // borders the gap, else the grid itself (a corner without a grid point, a quad edge cutting across).
+  std::size_t gapEdgesFreed = 0, gapEdgesDropped = 0, gapEdgesInRepairs = 0, gapEdgesOther = 0;
   double length = 0;               // the curves' length (sum of their edges)
   double gapLength = 0;            // the gap edges' length
   std::vector<int> faces;          // input faces along the gaps (both sides of every gap edge), in the order found
 };
 
-CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, const QuadMesh& quads);
+CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, const QuadMesh& quads,
+                                   const std::vector<char>& curveEdgeState = {});
 
 }  // namespace mf

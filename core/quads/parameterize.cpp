@@ -383,6 +383,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
       std::array<std::pair<int, int>, 2> faceK;  // (face, k in that face's frame) for both sides
     };
     std::vector<IsoEdge> iso;
+    result.curveEdgeState.assign(nE, kCurveEdgeIsoLine);
     auto edgeK = [&](int f, Mesh::HalfedgeHandle hh, double* mis) {
       int a = cornerOf(mesh, hh), b = cornerOf(mesh, mesh.next_halfedge_handle(hh));
       Vec2 d = cut.frame[f].inverse() * (geometry.cornerUV[f][b] - geometry.cornerUV[f][a]);
@@ -393,8 +394,10 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
     for (int e = 0; e < nE; ++e) {
       Mesh::EdgeHandle eh(e);
       if (!geometry.boundary[e] && !geometry.feature[e]) continue;
-      if (!geometry.boundary[e] && e < static_cast<int>(options.free_feature_edges.size()) && options.free_feature_edges[e])
+      if (!geometry.boundary[e] && e < static_cast<int>(options.free_feature_edges.size()) && options.free_feature_edges[e]) {
+        result.curveEdgeState[e] = kCurveEdgeFreed;
         continue;
+      }
       auto he = mesh.halfedge_handle(eh, 0);
       if (mesh.is_boundary(he)) he = mesh.opposite_halfedge_handle(he);
       IsoEdge ie;
@@ -420,6 +423,7 @@ ParameterizeResult parameterize(const Mesh& mesh, const Geometry& geometry, cons
         if (f >= 0 && held[f][k]) collapses = true;
       if (collapses) {
         ++result.droppedIsoLines;
+        result.curveEdgeState[ie.e] = kCurveEdgeDropped;
         continue;
       }
       for (auto [f, k] : ie.faceK)

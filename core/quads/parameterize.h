@@ -135,6 +135,11 @@ struct ParameterizeOptions {
                                       // last factorization); see the header comment for the measurements
 };
 
+// What became of a feature / boundary edge (ParameterizeResult::curveEdgeState).
+constexpr char kCurveEdgeIsoLine = 0;  // an integer iso-line (also: not a curve edge)
+constexpr char kCurveEdgeDropped = 1;  // left off: with another curve edge of a face on the same coordinate it collapses the face
+constexpr char kCurveEdgeFreed = 2;    // freed: pinning it folded the map (iso / rounding relaxation)
+
 struct ParameterizeResult {
   Status status;
   SeamlessMap map;
@@ -145,6 +150,7 @@ struct ParameterizeResult {
   int foldingRoundings = 0;     // roundings kept although both neighbouring integers fold faces
   int droppedIsoLines = 0;      // feature / boundary edges not made iso-lines (they would collapse a face)
   int relaxedIsoLines = 0;      // feature edges freed from their iso-line because the continuous map folded there
+  std::vector<char> curveEdgeState;  // #E: kCurveEdgeIsoLine (or not a curve edge), kCurveEdgeDropped, kCurveEdgeFreed
   int solves = 0;               // numeric factorizations of the reduced system (the expensive solves)
   int backSolves = 0;           // trial responses K⁻¹e_i used (one per single rounding)
   int blockSolves = 0;          // passes over the factor that solved them (trial_block at a time; = backSolves with 1)

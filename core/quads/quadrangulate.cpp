@@ -212,7 +212,7 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
   r.quality = measureQuadQuality(mesh, geometry, cut.cut, r.quads, r.gridSpacing, r.problems.empty());
   r.quality.repairedRegions = r.repairs.size();
   for (const auto& p : r.repairs) r.quality.repairedQuads += p.quadsFilled;
-  r.curves = measureCurveCoverage(mesh, geometry, r.quads);
+  r.curves = measureCurveCoverage(mesh, geometry, r.quads, r.parameterization.curveEdgeState);
   reportProgress(progress, "quads", 1.0, std::to_string(r.quality.count) + " quads");
   return r;
 }

@@ -91,6 +91,10 @@ test('curves off the quad edges are said, on any level; a clean grid is then not
   assert.match(repaired.detail, /4 quads in repair patches.*11 stretches/);
   const one = quadStatus({ ...base, curves: 4, curve_gaps: 1, curves_with_gaps: 1, curve_gap_edges: 2, curve_gap_length_pct: 25 }, 1000, 100);
   assert.match(one.detail, /1 stretch of 1 feature or boundary curve \(2 input edges, 25 % of their length\) is not on quad edges: the quads cut across it/);
+  const why = quadStatus({ ...base, ...gaps, curve_gap_edges_by_cause: { freed: 32, dropped: 1, repair: 6, grid: 14 } }, 1000, 100);
+  assert.match(why.detail, /\(edges 32 freed where pinning the curve folded the map .*; 1 left off because .*; 6 beside repair patches .*; 14 where the grid misses a corner or cuts across\)\./);
+  const onlyRepair = quadStatus({ ...base, ...gaps, curve_gap_edges_by_cause: { freed: 0, dropped: 0, repair: 53, grid: 0 } }, 1000, 100);
+  assert.match(onlyRepair.detail, /\(edges 53 beside repair patches \(a finer density usually helps\)\)\./);
   const none = quadStatus({ ...base, curves: 4, curve_gaps: 0, curves_with_gaps: 0, curve_gap_edges: 0 }, 1000, 100);
   assert.equal(none.title, quadStatus(base, 1000, 100).title);
   assert.doesNotMatch(none.detail, /not on quad edges/);

@@ -34,9 +34,15 @@ function curveNote(q) {
   const curves = Number.isInteger(q.curves_with_gaps) ? q.curves_with_gaps : gaps;
   const pct = Number.isFinite(q.curve_gap_length_pct) ? `, ${q.curve_gap_length_pct < 1 ? q.curve_gap_length_pct.toFixed(1) : Math.round(q.curve_gap_length_pct)} % of their length` : '';
   const edges = Number.isInteger(q.curve_gap_edges) ? ` (${q.curve_gap_edges} input edges${pct})` : '';
+  const by = q.curve_gap_edges_by_cause || {};
+  const causes = [[by.freed, 'freed where pinning the curve folded the map (try moving singularities or constraints away from it)'],
+    [by.dropped, 'left off because they would collapse a triangle with two curve edges'],
+    [by.repair, 'beside repair patches (a finer density usually helps)'],
+    [by.grid, 'where the grid misses a corner or cuts across']]
+    .filter(([n]) => Number.isInteger(n) && n > 0).map(([n, what]) => `${n} ${what}`);
   return `${gaps} stretch${gaps > 1 ? 'es' : ''} of ${curves} feature or boundary curve${curves > 1 ? 's' : ''}${edges} ` +
-    `${gaps > 1 ? 'are' : 'is'} not on quad edges: the quads cut across ${curves > 1 ? 'them' : 'it'} there ` +
-    '(the grid could not hold the curve as an iso-line, or a repair patch closed the region).';
+    `${gaps > 1 ? 'are' : 'is'} not on quad edges: the quads cut across ${curves > 1 ? 'them' : 'it'} there` +
+    (causes.length ? ` (edges ${causes.join('; ')}).` : '.');
 }
 
 function gridStatus(q, faceCount, targetQuads) {

@@ -77,6 +77,20 @@ TEST(CurveCoverage, AVertexMovedOffASideMakesOneGapOverItsTwoEdges) {
   EXPECT_EQ(sorted(c.faces), (std::vector<int>{0, 2}));  // the faces on the bottom row's boundary edges
   EXPECT_NEAR(c.length, 8.0, 1e-12);  // the four sides
   EXPECT_NEAR(c.gapLength, 2.0, 1e-12);
+  EXPECT_EQ(c.gapEdgesOther, 2u);  // no parameterization said otherwise, no repair patch there
+  // The causes: the parameterization's word for the edges first, then a repair patch beside the gap.
+  std::vector<char> state(m.n_edges(), kCurveEdgeIsoLine);
+  for (auto eh : m.edges())
+    if (g.geometry.boundary[eh.idx()] && vertexPosition(m, m.from_vertex_handle(m.halfedge_handle(eh, 0))).y() == 0 &&
+        vertexPosition(m, m.to_vertex_handle(m.halfedge_handle(eh, 0))).y() == 0)
+      state[eh.idx()] = kCurveEdgeFreed;
+  CurveCoverage freed = measureCurveCoverage(m, g.geometry, q, state);
+  EXPECT_EQ(freed.gapEdgesFreed, 2u);
+  EXPECT_EQ(freed.gapEdgesOther + freed.gapEdgesDropped + freed.gapEdgesInRepairs, 0u);
+  q.patch = {0, -1, -1, -1};  // the bottom-left quad is a repair patch's: it holds (0, 0), an end of the gap
+  CurveCoverage repaired = measureCurveCoverage(m, g.geometry, q);
+  EXPECT_EQ(repaired.gapEdgesInRepairs, 2u);
+  EXPECT_EQ(repaired.gapEdgesOther, 0u);
 }
 
 TEST(CurveCoverage, AMissingCornerIsAGapOnBothItsSides) {
