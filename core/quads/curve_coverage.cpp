@@ -66,8 +66,9 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
     for (int e : candidates) {
       auto h = mesh.halfedge_handle(Mesh::EdgeHandle(e), 0);
       const Vec3 a = vertexPosition(mesh, mesh.from_vertex_handle(h)), b = vertexPosition(mesh, mesh.to_vertex_handle(h));
-      const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
-      if ((a + t * (b - a) - p).norm() >= tol) continue;
+      const double len2 = (b - a).squaredNorm();
+      const double t = len2 > 0 ? std::clamp((p - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+      if (!((a + t * (b - a) - p).norm() < tol)) continue;
       const Place& pl = place[e];
       onCurve[pl.curve].push_back({pl.index + (pl.forward ? t : 1 - t), v});
     }
