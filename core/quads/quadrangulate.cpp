@@ -108,10 +108,15 @@ void mapQuadsToInput(QuadrangulateResult& r, const FaceData<int>& parent, std::s
       p.faces = std::move(faces);
       p.message += " (counted on the mesh refined for the parameterization)";
     }
-  {
+  {  // every gap face (not up to 20): deduplicated through a mark per input face
     std::vector<int> faces;
-    for (int f : r.curves.faces)
-      if (std::find(faces.begin(), faces.end(), up(f)) == faces.end()) faces.push_back(up(f));
+    std::vector<char> seen;
+    for (int f : r.curves.faces) {
+      const int g = up(f);
+      if (g < 0) continue;
+      if (g >= static_cast<int>(seen.size())) seen.resize(g + 1, 0);
+      if (!seen[g]) seen[g] = 1, faces.push_back(g);
+    }
     r.curves.faces = std::move(faces);
   }
   for (int& f : r.map.flippedFaces) f = up(f);
