@@ -105,22 +105,36 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
     return false;
   };
   std::vector<char> faceListed(mesh.n_faces(), 0), inGap(nE, 0);
-  // Curve edges from..to-1 (indices mod size) in a gap between quad vertices a and b (−1: none).
-  auto noteEdges = [&](const FeatureCurve& curve, int from, int to, int a, int b) {
-    const bool repaired = (a >= 0 && inPatch[a]) || (b >= 0 && inPatch[b]);
+  // Curve edges from..to-1 (indices mod size) in a gap between quad vertices a and b (−1: none);
+  // endVertex: the mesh vertex of a curve end the gap runs to (−1: none). One cause for the whole
+  // gap: the parameterization's, when it freed or dropped an edge of it (or a curve edge at that end:
+  // a junction whose other curve was freed is no grid point either), else a repair patch beside it.
+  const auto stateOf = [&](int e) { return e < static_cast<int>(curveEdgeState.size()) ? curveEdgeState[e] : kCurveEdgeIsoLine; };
+  auto noteEdges = [&](const FeatureCurve& curve, int from, int to, int a, int b, int endVertex) {
     const int n = static_cast<int>(curve.halfedges.size());
+    auto edgeAt = [&](int i) { return Mesh::HalfedgeHandle(curve.halfedges[((i % n) + n) % n]); };
+    bool freed = false, dropped = false;
     for (int i = from; i < to; ++i) {
-      Mesh::HalfedgeHandle h(curve.halfedges[((i % n) + n) % n]);
+      const char st = stateOf(mesh.edge_handle(edgeAt(i)).idx());
+      freed = freed || st == kCurveEdgeFreed;
+      dropped = dropped || st == kCurveEdgeDropped;
+    }
+    if (endVertex >= 0)
+      for (auto h : mesh.voh_range(Mesh::VertexHandle(endVertex))) {
+        const char st = stateOf(mesh.edge_handle(h).idx());
+        freed = freed || st == kCurveEdgeFreed;
+        dropped = dropped || st == kCurveEdgeDropped;
+      }
+    const bool repaired = (a >= 0 && inPatch[a]) || (b >= 0 && inPatch[b]);
+    std::size_t& counter = freed ? c.gapEdgesFreed : dropped ? c.gapEdgesDropped : repaired ? c.gapEdgesInRepairs : c.gapEdgesOther;
+    for (int i = from; i < to; ++i) {
+      const Mesh::HalfedgeHandle h = edgeAt(i);
       const int e = mesh.edge_handle(h).idx();
       if (inGap[e]) continue;
       inGap[e] = 1;
       ++c.gapEdges;
+      ++counter;
       c.gapLength += geometry.length[e];
-      const char state = e < static_cast<int>(curveEdgeState.size()) ? curveEdgeState[e] : kCurveEdgeIsoLine;
-      if (state == kCurveEdgeFreed) ++c.gapEdgesFreed;
-      else if (state == kCurveEdgeDropped) ++c.gapEdgesDropped;
-      else if (repaired) ++c.gapEdgesInRepairs;
-      else ++c.gapEdgesOther;
       for (auto side : {h, mesh.opposite_halfedge_handle(h)}) {
         auto fh = mesh.face_handle(side);
         if (!fh.is_valid() || faceListed[fh.idx()]) continue;
@@ -143,18 +157,19 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
     std::size_t gapsHere = 0;
     if (seq.size() < (curve.closed ? 3u : 2u)) {
       gapsHere = 1;
-      noteEdges(curve, 0, n, seq.empty() ? -1 : seq.front().second, seq.empty() ? -1 : seq.back().second);
+      noteEdges(curve, 0, n, seq.empty() ? -1 : seq.front().second, seq.empty() ? -1 : seq.back().second, -1);
     } else {
       if (!curve.closed) {  // an anchored end must be a quad vertex
         const Vec3 first = vertexPosition(mesh, mesh.from_vertex_handle(Mesh::HalfedgeHandle(curve.halfedges.front())));
         const Vec3 last = vertexPosition(mesh, mesh.to_vertex_handle(Mesh::HalfedgeHandle(curve.halfedges.back())));
         if (anchored[curveEnd(curve, false)] && (quads.positions[seq.front().second] - first).norm() >= tol) {
           ++gapsHere;
-          noteEdges(curve, 0, std::max(1, static_cast<int>(std::ceil(seq.front().first))), seq.front().second, -1);
+          noteEdges(curve, 0, std::max(1, static_cast<int>(std::ceil(seq.front().first))), seq.front().second, -1,
+                    curveEnd(curve, false));
         }
         if (anchored[curveEnd(curve, true)] && (quads.positions[seq.back().second] - last).norm() >= tol) {
           ++gapsHere;
-          noteEdges(curve, static_cast<int>(std::floor(seq.back().first)), n, seq.back().second, -1);
+          noteEdges(curve, static_cast<int>(std::floor(seq.back().first)), n, seq.back().second, -1, curveEnd(curve, true));
         }
       }
       const std::size_t pairs = curve.closed ? seq.size() : seq.size() - 1;
@@ -164,7 +179,8 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
         const double sb = i + 1 < seq.size() ? sb0 : sb0 + n;  // the closing pair wraps past the curve's start
         if (quadEdges.count(edgeKey(a, b)) && !cutsAcross(curve, sa, sb, quads.positions[a], quads.positions[b])) continue;
         ++gapsHere;
-        noteEdges(curve, static_cast<int>(std::floor(sa)), std::max(static_cast<int>(std::ceil(sb)), static_cast<int>(std::floor(sa)) + 1), a, b);
+        noteEdges(curve, static_cast<int>(std::floor(sa)), std::max(static_cast<int>(std::ceil(sb)), static_cast<int>(std::floor(sa)) + 1), a, b,
+                  -1);
       }
     }
     c.gaps += gapsHere;

@@ -28,9 +28,10 @@ struct CurveCoverage {
   std::size_t curvesWithGaps = 0;  // curves with at least one gap
   std::size_t gaps = 0;            // stretches between consecutive on-curve quad vertices with no quad edge
   std::size_t gapEdges = 0;        // curve edges inside those stretches (touched by them)
-  // Why, per gap edge: the parameterization did not make it an iso-line (curveEdgeState: freed because
-  // pinning it folded the map, or dropped because it would collapse a face), else a repair patch
-  // borders the gap, else the grid itself (a corner without a grid point, a quad edge cutting across).
+  // Why, per gap (its edges counted under one cause): the parameterization did not make an edge of it
+  // an iso-line (curveEdgeState: freed because pinning it folded the map, or dropped because it would
+  // collapse a face; for a gap at a curve's end also an edge of another curve there), else a repair
+  // patch borders the gap, else the grid itself (a corner without a grid point, a quad edge cutting across).
   std::size_t gapEdgesFreed = 0, gapEdgesDropped = 0, gapEdgesInRepairs = 0, gapEdgesOther = 0;
   double length = 0;               // the curves' length (sum of their edges)
   double gapLength = 0;            // the gap edges' length

@@ -104,6 +104,17 @@ TEST(CurveCoverage, AMissingCornerIsAGapOnBothItsSides) {
   EXPECT_EQ(c.curvesWithGaps, 2u);
   EXPECT_EQ(c.gapEdges, 2u);
   EXPECT_NEAR(c.gapLength, 2.0, 1e-12);
+  EXPECT_EQ(c.gapEdgesOther, 2u);
+  // The left side freed: its gap is the parameterization's, and so is the bottom's, whose end at the
+  // corner the freed side no longer holds on the grid.
+  std::vector<char> state(m.n_edges(), kCurveEdgeIsoLine);
+  for (auto eh : m.edges())
+    if (g.geometry.boundary[eh.idx()] && vertexPosition(m, m.from_vertex_handle(m.halfedge_handle(eh, 0))).x() == 0 &&
+        vertexPosition(m, m.to_vertex_handle(m.halfedge_handle(eh, 0))).x() == 0)
+      state[eh.idx()] = kCurveEdgeFreed;
+  CurveCoverage freed = measureCurveCoverage(m, g.geometry, q, state);
+  EXPECT_EQ(freed.gapEdgesFreed, 2u);
+  EXPECT_EQ(freed.gapEdgesOther, 0u);
 }
 
 TEST(CurveCoverage, AFeatureLeftByItsMiddleVertexIsAGap) {
