@@ -35,7 +35,7 @@ function curveNote(q) {
   const pct = Number.isFinite(q.curve_gap_length_pct) ? `, ${q.curve_gap_length_pct < 1 ? q.curve_gap_length_pct.toFixed(1) : Math.round(q.curve_gap_length_pct)} % of their length` : '';
   const edges = Number.isInteger(q.curve_gap_edges) ? ` (${q.curve_gap_edges} input edges${pct})` : '';
   const by = q.curve_gap_edges_by_cause || {};
-  const causes = [[by.freed, 'freed where pinning the curve folded the map (the field turns against the curve there: a direction constraint along it can help)'],
+  const causes = [[by.freed, 'freed where pinning the curve folded the map (the field turns against the curve there)'],
     [by.dropped, 'left off because they would collapse a triangle with two curve edges'],
     [by.repair, 'beside repair patches (a finer density usually helps)'],
     [by.grid, 'where the grid misses a corner or cuts across']]
