@@ -1,7 +1,9 @@
-// measureCurveCoverage on hand-made quad meshes over two small inputs: a flat square (four
-// boundary curves, corners at its corners) and the same square folded by 90° along x = 1 (a sharp
-// feature from boundary to boundary). The quads are a 2×2 grid on the input's vertices; moving
-// one quad vertex off a curve must make exactly the gaps the definition says, on the faces there.
+// measureCurveCoverage on hand-made quad meshes over small inputs: a flat square (four boundary
+// curves, corners at its corners), the same square folded by 90° along x = 1 (a sharp feature from
+// boundary to boundary), and a 12-gon (one closed boundary curve). The quads are a 2×2 grid on the
+// square's vertices (or one quad on the 12-gon's); moving one quad vertex off a curve, or a quad
+// edge across an arc, must make exactly the gaps the definition says, on the faces there, with
+// the causes the parameterization's record and the repair patches give.
 #include <gtest/gtest.h>
 
 #include <algorithm>
