@@ -7,11 +7,13 @@
 // from barycentric coordinates, so their distance to an edge they lie on is round-off, far below
 // that, and any quad edge is far longer) are ordered along the curve. Each pair that follows each
 // other along the curve must be joined by a quad edge that follows it (the curve's vertices
-// between them within a quarter of its length of the segment); a pair that is not is a gap. A closed curve
-// needs 3 quad vertices on it, an open one 2; with fewer the whole curve is a gap. An open curve's
-// end where another curve ends too (a corner, a junction) or on the boundary is an integer point of
-// the grid, so a quad vertex must be there; the stretch up to the first on-curve quad vertex is a gap
-// otherwise. A dangling end (a crease fading out in a smooth region) is not checked.
+// between them within a quarter of its length of the segment); a pair that is not is a gap. A
+// closed curve needs 3 quad vertices on it, an open one 2; with fewer the whole curve is a gap. An
+// open curve's end where another curve ends too (a corner, a junction) or on the boundary is an
+// integer point of the grid, so a quad vertex must be there; the stretch up to the first on-curve
+// quad vertex is a gap otherwise. A dangling end (a crease fading out in a smooth region) is not
+// checked. Edges and faces are the mesh's the quads were extracted on (quadrangulate's; runPipeline
+// maps the faces to the input when that was a refinement).
 #pragma once
 #include <cstddef>
 #include <vector>
@@ -26,7 +28,7 @@ namespace mf {
 struct CurveCoverage {
   std::size_t curves = 0;          // the input's feature and boundary curves (geometry.curves)
   std::size_t curvesWithGaps = 0;  // curves with at least one gap
-  std::size_t gaps = 0;            // stretches between consecutive on-curve quad vertices with no quad edge
+  std::size_t gaps = 0;            // stretches of curve not on quad edges (the four kinds above)
   std::size_t gapEdges = 0;        // curve edges inside those stretches (touched by them)
   // Why, per gap (its edges counted under one cause): the parameterization did not make an edge of it
   // an iso-line (curveEdgeState: freed because pinning it folded the map, or dropped because it would
