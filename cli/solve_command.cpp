@@ -258,7 +258,7 @@ int runSolveCommand(int argc, char** argv) {
       std::printf("%s: %zu of %zu feature and boundary curves leave the quad edges in %zu stretches over %zu input edges, "
                   "%.1f %% of their length (%s; input faces %s%s)\n",
                   meshPath.c_str(), cov.curvesWithGaps, cov.curves, cov.gaps, cov.gapEdges,
-                  cov.length > 0 ? 100 * cov.gapLength / cov.length : 0.0, why.c_str(), where.c_str(),
+                  cov.gapLengthPct(), why.c_str(), where.c_str(),
                   cov.faces.size() > 20 ? ",..." : "");
     } else if (cov.curves > 0) {
       std::printf("%s: all %zu feature and boundary curves on quad edges\n", meshPath.c_str(), cov.curves);

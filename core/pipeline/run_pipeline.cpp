@@ -298,7 +298,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
                                         {"dropped", result.quads.curves.gapEdgesDropped},
                                         {"repair", result.quads.curves.gapEdgesInRepairs},
                                         {"grid", result.quads.curves.gapEdgesOther}}},
-          {"curve_gap_length_pct", result.quads.curves.length > 0 ? 100 * result.quads.curves.gapLength / result.quads.curves.length : 0.0},
+          {"curve_gap_length_pct", result.quads.curves.gapLengthPct()},
           {"curve_gap_faces", result.quads.curves.faces},
           {"work_capped", result.quads.workCapped},
           {"refined_faces", result.quads.refinedFaces},

@@ -38,6 +38,8 @@ struct CurveCoverage {
   double length = 0;               // the curves' length (sum of their edges)
   double gapLength = 0;            // the gap edges' length
   std::vector<int> faces;          // input faces along the gaps (both sides of every gap edge), in the order found
+
+  double gapLengthPct() const { return length > 0 ? 100 * gapLength / length : 0.0; }
 };
 
 CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, const QuadMesh& quads,

@@ -48,6 +48,19 @@ QuadMesh gridQuads(const Mesh& mesh) {
   return q;
 }
 
+// A parameterization's record (ParameterizeResult::curveEdgeState) with the square's boundary edges
+// on coordinate `axis` = 0 freed (axis 1: the bottom side, axis 0: the left side).
+std::vector<char> freedSide(const Mesh& m, const Geometry& g, int axis) {
+  std::vector<char> state(m.n_edges(), kCurveEdgeIsoLine);
+  for (auto eh : m.edges()) {
+    auto h = m.halfedge_handle(eh, 0);
+    if (g.boundary[eh.idx()] && vertexPosition(m, m.from_vertex_handle(h))[axis] == 0 &&
+        vertexPosition(m, m.to_vertex_handle(h))[axis] == 0)
+      state[eh.idx()] = kCurveEdgeFreed;
+  }
+  return state;
+}
+
 std::vector<int> sorted(std::vector<int> v) {
   std::sort(v.begin(), v.end());
   return v;
@@ -81,12 +94,7 @@ TEST(CurveCoverage, AVertexMovedOffASideMakesOneGapOverItsTwoEdges) {
   EXPECT_NEAR(c.gapLength, 2.0, 1e-12);
   EXPECT_EQ(c.gapEdgesOther, 2u);  // no parameterization said otherwise, no repair patch there
   // The causes: the parameterization's word for the edges first, then a repair patch beside the gap.
-  std::vector<char> state(m.n_edges(), kCurveEdgeIsoLine);
-  for (auto eh : m.edges())
-    if (g.geometry.boundary[eh.idx()] && vertexPosition(m, m.from_vertex_handle(m.halfedge_handle(eh, 0))).y() == 0 &&
-        vertexPosition(m, m.to_vertex_handle(m.halfedge_handle(eh, 0))).y() == 0)
-      state[eh.idx()] = kCurveEdgeFreed;
-  CurveCoverage freed = measureCurveCoverage(m, g.geometry, q, state);
+  CurveCoverage freed = measureCurveCoverage(m, g.geometry, q, freedSide(m, g.geometry, 1));
   EXPECT_EQ(freed.gapEdgesFreed, 2u);
   EXPECT_EQ(freed.gapEdgesOther + freed.gapEdgesDropped + freed.gapEdgesInRepairs, 0u);
   q.patch = {0, -1, -1, -1};  // the bottom-left quad is a repair patch's: it holds (0, 0), an end of the gap
@@ -109,12 +117,7 @@ TEST(CurveCoverage, AMissingCornerIsAGapOnBothItsSides) {
   EXPECT_EQ(c.gapEdgesOther, 2u);
   // The left side freed: its gap is the parameterization's, and so is the bottom's, whose end at the
   // corner the freed side no longer holds on the grid.
-  std::vector<char> state(m.n_edges(), kCurveEdgeIsoLine);
-  for (auto eh : m.edges())
-    if (g.geometry.boundary[eh.idx()] && vertexPosition(m, m.from_vertex_handle(m.halfedge_handle(eh, 0))).x() == 0 &&
-        vertexPosition(m, m.to_vertex_handle(m.halfedge_handle(eh, 0))).x() == 0)
-      state[eh.idx()] = kCurveEdgeFreed;
-  CurveCoverage freed = measureCurveCoverage(m, g.geometry, q, state);
+  CurveCoverage freed = measureCurveCoverage(m, g.geometry, q, freedSide(m, g.geometry, 0));
   EXPECT_EQ(freed.gapEdgesFreed, 2u);
   EXPECT_EQ(freed.gapEdgesOther, 0u);
 }
