@@ -270,6 +270,12 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
       nlohmann::json mapProblems = nlohmann::json::array();  // the grid's own problems the repair worked around
       for (const QuadProblem& p : result.quads.mapProblems)
         mapProblems.push_back({{"kind", p.kind}, {"message", p.message}, {"count", p.count}, {"faces", p.faces}});
+      nlohmann::json gapPolylines = nlohmann::json::array();  // [[x, y, z, x, y, z, …], …]
+      for (const auto& line : result.quads.curves.polylines) {
+        nlohmann::json flat = nlohmann::json::array();
+        for (const Vec3& p : line) flat.insert(flat.end(), {p.x(), p.y(), p.z()});
+        gapPolylines.push_back(std::move(flat));
+      }
       result.report["quads"] = {
           {"count", q.count},
           {"pure_quad", q.pureQuad},
@@ -300,6 +306,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
                                         {"grid", result.quads.curves.gapEdgesOther}}},
           {"curve_gap_length_pct", result.quads.curves.gapLengthPct()},
           {"curve_gap_faces", result.quads.curves.faces},
+          {"curve_gap_polylines", gapPolylines},
           {"work_capped", result.quads.workCapped},
           {"refined_faces", result.quads.refinedFaces},
           {"map_faces", result.quads.refinedMesh ? result.quads.refinedMesh->n_faces() : mesh.n_faces()},

@@ -127,6 +127,9 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
       }
     const bool repaired = (a >= 0 && inPatch[a]) || (b >= 0 && inPatch[b]);
     std::size_t& counter = freed ? c.gapEdgesFreed : dropped ? c.gapEdgesDropped : repaired ? c.gapEdgesInRepairs : c.gapEdgesOther;
+    std::vector<Vec3>& line = c.polylines.emplace_back();
+    line.push_back(vertexPosition(mesh, mesh.from_vertex_handle(edgeAt(from))));
+    for (int i = from; i < to; ++i) line.push_back(vertexPosition(mesh, mesh.to_vertex_handle(edgeAt(i))));
     for (int i = from; i < to; ++i) {
       const Mesh::HalfedgeHandle h = edgeAt(i);
       const int e = mesh.edge_handle(h).idx();

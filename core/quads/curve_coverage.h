@@ -38,6 +38,8 @@ struct CurveCoverage {
   double length = 0;               // the curves' length (sum of their edges)
   double gapLength = 0;            // the gap edges' length
   std::vector<int> faces;          // input faces along the gaps (both sides of every gap edge), in the order found
+  std::vector<std::vector<Vec3>> polylines;  // per gap, the curve's vertices along it (what a viewer draws: on a CAD
+                                             // mesh the faces beside a curve are slivers far wider than the gap)
 
   double gapLengthPct() const { return length > 0 ? 100 * gapLength / length : 0.0; }
 };

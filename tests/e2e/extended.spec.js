@@ -290,7 +290,7 @@ if (have('plate_holes.obj')) {
     // The repair patches are drawn as their own quads (on this CAD mesh the input faces under them are
     // slivers across the plate, far larger than the patches).
     expect((await state(page)).quadIssues).toEqual({ repaired: q.repaired_quads, problems: (q.problems || []).flatMap((p) => p.faces).length,
-      curveGaps: q.curve_gap_faces.length, repairedAs: 'quads' });
+      curveGaps: q.curve_gaps, repairedAs: 'quads' });
     await page.screenshot({ path: 'tests/e2e/screenshots/plate_holes-quads.png' });
     // The field's glyphs sit on the refined faces (the input's slivers would each get one glyph, long
     // lines across the plate), each with its input face's vectors.

@@ -62,10 +62,10 @@ test('views of a solved design: metric, heatmap, checkerboard, quads; convergenc
   // as the report's repaired_quads), the remaining problems on the input faces they name (charcoal:
   // palette.js); both are listed in the result panel.
   const facesOf = (list) => (list || []).flatMap((p) => p.faces);
-  // The faces beside curves the quads do not follow (magenta), as many as the report names.
+  // The stretches of curve the quads do not follow (magenta tubes), one per gap the report names.
   expect(s.quadIssues).toEqual({ repaired: r.report.quads.repaired_quads, problems: facesOf(r.report.quads.problems).length,
-    curveGaps: r.report.quads.curve_gap_faces.length, repairedAs: 'quads' });
-  expect(r.report.quads.curve_gap_faces.length > 0).toBe(r.report.quads.curve_gaps > 0);
+    curveGaps: r.report.quads.curve_gaps, repairedAs: 'quads' });
+  expect(r.report.quads.curve_gap_polylines.length).toBe(r.report.quads.curve_gaps);
   if (r.report.quads.repaired_regions) await expect(page.locator('#result-stats')).toContainText('repaired (lime)');
   for (const p of r.report.quads.problems) await expect(page.locator('#result-stats')).toContainText(p.kind);
   // The result panel says what the quads are, in words: repaired patches here (bob's two), else clean.

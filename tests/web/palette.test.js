@@ -77,7 +77,6 @@ test('…also as the translucent patches look on the surface (repairs vs the sca
   const patches = {
     quadRepaired: over(kPalette.quadRepaired, kPatchOpacity.quadRepaired),
     quadProblem: over(kPalette.quadProblem, kPatchOpacity.quadProblem),
-    quadCurveGap: over(kPalette.quadCurveGap, kPatchOpacity.quadCurveGap),
   };
   const regions = {
     scaleUp: over(kPalette.scaleUp, kPatchOpacity.scale), scaleDown: over(kPalette.scaleDown, kPatchOpacity.scale),

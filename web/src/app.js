@@ -1064,12 +1064,12 @@ function resultStats(result) {
   return rows;
 }
 
-// The input faces the quad report names: under repair patches, where the output is still wrong, and
-// beside curves the quads do not follow.
+// What the quad report names: the input faces under repair patches and where the output is still
+// wrong, and the stretches of curve the quads do not follow (polylines, flat x, y, z).
 function quadIssueFaces(q) {
   if (!q) return null;
   const faces = (list) => (Array.isArray(list) ? list.flatMap((p) => (Array.isArray(p.faces) ? p.faces : [])) : []);
-  return { repaired: faces(q.repairs), problems: faces(q.problems), curveGaps: Array.isArray(q.curve_gap_faces) ? q.curve_gap_faces : [] };
+  return { repaired: faces(q.repairs), problems: faces(q.problems), curveGaps: Array.isArray(q.curve_gap_polylines) ? q.curve_gap_polylines : [] };
 }
 
 function fillStats(dl, rows) {

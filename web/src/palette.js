@@ -29,11 +29,11 @@ export const kPalette = Object.freeze({
   quadSolid: 0xb9cde8,       // the quads-only view's faces
   quadRepaired: 0x94d82d,    // input faces under a patch the quad repair made (not the field's grid)
   quadProblem: 0x212529,     // input faces where the quad mesh is still wrong (a reported problem)
-  quadCurveGap: 0xff00ee,    // input faces beside a feature / boundary curve the quads do not follow (quads.curve_gap_faces)
+  quadCurveGap: 0xff00ee,    // stretches of feature / boundary curve the quads do not follow (quads.curve_gap_polylines)
 });
 
 // Opacity of the translucent face patches (scale regions, quad repairs / problems) over the surface.
-export const kPatchOpacity = Object.freeze({ scale: 0.35, selected: 0.55, quadRepaired: 0.6, quadProblem: 0.7, quadCurveGap: 0.7 });
+export const kPatchOpacity = Object.freeze({ scale: 0.35, selected: 0.55, quadRepaired: 0.6, quadProblem: 0.7 });
 
 // Singularities by index k (units 1/N): warm for positive, cool for negative, darker for |k| > 2.
 // k = 2 was the brush's orange (#f08c00, ΔE 0 from scaleUp): a +1/2 sphere on an s ≥ 1 region vanished;

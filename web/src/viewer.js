@@ -146,11 +146,12 @@ export class Viewer {
 
   // What the quad repairs / problems layer draws (for the tests): repaired counts the patch quads when
   // the solver said which quads are patches (quadPatch), else the input faces under them; problems
-  // and curveGaps count input faces.
+  // counts input faces, curveGaps the stretches of curve drawn.
   get quadIssueCounts() {
     const count = (color) => this.quadIssueGroup.children.filter((m) => m.material.color.getHex() === color)
       .reduce((n, m) => n + m.geometry.attributes.position.count / (m.name === 'quad-patches' ? 6 : 3), 0);
-    return { repaired: count(kRepairedColor), problems: count(kProblemColor), curveGaps: count(kCurveGapColor),
+    return { repaired: count(kRepairedColor), problems: count(kProblemColor),
+      curveGaps: this.quadIssueGroup.children.filter((m) => m.name === 'curve-gap').length,
       repairedAs: this.repairsAsQuads ? 'quads' : 'faces' };
   }
 
@@ -416,7 +417,7 @@ export class Viewer {
   // {metricAxes?, quadPositions?, quadIndices?, uv?, uvMesh?} from a solve; absent parts clear their layer.
   // uv is per corner of the input's faces, or of uvMesh's {positions, indices, parentFace} when the
   // solver refined the input for the parameterization (the checker is then drawn on that mesh).
-  // quadIssues: {repaired, problems, curveGaps: face ids} of the input mesh, from report.quads;
+  // quadIssues: {repaired, problems: face ids of the input mesh, curveGaps: polylines (flat x, y, z)}, from report.quads;
   // quadPatch (Int32Array #Q: the repair a quad's patch belongs to, −1 for the field's grid): when
   // given, the repair layer draws those quads themselves rather than the input faces under them (on a
   // CAD mesh those are long slivers, far larger than the patches).
@@ -449,8 +450,15 @@ export class Viewer {
         this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, repaired, lift, kRepairedColor, kPatchOpacity.quadRepaired));
       }
       if (problems.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, problems, 1.5 * lift, kProblemColor, kPatchOpacity.quadProblem));
-      const curveGaps = valid(quadIssues.curveGaps);
-      if (curveGaps.length) this.quadIssueGroup.add(buildFacePatch(this.positions, this.indices, this.info.normals, curveGaps, 1.5 * lift, kCurveGapColor, kPatchOpacity.quadCurveGap));
+      // Curve stretches off the quad edges: tubes along the curve (the faces beside it can be CAD
+      // slivers across the whole part), a little thicker than a sketched curve's.
+      const radius = Math.min(0.2 * this.info.meanEdge, 0.006 * this.info.bbox.diag);
+      for (const flat of quadIssues.curveGaps || []) {
+        const pts = [];
+        for (let i = 0; i + 2 < flat.length; i += 3) pts.push([flat[i], flat[i + 1], flat[i + 2]]);
+        const tube = buildTube(pts, radius, kCurveGapColor);
+        if (tube) { tube.name = 'curve-gap'; this.quadIssueGroup.add(tube); }
+      }
     }
     if (this.surfaceMode === 'checker' && !this.uv) this.setSurfaceMode('plain');
     this.applyVisibility();

@@ -92,6 +92,10 @@ TEST(CurveCoverage, AVertexMovedOffASideMakesOneGapOverItsTwoEdges) {
   EXPECT_EQ(sorted(c.faces), (std::vector<int>{0, 2}));  // the faces on the bottom row's boundary edges
   EXPECT_NEAR(c.length, 8.0, 1e-12);  // the four sides
   EXPECT_NEAR(c.gapLength, 2.0, 1e-12);
+  ASSERT_EQ(c.polylines.size(), 1u);  // the bottom side from (0,0) through (1,0) to (2,0), in either direction
+  ASSERT_EQ(c.polylines[0].size(), 3u);
+  EXPECT_EQ(c.polylines[0][1], Vec3(1, 0, 0));
+  EXPECT_EQ(c.polylines[0][0] + c.polylines[0][2], Vec3(2, 0, 0));
   EXPECT_EQ(c.gapEdgesOther, 2u);  // no parameterization said otherwise, no repair patch there
   // The causes: the parameterization's word for the edges first, then a repair patch beside the gap.
   CurveCoverage freed = measureCurveCoverage(m, g.geometry, q, freedSide(m, g.geometry, 1));
