@@ -108,6 +108,37 @@ struct FullTarget {  // a fully determining request on one face
 // sides; the window adds about a point where curvature varies along a curve.
 constexpr int kChordIterations = 4;
 
+// Corner sectors: the fan of faces around a curve vertex between two consecutive curve edges (feature
+// or boundary: the parameterization makes both integer iso-lines). The quads must turn there by a
+// whole number of quarter turns, at least one. The cross field, smooth in g, turns by the sector's
+// g-angle rounded to quarter turns: none below 45°, and the two curves then fold onto one iso-line
+// (dropped or freed there: the quads cut the tip off). The paper keeps acute corners with "double
+// constraints where features intersect" (Fig. 15–16); here their angle part (Eq. 1) asks the two edge
+// directions, unfolded around the vertex into each face of the sector, to be g-orthogonal (E_K).
+//  - Only sectors of [kCornerSectorMinDeg, kCornerSectorMaxDeg): above 45° the field already turns a
+//    quarter turn. Below 10° the sector is a sliver between two edges of one jagged line (camelhead's
+//    mouth: 0.6–2.5°, single faces), not a corner: 90° there takes ~100:1 anisotropy, and it doubled
+//    camelhead's quads (4,217 → 8,469) and its time (1.0 → 10 s).
+//  - Only where kCornerSectorMinCurves or more curve edges meet. Where one curve turns back (fandisk's
+//    22° hairpin, one face beside a 357° sector) the right angle made the web's Fig. 8 design (features
+//    at 30°, 800 quads) repair 87 quads instead of 29; the two sides keep sharing one iso-line there.
+//  - Only with autos.curvature, whose frames hold g on the faces around. Without them nothing near
+//    the corner says what g is, and the smoothness keeps g one constant metric over the region
+//    between the curves: on two flat 30° pages hinged at a crease (corner_sector_test's mesh) each
+//    page opened to 90° at the apex and its two 75° corners closed to 45° (a flat triangle's angles
+//    sum to 180°), and the quads had 6 (200 quads) to 27 (800) curve gaps, and at 32 rows a remesh,
+//    instead of 1 gap at the apex. With the curvature design the same pages have no gap and no
+//    repair (30° apex; 200 and 800 quads; 16 and 32 rows).
+//  - Measured (CLI, --auto curvature,features,boundary): bob_small's tail tip (three creases, sectors
+//    36°, 42°, 116°) had field index 3/4 (two creases on one iso-line); with E_K the sectors are
+//    88–89° in g and the index is 1/4, a valence-3 tip, and at 1,000 and 3,000 quads every curve is
+//    on quad edges (before: 4 gaps over 5 edges at either density). cat_head (20°, 38°): curve gaps
+//    46 → 33 % of the curve length. Of the other shared meshes only dragon has such sectors (6
+//    faces, on its raw scan; the denoised field it keeps has none, and its quads are unchanged).
+constexpr double kCornerSectorMinDeg = 10;
+constexpr double kCornerSectorMaxDeg = 45;
+constexpr int kCornerSectorMinCurves = 3;
+
 std::vector<double> chordCurvature(const Mesh& mesh, const FeatureCurve& fc, double eps, double sMin, double sMax) {
   const int n = static_cast<int>(fc.halfedges.size());
   std::vector<double> kappa(n, 0.0);
@@ -455,6 +486,52 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
       }
     }
 
+    // ---- corner sectors of those curves (kCornerSectorMaxDeg): g-orthogonal edge directions ----
+    std::vector<char> cornerFace(nF, 0);
+    if (anyCurveAuto && A.curvature && N == 4) {
+      auto onCurve = [&](Mesh::HalfedgeHandle h) {
+        const auto eh = mesh.edge_handle(h);
+        return mesh.is_boundary(eh) || geometry.feature[eh.idx()];
+      };
+      auto aligned = [&](Mesh::HalfedgeHandle h) { return mesh.is_boundary(mesh.edge_handle(h)) ? A.boundary : A.features; };
+      for (auto v : mesh.vertices()) {
+        int curveEdges = 0;
+        for (auto h : mesh.voh_range(v)) curveEdges += onCurve(h);
+        if (curveEdges < kCornerSectorMinCurves) continue;
+        for (Mesh::HalfedgeHandle first : mesh.voh_range(v)) {
+          if (mesh.is_boundary(first) || !onCurve(first)) continue;
+          // Counter-clockwise from `first` (v → a, face(first) on its left) to the next curve edge.
+          std::vector<Mesh::HalfedgeHandle> fan;
+          double alpha = 0;
+          Mesh::HalfedgeHandle h = first, last;
+          while (true) {
+            fan.push_back(h);
+            alpha += geometry.cornerAngle[h.idx()];
+            last = mesh.opposite_halfedge_handle(mesh.prev_halfedge_handle(h));  // v → b, the face's other edge at v
+            if (onCurve(last)) break;
+            h = last;
+          }
+          if (!aligned(first) || !aligned(last)) continue;
+          const double deg = alpha * 180 / kPi;
+          if (!(deg >= kCornerSectorMinDeg && deg < kCornerSectorMaxDeg)) continue;
+          bool userFace = false;
+          for (auto fh : fan) userFace = userFace || full.count(mesh.face_handle(fh).idx());
+          if (userFace) continue;  // a user frame or scale there decides g
+          const std::string src = "corner sector at vertex " + std::to_string(v.idx()) + " (" + num(deg) + "°)";
+          double phi = 0;  // angle of this face's first edge from `first`, unfolded around v
+          for (auto fh : fan) {
+            const int t = mesh.face_handle(fh).idx();
+            const Vec2 u = halfedgeInFace(mesh, geometry, fh, t).normalized();
+            AngleConstraint a{t, rotation(-phi) * u, rotation(alpha - phi) * u, 0.0, src};
+            a.corner = true;
+            mc.angles.push_back(a);
+            cornerFace[t] = 1;
+            phi += geometry.cornerAngle[fh.idx()];
+          }
+        }
+      }
+    }
+
     // ---- user curves ----
     for (size_t ci = 0; ci < design.curves.size(); ++ci) {
       const CurvePrimitive& cp = design.curves[ci];
@@ -533,6 +610,7 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
       if (static_cast<int>(geometry.curvature.size()) != nF) return bad("autos.curvature: geometry has no curvature");
       for (int t = 0; t < nF; ++t) {
         if (full.count(t)) continue;  // user request wins
+        if (cornerFace[t]) continue;  // the corner sector's angle: a frame would fix g there, the angle too
         const PrincipalCurvature& pc = geometry.curvature[t];
         if (!std::isfinite(pc.kmin) || !std::isfinite(pc.kmax) || !pc.dmin.allFinite()) continue;
         auto lengthOf = [&](double k) { return std::clamp(std::abs(k) > 0 ? 1 / std::abs(k) : sMax, sMin, sMax); };

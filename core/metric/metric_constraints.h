@@ -46,6 +46,11 @@
 //                                             ratio (the behaviour before it).
 //                                             The tensor itself is averaged over a geodesic ball
 //                                             (autos.curvature_radius_rel, curvature_tensor.h).
+//   corner sectors of those curves, with    → angle constraints (Eq. 1) on every face of a sector of
+//   autos.curvature                           10°–45° between two curve edges, at a vertex where three
+//                                             or more meet: the two edge directions g-orthogonal, in
+//                                             their own group E_K (w_k); the curvature frame yields
+//                                             there (the .cpp's kCornerSectorMaxDeg: why, measured)
 //   CurvePrimitive (points, rate, length)   → A_c on the faces holding its points (see below)
 //
 // User curves: the points are expected one per face the curve crosses, in order (the web tool
@@ -121,6 +126,7 @@ struct AngleConstraint {
   Vec2 d1{1, 0}, d2{0, 1};
   double cosAngle = 0;
   std::string source;
+  bool corner = false;  // an automatic corner sector's: in E_K (weight w_k over the corner faces), not in |D|
 };
 
 // Curve constraint (t, d, n, r) ∈ A_c (Eq. 6) with its discretization (DESIGN.md):
@@ -173,6 +179,11 @@ struct MetricConstraints {
   EdgeData<bool> cut;             // #E: true where the smoothness energy is cut (features, curves)
   // Energy weights copied from Design::params (Sec. 3.3).
   double lambda_star = 0.95, omega_c = 0, w_s = 0.01, w_d = 0.01, w_c = 0.01;
+  // E_K's weight (corner sectors, over their own area |K|; not a paper term): 30 w_d. At w_d the
+  // sector stays near where the curvature frames and the smoothness around hold it (bob_small's tail
+  // tip: 36° → 43° and 42° → 48° in g, one still below 45°); 10, 30 and 100 w_d gave the same quads
+  // on bob_small, cat_head and fandisk, 30 w_d sectors of 88–89°.
+  double w_k = 0.3;
   // Weight of the curve faces' orthogonality term P(d, n, 0)² (optimize_metric.h): the metric keeps the
   // curve's tangent d and normal n g-orthogonal, the premise of App. B (r = κ makes the curve a
   // g-geodesic only in a frame where dᵀgn = 0). 0 (the default) leaves it out, as the paper's E_Ac.

@@ -447,7 +447,7 @@ Status Problem::build() {
     for (const auto& a : mc_.angles) {
       if (!faceOk(a.face) || !a.d1.allFinite() || !a.d2.allFinite() || (a.d1 + a.d2).norm() < 1e-9 || !(std::abs(a.cosAngle) < 1))
         return Status::invalid("metric: bad angle constraint " + a.source);
-      mark(a.face);
+      if (!a.corner) mark(a.face);
     }
   }
   for (const auto& d : mc_.doubles) {
@@ -459,9 +459,17 @@ Status Problem::build() {
     const int t = mc_.lengths[i].face;
     nl_.push_back({NonlinearTerm::Length, static_cast<int>(i), {t, -1}, std::sqrt(mc_.w_d * geo_.area[t] / areaD), kDirection});
   }
+  // --- E_K: corner sectors, their own group (metric_constraints.h) ---
+  double areaK = 0;
+  {
+    std::vector<char> seen(nF_, 0);
+    for (const auto& a : mc_.angles)
+      if (a.corner && !seen[a.face]) areaK += geo_.area[a.face], seen[a.face] = 1;
+  }
   for (size_t i = 0; i < mc_.angles.size(); ++i) {
-    const int t = mc_.angles[i].face;
-    nl_.push_back({NonlinearTerm::Angle, static_cast<int>(i), {t, -1}, std::sqrt(mc_.w_d * geo_.area[t] / areaD), kDirection});
+    const AngleConstraint& a = mc_.angles[i];
+    const double w = a.corner ? std::sqrt(mc_.w_k * geo_.area[a.face] / areaK) : std::sqrt(mc_.w_d * geo_.area[a.face] / areaD);
+    nl_.push_back({NonlinearTerm::Angle, static_cast<int>(i), {a.face, -1}, w, kDirection});
   }
   // --- E_Ac ---
   double areaC = 0;
@@ -1682,7 +1690,8 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
         };
         for (const auto& d : constraints.doubles) mark(seenD, areaD, d.face);
         for (const auto& l : constraints.lengths) mark(seenD, areaD, l.face);
-        for (const auto& a : constraints.angles) mark(seenD, areaD, a.face);
+        for (const auto& a : constraints.angles)
+          if (!a.corner) mark(seenD, areaD, a.face);
         for (const auto& c : constraints.curves) mark(seenC, areaC, c.face);
       }
       res.time_assembly_s += ta.seconds();

@@ -10,12 +10,13 @@
 //               + Σ_angles |t| P_γ(d1, d2, 𝔤_t)² ]                                      (E_Sd∪Ad)
 //     + w_c/|A_c| Σ_{A_c} ( |t| [ (ln|d|²_{t_n} − ln|d|²_t)/h_n − 2r ]²
 //                           + (|t|+|t_x|)/2 [ ln|d|²_t − ln|d|²_{t_x} ]² )               (E_Ac)
+//     + w_k/|K| Σ_K |t| P_0(d1, d2, 𝔤_t)²                 (E_K: corner sectors, metric_constraints.h)
 //     + w_⟂/|A_c| Σ_{A_c} |t| P_0(d, n, 𝔤_t)²                        (curve orthogonality, w_perp)
 //     + τ/|M| Σ_t |t| ‖𝔤_t‖²                                                           (gauge)
 // with λ = (1 − ω_c/100) λ*, N / N_t the adjacencies not across cut edges, D the faces carrying
-// doubles, lengths or angles (double constraints are in the w_d group: they are the paper's
-// S_d pairs in linear form), |d|²_{t_n} = dᵀ R̄ᵀ exp(𝔤_{t_n}) R̄ d (d transported to the neighbour),
-// t_x the face across the curve. r_l = P(d, d, 1/l², 𝔤_t) (LengthPenalty::CosineLaw, the default), or
+// doubles, lengths or angles other than the corner sectors K (double constraints are in the w_d
+// group: they are the paper's S_d pairs in linear form), |d|²_{t_n} = dᵀ R̄ᵀ exp(𝔤_{t_n}) R̄ d (d
+// transported to the neighbour), t_x the face across the curve. r_l = P(d, d, 1/l², 𝔤_t) (LengthPenalty::CosineLaw, the default), or
 // ½ (ln dᵀe^𝔤d − ln(1/l²)) (Log), or the two joined at their zero (Hybrid; metric_constraints.h).
 // P is Eq. 7's cosine-law penalty
 //   P(d1, d2, c) = ln|d1+d2|²_g − ln(|d1|²_g + |d2|²_g + 2c);

@@ -1,5 +1,5 @@
-// Meshes built in code for the metric tests: a flat grid, a flat disk of concentric rings, and a
-// folded sheet (two flat rectangles meeting at a 90° feature).
+// Meshes built in code for the metric tests: a flat grid, a flat disk of concentric rings, a folded
+// sheet (two flat rectangles meeting at a 90° feature) and two triangular pages at a crease.
 #pragma once
 #include <cmath>
 #include <vector>
@@ -75,6 +75,33 @@ inline Mesh makeFold(int n) {
       // Orientation: normals +z on A; on B the same orientation gives −x (consistent across the fold).
       m.add_face(id(i, j), id(i + 1, j), id(i + 1, j + 1));
       m.add_face(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  return m;
+}
+
+// Two triangular pages hinged at a 90° crease: apex at the origin, the crease along +x to (1, 0, 0),
+// each page's other side at `apexDeg` from it (one page in z = 0, the other in y = 0), n rows of the
+// triangular grid each. Three curve edges meet at the apex (two boundary sides and the crease); each
+// page's apex sector is the single face there.
+inline Mesh makeBook(int n, double apexDeg) {
+  Mesh m;
+  const double a = apexDeg * kPi / 180;
+  const Mesh::Point A(1, 0, 0), B(std::cos(a), std::sin(a), 0), C(std::cos(a), 0, std::sin(a));
+  std::vector<std::vector<Mesh::VertexHandle>> p(n + 1), q(n + 1);
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; i + j <= n; ++j) {
+      p[i].push_back(m.add_vertex(A * (double(i) / n) + B * (double(j) / n)));
+      q[i].push_back(j == 0 ? p[i][0] : m.add_vertex(A * (double(i) / n) + C * (double(j) / n)));
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; i + j < n; ++j) {
+      m.add_face(p[i][j], p[i + 1][j], p[i][j + 1]);
+      if (i + j + 1 < n) m.add_face(p[i + 1][j], p[i + 1][j + 1], p[i][j + 1]);
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; i + j < n; ++j) {  // the other orientation: the crease edges run the other way
+      m.add_face(q[i][j], q[i][j + 1], q[i + 1][j]);
+      if (i + j + 1 < n) m.add_face(q[i + 1][j], q[i][j + 1], q[i + 1][j + 1]);
     }
   return m;
 }

@@ -10,6 +10,7 @@
 #include "core/pipeline/design_field_constraints.h"
 #include "core/pipeline/run_pipeline.h"
 #include "field/field_test_meshes.h"
+#include "metric/metric_test_meshes.h"
 #include "pipeline/pipeline_test_meshes.h"
 #include "test_meshes.h"
 
@@ -130,6 +131,45 @@ TEST(RunPipeline, CubeQuadsHaveEveryFeatureOnQuadEdges) {
   EXPECT_EQ(q["curve_gap_length_pct"].get<double>(), 0.0);
   EXPECT_TRUE(q["curve_gap_faces"].empty());
   EXPECT_EQ(q["curves"].get<std::size_t>(), r.quads.curves.curves);
+}
+
+// Two 30° pages hinged at a crease, the automatic design (corner sectors, metric_constraints.h): the
+// apex where the crease and both sides meet is a quad vertex and every curve is on quad edges.
+// Without the sectors' angle constraints the field turns no quarter turn across either page there
+// and the tip is cut off (1 gap, 11 quads repaired).
+TEST(RunPipeline, AnAcuteCornerOfThreeCurvesIsAQuadVertex) {
+  Mesh mesh = test::makeBook(16, 30);
+  Design d;
+  d.autos.curvature = d.autos.boundary = d.autos.features = true;
+  d.params.target_quads = 200;
+  PipelineOptions o;
+  o.quads = true;
+  PipelineResult r = runPipeline(mesh, d, o);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const auto& q = r.report["quads"];
+  EXPECT_TRUE(q["pure_quad"].get<bool>());
+  EXPECT_EQ(q["curves"].get<std::size_t>(), 5u);
+  EXPECT_EQ(q["curve_gaps"].get<std::size_t>(), 0u);
+  bool apex = false;
+  for (const Vec3& p : r.quads.quads.positions) apex = apex || p.norm() < 1e-9;
+  EXPECT_TRUE(apex);
+}
+
+// bob_small's tail tip, three creases with sectors of 36°, 42° and 116°: at 1,000 quads every feature
+// curve is on quad edges (without the corner sectors four stretches over five edges are not).
+TEST(RunPipeline, BobSmallKeepsEveryCreaseAtAThousandQuads) {
+  Mesh mesh = loadExample("bob_small.obj");
+  Design d;
+  d.autos.curvature = d.autos.features = d.autos.boundary = true;
+  d.params.target_quads = 1000;
+  PipelineOptions o;
+  o.quads = true;
+  PipelineResult r = runPipeline(mesh, d, o);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const auto& q = r.report["quads"];
+  EXPECT_TRUE(q["pure_quad"].get<bool>());
+  EXPECT_GT(q["curves"].get<std::size_t>(), 10u);
+  EXPECT_EQ(q["curve_gaps"].get<std::size_t>(), 0u);
 }
 
 // autos.boundary on a flat square: boundary aligned, the four corners carry the index, Σ = χ = 1.
