@@ -182,7 +182,7 @@ struct MetricConstraints {
   // E_K's weight (corner sectors, over their own area |K|; not a paper term): 30 w_d. At w_d the
   // sector stays near where the curvature frames and the smoothness around hold it (bob_small's tail
   // tip: 36° → 43° and 42° → 48° in g, one still below 45°); 10, 30 and 100 w_d gave the same quads
-  // on bob_small, cat_head and fandisk, 30 w_d sectors of 88–89°.
+  // on bob_small and cat_head, 30 w_d sectors of 88–89°.
   double w_k = 0.3;
   // Weight of the curve faces' orthogonality term P(d, n, 0)² (optimize_metric.h): the metric keeps the
   // curve's tangent d and normal n g-orthogonal, the premise of App. B (r = κ makes the curve a
