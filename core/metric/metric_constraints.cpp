@@ -495,6 +495,7 @@ MetricConstraintsResult buildMetricConstraints(const Mesh& mesh, const Geometry&
       };
       auto aligned = [&](Mesh::HalfedgeHandle h) { return mesh.is_boundary(mesh.edge_handle(h)) ? A.boundary : A.features; };
       for (auto v : mesh.vertices()) {
+        if (!geometry.corner[v.idx()]) continue;  // three or more curve edges make a corner (feature_curves.h)
         int curveEdges = 0;
         for (auto h : mesh.voh_range(v)) curveEdges += onCurve(h);
         if (curveEdges < kCornerSectorMinCurves) continue;

@@ -364,6 +364,24 @@ class Problem {
   }
 };
 
+// |D| (E_Sd∪Ad: faces carrying doubles, lengths or angles other than corner sectors) and |K| (E_K:
+// faces carrying corner sectors), each face counted once. The constraints' faces must be valid.
+struct ConstraintAreas {
+  double d = 0, k = 0;
+};
+ConstraintAreas constraintAreas(const MetricConstraints& mc, const FaceData<double>& area) {
+  ConstraintAreas a;
+  std::vector<char> inD(area.size(), 0), inK(area.size(), 0);
+  auto mark = [&](std::vector<char>& seen, double& sum, int t) {
+    if (!seen[t]) sum += area[t];
+    seen[t] = 1;
+  };
+  for (const auto& d : mc.doubles) mark(inD, a.d, d.face);
+  for (const auto& l : mc.lengths) mark(inD, a.d, l.face);
+  for (const auto& g : mc.angles) g.corner ? mark(inK, a.k, g.face) : mark(inD, a.d, g.face);
+  return a;
+}
+
 Status Problem::build() {
   nF_ = static_cast<int>(mesh_.n_faces());
   const int nE = static_cast<int>(mesh_.n_edges());
@@ -427,29 +445,17 @@ Status Problem::build() {
     const Vec3d target(-2 * std::log(s.s), 0, 0);
     lin_.addDiagonal(s.face, w, target, kScale);
   }
-  // --- E_Sd∪Ad: |D| over faces with doubles, lengths, angles ---
-  double areaD = 0;
-  {
-    std::vector<char> seen(nF_, 0);
-    auto mark = [&](int t) {
-      if (!seen[t]) areaD += geo_.area[t];
-      seen[t] = 1;
-    };
-    for (const auto& d : mc_.doubles) {
-      if (!faceOk(d.face) || !d.logG.allFinite()) return Status::invalid("metric: bad double constraint " + d.source);
-      mark(d.face);
-    }
-    for (const auto& l : mc_.lengths) {
-      if (!faceOk(l.face) || !(l.l > 0) || !std::isfinite(l.l) || !l.d.allFinite())
-        return Status::invalid("metric: bad length constraint " + l.source);
-      mark(l.face);
-    }
-    for (const auto& a : mc_.angles) {
-      if (!faceOk(a.face) || !a.d1.allFinite() || !a.d2.allFinite() || (a.d1 + a.d2).norm() < 1e-9 || !(std::abs(a.cosAngle) < 1))
-        return Status::invalid("metric: bad angle constraint " + a.source);
-      if (!a.corner) mark(a.face);
-    }
-  }
+  // --- E_Sd∪Ad over |D|, E_K over |K| ---
+  for (const auto& d : mc_.doubles)
+    if (!faceOk(d.face) || !d.logG.allFinite()) return Status::invalid("metric: bad double constraint " + d.source);
+  for (const auto& l : mc_.lengths)
+    if (!faceOk(l.face) || !(l.l > 0) || !std::isfinite(l.l) || !l.d.allFinite())
+      return Status::invalid("metric: bad length constraint " + l.source);
+  for (const auto& a : mc_.angles)
+    if (!faceOk(a.face) || !a.d1.allFinite() || !a.d2.allFinite() || (a.d1 + a.d2).norm() < 1e-9 || !(std::abs(a.cosAngle) < 1))
+      return Status::invalid("metric: bad angle constraint " + a.source);
+  const ConstraintAreas areas = constraintAreas(mc_, geo_.area);
+  const double areaD = areas.d, areaK = areas.k;
   for (const auto& d : mc_.doubles) {
     const double w = std::sqrt(mc_.w_d * geo_.area[d.face] / areaD);
     const Vec3d target = toMpq(d.logG);
@@ -458,13 +464,6 @@ Status Problem::build() {
   for (size_t i = 0; i < mc_.lengths.size(); ++i) {
     const int t = mc_.lengths[i].face;
     nl_.push_back({NonlinearTerm::Length, static_cast<int>(i), {t, -1}, std::sqrt(mc_.w_d * geo_.area[t] / areaD), kDirection});
-  }
-  // --- E_K: corner sectors, their own group (metric_constraints.h) ---
-  double areaK = 0;
-  {
-    std::vector<char> seen(nF_, 0);
-    for (const auto& a : mc_.angles)
-      if (a.corner && !seen[a.face]) areaK += geo_.area[a.face], seen[a.face] = 1;
   }
   for (size_t i = 0; i < mc_.angles.size(); ++i) {
     const AngleConstraint& a = mc_.angles[i];
@@ -1681,18 +1680,14 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
     // Only the start changes, never the energy; kept only when it lowers E.
     if (!warmStart && options.max_iterations >= 1) {
       CpuTimer ta;
-      double areaD = 0, areaC = 0;
+      const double areaD = constraintAreas(constraints, geometry.area).d;
+      double areaC = 0;
       {
-        std::vector<char> seenD(nF, 0), seenC(nF, 0);
-        auto mark = [&](std::vector<char>& seen, double& area, int t) {
-          if (!seen[t]) area += geometry.area[t];
-          seen[t] = 1;
-        };
-        for (const auto& d : constraints.doubles) mark(seenD, areaD, d.face);
-        for (const auto& l : constraints.lengths) mark(seenD, areaD, l.face);
-        for (const auto& a : constraints.angles)
-          if (!a.corner) mark(seenD, areaD, a.face);
-        for (const auto& c : constraints.curves) mark(seenC, areaC, c.face);
+        std::vector<char> seenC(nF, 0);
+        for (const auto& c : constraints.curves) {
+          if (!seenC[c.face]) areaC += geometry.area[c.face];
+          seenC[c.face] = 1;
+        }
       }
       res.time_assembly_s += ta.seconds();
       VecXC z;

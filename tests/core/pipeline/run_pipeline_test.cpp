@@ -133,18 +133,22 @@ TEST(RunPipeline, CubeQuadsHaveEveryFeatureOnQuadEdges) {
   EXPECT_EQ(q["curves"].get<std::size_t>(), r.quads.curves.curves);
 }
 
+// Quads of --auto curvature,features,boundary at about targetQuads quads.
+PipelineResult quadsOfTheAutomaticDesign(const Mesh& mesh, long targetQuads) {
+  Design d;
+  d.autos.curvature = d.autos.features = d.autos.boundary = true;
+  d.params.target_quads = targetQuads;
+  PipelineOptions o;
+  o.quads = true;
+  return runPipeline(mesh, d, o);
+}
+
 // Two 30° pages hinged at a crease, the automatic design (corner sectors, metric_constraints.h): the
 // apex where the crease and both sides meet is a quad vertex and every curve is on quad edges.
 // Without the sectors' angle constraints the field turns no quarter turn across either page there
 // and the tip is cut off (1 gap, 11 quads repaired).
 TEST(RunPipeline, AnAcuteCornerOfThreeCurvesIsAQuadVertex) {
-  Mesh mesh = test::makeBook(16, 30);
-  Design d;
-  d.autos.curvature = d.autos.boundary = d.autos.features = true;
-  d.params.target_quads = 200;
-  PipelineOptions o;
-  o.quads = true;
-  PipelineResult r = runPipeline(mesh, d, o);
+  PipelineResult r = quadsOfTheAutomaticDesign(test::makeBook(16, 30), 200);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   const auto& q = r.report["quads"];
   EXPECT_TRUE(q["pure_quad"].get<bool>());
@@ -158,13 +162,7 @@ TEST(RunPipeline, AnAcuteCornerOfThreeCurvesIsAQuadVertex) {
 // bob_small's tail tip, three creases with sectors of 36°, 42° and 116°: at 1,000 quads every feature
 // curve is on quad edges (without the corner sectors four stretches over five edges are not).
 TEST(RunPipeline, BobSmallKeepsEveryCreaseAtAThousandQuads) {
-  Mesh mesh = loadExample("bob_small.obj");
-  Design d;
-  d.autos.curvature = d.autos.features = d.autos.boundary = true;
-  d.params.target_quads = 1000;
-  PipelineOptions o;
-  o.quads = true;
-  PipelineResult r = runPipeline(mesh, d, o);
+  PipelineResult r = quadsOfTheAutomaticDesign(loadExample("bob_small.obj"), 1000);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   const auto& q = r.report["quads"];
   EXPECT_TRUE(q["pure_quad"].get<bool>());
