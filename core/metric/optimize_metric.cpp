@@ -364,14 +364,15 @@ class Problem {
   }
 };
 
-// |D| (E_Sd∪Ad: faces carrying doubles, lengths or angles other than corner sectors) and |K| (E_K:
-// faces carrying corner sectors), each face counted once. The constraints' faces must be valid.
+// |D| (E_Sd∪Ad: faces carrying doubles, lengths or angles other than corner sectors), |K| (E_K: faces
+// carrying corner sectors) and |A_c| (faces carrying curve constraints), each face counted once per
+// group. The constraints' faces must be valid.
 struct ConstraintAreas {
-  double d = 0, k = 0;
+  double d = 0, k = 0, c = 0;
 };
 ConstraintAreas constraintAreas(const MetricConstraints& mc, const FaceData<double>& area) {
   ConstraintAreas a;
-  std::vector<char> inD(area.size(), 0), inK(area.size(), 0);
+  std::vector<char> inD(area.size(), 0), inK(area.size(), 0), inC(area.size(), 0);
   auto mark = [&](std::vector<char>& seen, double& sum, int t) {
     if (!seen[t]) sum += area[t];
     seen[t] = 1;
@@ -379,6 +380,7 @@ ConstraintAreas constraintAreas(const MetricConstraints& mc, const FaceData<doub
   for (const auto& d : mc.doubles) mark(inD, a.d, d.face);
   for (const auto& l : mc.lengths) mark(inD, a.d, l.face);
   for (const auto& g : mc.angles) g.corner ? mark(inK, a.k, g.face) : mark(inD, a.d, g.face);
+  for (const auto& c : mc.curves) mark(inC, a.c, c.face);
   return a;
 }
 
@@ -445,7 +447,7 @@ Status Problem::build() {
     const Vec3d target(-2 * std::log(s.s), 0, 0);
     lin_.addDiagonal(s.face, w, target, kScale);
   }
-  // --- E_Sd∪Ad over |D|, E_K over |K| ---
+  // --- E_Sd∪Ad over |D|, E_K over |K|, E_Ac over |A_c| (the constraints checked first) ---
   for (const auto& d : mc_.doubles)
     if (!faceOk(d.face) || !d.logG.allFinite()) return Status::invalid("metric: bad double constraint " + d.source);
   for (const auto& l : mc_.lengths)
@@ -454,8 +456,12 @@ Status Problem::build() {
   for (const auto& a : mc_.angles)
     if (!faceOk(a.face) || !a.d1.allFinite() || !a.d2.allFinite() || (a.d1 + a.d2).norm() < 1e-9 || !(std::abs(a.cosAngle) < 1))
       return Status::invalid("metric: bad angle constraint " + a.source);
+  for (const auto& c : mc_.curves)
+    if (!faceOk(c.face) || !c.d.allFinite() || !c.n.allFinite() || !std::isfinite(c.r) ||
+        (c.faceN >= 0 && (!faceOk(c.faceN) || !(c.hN > 0))) || (c.faceAcross >= 0 && !faceOk(c.faceAcross)))
+      return Status::invalid("metric: bad curve constraint " + c.source);
   const ConstraintAreas areas = constraintAreas(mc_, geo_.area);
-  const double areaD = areas.d, areaK = areas.k;
+  const double areaD = areas.d, areaK = areas.k, areaC = areas.c;
   for (const auto& d : mc_.doubles) {
     const double w = std::sqrt(mc_.w_d * geo_.area[d.face] / areaD);
     const Vec3d target = toMpq(d.logG);
@@ -471,17 +477,6 @@ Status Problem::build() {
     nl_.push_back({NonlinearTerm::Angle, static_cast<int>(i), {a.face, -1}, w, kDirection});
   }
   // --- E_Ac ---
-  double areaC = 0;
-  {
-    std::vector<char> seen(nF_, 0);
-    for (const auto& c : mc_.curves) {
-      if (!faceOk(c.face) || !c.d.allFinite() || !c.n.allFinite() || !std::isfinite(c.r) ||
-          (c.faceN >= 0 && (!faceOk(c.faceN) || !(c.hN > 0))) || (c.faceAcross >= 0 && !faceOk(c.faceAcross)))
-        return Status::invalid("metric: bad curve constraint " + c.source);
-      if (!seen[c.face]) areaC += geo_.area[c.face];
-      seen[c.face] = 1;
-    }
-  }
   for (size_t i = 0; i < mc_.curves.size(); ++i) {
     const CurveConstraint& c = mc_.curves[i];
     if (c.faceN >= 0)
@@ -1680,15 +1675,8 @@ MetricResult optimizeMetric(const Mesh& mesh, const Geometry& geometry, const Me
     // Only the start changes, never the energy; kept only when it lowers E.
     if (!warmStart && options.max_iterations >= 1) {
       CpuTimer ta;
-      const double areaD = constraintAreas(constraints, geometry.area).d;
-      double areaC = 0;
-      {
-        std::vector<char> seenC(nF, 0);
-        for (const auto& c : constraints.curves) {
-          if (!seenC[c.face]) areaC += geometry.area[c.face];
-          seenC[c.face] = 1;
-        }
-      }
+      const ConstraintAreas areas = constraintAreas(constraints, geometry.area);
+      const double areaD = areas.d, areaC = areas.c;
       res.time_assembly_s += ta.seconds();
       VecXC z;
       bool okz = false;
