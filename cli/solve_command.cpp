@@ -263,6 +263,10 @@ int runSolveCommand(int argc, char** argv) {
     } else if (cov.curves > 0) {
       std::printf("%s: all %zu feature and boundary curves on quad edges\n", meshPath.c_str(), cov.curves);
     }
+    const auto& snap = result.quads.snapped;
+    if (snap.stretches > 0)
+      std::printf("%s: %zu curve stretches brought onto quad edges after extraction, %zu quad vertices moved onto them\n",
+                  meshPath.c_str(), snap.stretches, snap.vertices);
   }
   const nlohmann::json& f = report["field"];
   std::printf("%s: %ld faces, N=%d, %zu singularities (%d on the boundary), index sum %g, %.3f s\n",

@@ -209,7 +209,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
       // fan of 160 is clean unrefined only after 2 retries (1,600 quads) and refined at once (400).
       const QuadSpacing spacing = quadSpacing(mesh, result.geometry, result.field, po, options.refine);
       if (spacing.stripSpacing > 0) po.quad_size = spacing.stripSpacing;
-      result.quads = quadrangulate(mesh, result.geometry, result.field, po, progress);
+      result.quads = quadrangulate(mesh, result.geometry, result.field, po, progress, options.extraction);
       using Rank = std::pair<int, int>;  // (quadOutcomeClass, density retries): lower is better
       const Rank inputRank = result.quads.status.ok()
                                  ? Rank{quadOutcomeClass(result.quads, mesh.n_faces()), result.quads.densityRetries}
@@ -242,7 +242,7 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
         ParameterizeOptions rpo = po;
         rpo.target_quads.reset();
         rpo.quad_size = spacing.h;  // the input's density (the default counts input faces)
-        QuadrangulateResult rq = quadrangulate(refined.mesh, refined.geometry, field, rpo, progress);
+        QuadrangulateResult rq = quadrangulate(refined.mesh, refined.geometry, field, rpo, progress, options.extraction);
         if (rq.status.ok() && Rank{quadOutcomeClass(rq, refined.mesh.n_faces()), rq.densityRetries} < inputRank) {
           rq.parameterizationSeconds += result.quads.parameterizationSeconds;  // both attempts' work
           rq.extractionSeconds += result.quads.extractionSeconds;
@@ -307,6 +307,8 @@ PipelineResult runPipeline(const Mesh& mesh, const Design& design, const Pipelin
           {"curve_gap_length_pct", result.quads.curves.gapLengthPct()},
           {"curve_gap_faces", result.quads.curves.faces},
           {"curve_gap_polylines", gapPolylines},
+          {"curve_snapped_stretches", result.quads.snapped.stretches},
+          {"curve_snapped_vertices", result.quads.snapped.vertices},
           {"work_capped", result.quads.workCapped},
           {"refined_faces", result.quads.refinedFaces},
           {"map_faces", result.quads.refinedMesh ? result.quads.refinedMesh->n_faces() : mesh.n_faces()},

@@ -32,6 +32,7 @@ struct PipelineOptions {
   bool metric = true;     // false: Euclidean metric (g = I), skip the metric stage
   bool quads = false;     // run parameterization and quad extraction
   RefineOptions refine;   // quads: thin-strip default density and refinement for the parameterization (quadrangulate.h)
+  ExtractQuadsOptions extraction;  // quads: repair and snapping onto the curves (extract_quads.h)
   Metric warmStart;       // a previous metric (same mesh) to start Gauss–Newton from; empty: start at g = ḡ
   ScanDenoisingOptions denoise;
 };

@@ -51,6 +51,7 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
   // Per curve: (arc parameter = edge index + fraction along it, quad vertex).
   std::vector<std::vector<std::pair<double, int>>> onCurve(geometry.curves.size());
   std::vector<int> candidates;
+  c.quadVertexOnCurve.assign(quads.positions.size(), 0);
   for (int v = 0; v < static_cast<int>(quads.positions.size()); ++v) {
     const int f = v < static_cast<int>(quads.sourceFace.size()) ? quads.sourceFace[v] : -1;
     if (!used[v] || f < 0 || f >= static_cast<int>(mesh.n_faces())) continue;
@@ -71,6 +72,7 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
       if (!((a + t * (b - a) - p).norm() < tol)) continue;
       const Place& pl = place[e];
       onCurve[pl.curve].push_back({pl.index + (pl.forward ? t : 1 - t), v});
+      c.quadVertexOnCurve[v] = 1;
     }
   }
   // The ends of open curves that must be quad vertices: where another curve ends too (a corner or a
@@ -158,9 +160,19 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
       if (seq.empty() || seq.back().second != pv.second) seq.push_back(pv);
     if (curve.closed && seq.size() > 1 && seq.front().second == seq.back().second) seq.pop_back();
     std::size_t gapsHere = 0;
+    const bool anchoredFirst = !curve.closed && anchored[curveEnd(curve, false)];
+    const bool anchoredLast = !curve.closed && anchored[curveEnd(curve, true)];
+    auto stretch = [&](double fromArc, int quadFrom, bool anchoredFrom, double toArc, int quadTo, bool anchoredTo) {
+      c.stretches.push_back({static_cast<int>(k), fromArc, toArc, quadFrom, quadTo, anchoredFrom, anchoredTo});
+    };
     if (seq.size() < (curve.closed ? 3u : 2u)) {
       gapsHere = 1;
       noteEdges(curve, 0, n, seq.empty() ? -1 : seq.front().second, seq.empty() ? -1 : seq.back().second, -1);
+      if (!curve.closed && seq.empty()) stretch(0, -1, anchoredFirst, n, -1, anchoredLast);
+      if (!curve.closed && seq.size() == 1) {
+        stretch(0, -1, anchoredFirst, seq[0].first, seq[0].second, false);
+        stretch(seq[0].first, seq[0].second, false, n, -1, anchoredLast);
+      }
     } else {
       if (!curve.closed) {  // an anchored end must be a quad vertex
         const Vec3 first = vertexPosition(mesh, mesh.from_vertex_handle(Mesh::HalfedgeHandle(curve.halfedges.front())));
@@ -169,10 +181,12 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
           ++gapsHere;
           noteEdges(curve, 0, std::max(1, static_cast<int>(std::ceil(seq.front().first))), seq.front().second, -1,
                     curveEnd(curve, false));
+          stretch(0, -1, true, seq.front().first, seq.front().second, false);
         }
         if (anchored[curveEnd(curve, true)] && (quads.positions[seq.back().second] - last).norm() >= tol) {
           ++gapsHere;
           noteEdges(curve, static_cast<int>(std::floor(seq.back().first)), n, seq.back().second, -1, curveEnd(curve, true));
+          stretch(seq.back().first, seq.back().second, false, n, -1, true);
         }
       }
       const std::size_t pairs = curve.closed ? seq.size() : seq.size() - 1;
@@ -184,6 +198,7 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
         ++gapsHere;
         noteEdges(curve, static_cast<int>(std::floor(sa)), std::max(static_cast<int>(std::ceil(sb)), static_cast<int>(std::floor(sa)) + 1), a, b,
                   -1);
+        stretch(sa, a, false, sb, b, false);
       }
     }
     c.gaps += gapsHere;

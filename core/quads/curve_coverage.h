@@ -25,6 +25,17 @@
 
 namespace mf {
 
+// One gap as a stretch of its curve, for snapQuadsToCurves (snap_to_curves.h): from arc parameter
+// fromArc to toArc (edge index + fraction along the curve's halfedges; toArc may pass the end of a
+// closed curve, wrapping around), between the quad vertices on the curve there (-1: none, the
+// stretch starts or ends at the curve's own end vertex, which `anchored` says must be a quad vertex).
+struct CurveGapStretch {
+  int curve = -1;
+  double fromArc = 0, toArc = 0;
+  int quadFrom = -1, quadTo = -1;
+  bool anchoredFrom = false, anchoredTo = false;
+};
+
 struct CurveCoverage {
   std::size_t curves = 0;          // the input's feature and boundary curves (geometry.curves)
   std::size_t curvesWithGaps = 0;  // curves with at least one gap
@@ -40,6 +51,9 @@ struct CurveCoverage {
   std::vector<int> faces;          // input faces along the gaps (both sides of every gap edge), in the order found
   std::vector<std::vector<Vec3>> polylines;  // per gap, the curve's vertices along it (what a viewer draws: on a CAD
                                              // mesh the faces beside a curve are slivers far wider than the gap)
+  std::vector<CurveGapStretch> stretches;    // the gaps as stretches (a whole open curve: one or two; a whole
+                                             // closed curve: none)
+  std::vector<char> quadVertexOnCurve;       // per quad vertex: lies on a curve edge
 
   double gapLengthPct() const { return length > 0 ? 100 * gapLength / length : 0.0; }
 };

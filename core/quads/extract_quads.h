@@ -60,6 +60,8 @@ struct ExtractQuadsOptions {
   int seed_rings = 1;   // vertex rings bad input faces are grown by before their quads are cut out
   bool keep_boundary_islands = true;  // RepairQuadHolesOptions::keep_boundary_islands
   bool snap_to_integers = true;       // step 0 above (false: the map as given, for comparison: bench_extract)
+  bool snap_to_curves = true;         // quadrangulate: after extraction, quads moved back onto the feature
+                                      // curves they left (snap_to_curves.h)
 };
 
 struct QuadExtractionResult {

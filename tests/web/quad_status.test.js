@@ -80,6 +80,16 @@ test('on a mesh refined for the parameterization the repair share is of the refi
   assert.equal(quadStatus({ ...q, repairs: [{ kind: 'repaired_region', count: 500 }], map_faces: undefined }, 1252, null).level, 'coarse');
 });
 
+test('curve stretches snapped onto quad edges are said, without calling a clean grid unclean', () => {
+  const clean = quadStatus({ ...base, curves: 4, curve_gaps: 0, curve_snapped_stretches: 2, curve_snapped_vertices: 5 }, 1000, 100);
+  assert.equal(clean.level, 'ok');
+  assert.equal(clean.title, quadStatus(base, 1000, 100).title);
+  assert.match(clean.detail, /2 stretches of feature curves were brought onto quad edges by moving 5 quad vertices onto them\./);
+  const one = quadStatus({ ...base, curves: 4, curve_gaps: 1, curves_with_gaps: 1, curve_gap_edges: 2, curve_snapped_stretches: 1, curve_snapped_vertices: 1 }, 1000, 100);
+  assert.match(one.detail, /1 stretch of feature curve was brought onto quad edges by moving 1 quad vertex onto it\. 1 stretch of 1 feature or boundary curve/);
+  assert.doesNotMatch(quadStatus({ ...base, curve_snapped_stretches: 0 }, 1000, 100).detail, /brought onto/);
+});
+
 test('curves off the quad edges are said, on any level; a clean grid is then not called clean', () => {
   const gaps = { curves: 35, curve_gaps: 11, curves_with_gaps: 9, curve_gap_edges: 53, curve_gap_length_pct: 0.84 };
   const ok = quadStatus({ ...base, ...gaps }, 1000, 100);

@@ -22,8 +22,20 @@ const kSmallRepairShare = 0.1;
 export function quadStatus(q, faceCount, targetQuads) {
   const st = gridStatus(q, faceCount, targetQuads);
   const note = curveNote(q);
-  if (!note) return st;
-  return { ...st, title: st.level === 'ok' ? 'field-aligned grid, curves left in places' : st.title, detail: `${st.detail} ${note}` };
+  const snapped = snapNote(q);
+  const detail = [st.detail, snapped, note].filter(Boolean).join(' ');
+  if (!note) return { ...st, detail };
+  return { ...st, title: st.level === 'ok' ? 'field-aligned grid, curves left in places' : st.title, detail };
+}
+
+// Curve stretches the solver moved quad vertices onto after extraction (quads.curve_snapped_*,
+// core/quads/snap_to_curves.h), or ''.
+function snapNote(q) {
+  const n = Number.isInteger(q.curve_snapped_stretches) ? q.curve_snapped_stretches : 0;
+  if (n <= 0) return '';
+  const v = Number.isInteger(q.curve_snapped_vertices) ? q.curve_snapped_vertices : 0;
+  return `${n} stretch${n > 1 ? 'es' : ''} of feature curve${n > 1 ? 's were' : ' was'} brought onto quad edges by moving ` +
+    `${v} quad vert${v === 1 ? 'ex' : 'ices'} onto ${n > 1 ? 'them' : 'it'}.`;
 }
 
 // Feature and boundary curves the quads do not follow everywhere (quads.curve_gaps, measured on the

@@ -2,8 +2,11 @@
 // bad designs refused, the field file's shape.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/geometry/geometry.h"
 #include "core/mesh/load_mesh.h"
@@ -168,6 +171,39 @@ TEST(RunPipeline, BobSmallKeepsEveryCreaseAtAThousandQuads) {
   EXPECT_TRUE(q["pure_quad"].get<bool>());
   EXPECT_GT(q["curves"].get<std::size_t>(), 10u);
   EXPECT_EQ(q["curve_gaps"].get<std::size_t>(), 0u);
+}
+
+// Snapping the quads back onto the feature curves (snap_to_curves.h), on the automatic design at
+// the default density: bob_small (shipped; one crease stretch snapped) and, in the extended suite,
+// cat_head (two). The same quads (only vertices move), fewer curve gap edges, and no quad below the
+// snap's Jacobian bound that was not there before.
+TEST(RunPipeline, SnappingBringsQuadsBackOntoCurvesAndKeepsTheMeshValid) {
+  std::vector<std::pair<std::string, Mesh>> meshes{{"bob_small", loadExample("bob_small.obj")}};
+  if (test::hasSharedMeshes()) {
+    auto loaded = loadMeshFromFile(test::sharedMeshesDir() + "/cat_head.obj");
+    ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
+    meshes.emplace_back("cat_head", loaded.mesh);
+  }
+  for (const auto& [name, mesh] : meshes) {
+    SCOPED_TRACE(name);
+    Design d;
+    d.autos.curvature = d.autos.features = d.autos.boundary = true;
+    PipelineOptions o;
+    o.quads = true;
+    PipelineResult snapped = runPipeline(mesh, d, o);
+    o.extraction.snap_to_curves = false;
+    PipelineResult raw = runPipeline(mesh, d, o);
+    ASSERT_TRUE(snapped.status.ok() && raw.status.ok());
+    const auto &qs = snapped.report["quads"], &qr = raw.report["quads"];
+    EXPECT_GT(qs["curve_snapped_stretches"].get<std::size_t>(), 0u);
+    EXPECT_EQ(qr["curve_snapped_stretches"].get<std::size_t>(), 0u);
+    EXPECT_EQ(snapped.quads.quads.quads, raw.quads.quads.quads);
+    EXPECT_LT(qs["curve_gap_edges"].get<std::size_t>(), qr["curve_gap_edges"].get<std::size_t>());
+    EXPECT_LT(qs["curve_gaps"].get<std::size_t>(), qr["curve_gaps"].get<std::size_t>());
+    EXPECT_TRUE(qs["pure_quad"].get<bool>() && qs["manifold"].get<bool>());
+    EXPECT_GE(qs["min_scaled_jacobian"].get<double>(),
+              std::min(SnapToCurvesOptions{}.min_scaled_jacobian, qr["min_scaled_jacobian"].get<double>()));
+  }
 }
 
 // autos.boundary on a flat square: boundary aligned, the four corners carry the index, Σ = χ = 1.

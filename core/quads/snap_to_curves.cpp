@@ -1,0 +1,341 @@
+#include "core/quads/snap_to_curves.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <unordered_map>
+#include <utility>
+
+#include "core/quads/curve_coverage.h"
+
+namespace mf {
+
+namespace {
+
+std::uint64_t edgeKey(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+// The quad mesh's adjacency: per vertex its quads and its neighbours along quad edges, and whether
+// it is on the quad mesh's boundary (an edge of one quad).
+struct QuadAdjacency {
+  std::vector<std::vector<int>> quadsAt, neighbours;
+  std::vector<char> boundary;
+
+  explicit QuadAdjacency(const QuadMesh& q)
+      : quadsAt(q.positions.size()), neighbours(q.positions.size()), boundary(q.positions.size(), 0) {
+    std::unordered_map<std::uint64_t, int> uses;
+    for (int i = 0; i < static_cast<int>(q.quads.size()); ++i)
+      for (int k = 0; k < 4; ++k) {
+        const int a = q.quads[i][k], b = q.quads[i][(k + 1) % 4];
+        quadsAt[a].push_back(i);
+        if (uses[edgeKey(a, b)]++ == 0) {
+          neighbours[a].push_back(b);
+          neighbours[b].push_back(a);
+        }
+      }
+    for (const auto& [key, n] : uses)
+      if (n == 1) boundary[key >> 32] = boundary[key & 0xffffffffu] = 1;
+  }
+};
+
+// The quad's minimum corner scaled Jacobian, as measureQuadQuality computes it: against the normal
+// of its diagonals, oriented by the input normals under its corners; a zero-length edge gives 0.
+double quadScaledJacobian(const Geometry& geometry, const QuadMesh& q, int quad) {
+  const auto& f = q.quads[quad];
+  Vec3 surface = Vec3::Zero();
+  for (int v : f) surface += geometry.normal[q.sourceFace[v]];
+  Vec3 n = (q.positions[f[2]] - q.positions[f[0]]).cross(q.positions[f[3]] - q.positions[f[1]]);
+  n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(geometry.normal[q.sourceFace[f[0]]]);
+  if (n.dot(surface) < 0) n = -n;
+  double j = 1;
+  for (int k = 0; k < 4; ++k) {
+    const Vec3 p = q.positions[f[k]], a = q.positions[f[(k + 1) % 4]] - p, b = q.positions[f[(k + 3) % 4]] - p;
+    const double an = a.norm(), bn = b.norm();
+    j = std::min(j, an > 0 && bn > 0 ? a.cross(b).dot(n) / (an * bn) : 0.0);
+  }
+  return j;
+}
+
+double meanEdgeLength(const QuadMesh& q, const QuadAdjacency& adj, int v) {
+  double sum = 0;
+  for (int u : adj.neighbours[v]) sum += (q.positions[u] - q.positions[v]).norm();
+  return adj.neighbours[v].empty() ? 0.0 : sum / adj.neighbours[v].size();
+}
+
+// A stretch of one curve as a polyline, by arc parameter (edge index + fraction along it).
+struct Stretch {
+  const Mesh& mesh;
+  const FeatureCurve& curve;
+  std::vector<double> arcs;  // the polyline's points: the stretch's ends and the curve vertices between
+  std::vector<Vec3> points;
+  std::vector<double> length;  // cumulative, per point
+
+  Stretch(const Mesh& m, const FeatureCurve& c, double from, double to) : mesh(m), curve(c) {
+    add(from);
+    for (double j = std::floor(from) + 1; j < to; ++j) add(j);
+    add(to);
+  }
+  int n() const { return static_cast<int>(curve.halfedges.size()); }
+  // The curve halfedge the arc parameter lies on, and the fraction along it.
+  std::pair<Mesh::HalfedgeHandle, double> at(double s) const {
+    int i = static_cast<int>(std::floor(s));
+    double t = s - i;
+    if (!curve.closed && i >= n()) i = n() - 1, t = 1;
+    if (i < 0) i = 0, t = 0;
+    return {Mesh::HalfedgeHandle(curve.halfedges[i % n()]), t};
+  }
+  Vec3 point(double s) const {
+    const auto [h, t] = at(s);
+    return (1 - t) * vertexPosition(mesh, mesh.from_vertex_handle(h)) + t * vertexPosition(mesh, mesh.to_vertex_handle(h));
+  }
+  void add(double s) {
+    const Vec3 p = point(s);
+    length.push_back(points.empty() ? 0.0 : length.back() + (p - points.back()).norm());
+    arcs.push_back(s);
+    points.push_back(p);
+  }
+  // The arc parameter of the polyline's point closest to p.
+  double closestArc(const Vec3& p) const {
+    double best = std::numeric_limits<double>::infinity(), s = arcs.front();
+    for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+      const Vec3 a = points[i], e = points[i + 1] - a;
+      const double l2 = e.squaredNorm();
+      const double t = l2 > 0 ? std::clamp((p - a).dot(e) / l2, 0.0, 1.0) : 0.0;
+      const double d = (a + t * e - p).squaredNorm();
+      if (d < best) best = d, s = arcs[i] + t * (arcs[i + 1] - arcs[i]);
+    }
+    return s;
+  }
+  double distance(const Vec3& p) const { return (point(closestArc(p)) - p).norm(); }
+  // The arc parameter at this length along the polyline (each of its segments lies on one curve edge,
+  // where the arc parameter grows linearly with length).
+  double arcAtLength(double l) const {
+    for (std::size_t i = 0; i + 1 < points.size(); ++i)
+      if (l <= length[i + 1] || i + 2 == points.size()) {
+        const double seg = length[i + 1] - length[i];
+        const double t = seg > 0 ? std::clamp((l - length[i]) / seg, 0.0, 1.0) : 0.0;
+        return arcs[i] + t * (arcs[i + 1] - arcs[i]);
+      }
+    return arcs.back();
+  }
+};
+
+class Snapper {
+ public:
+  Snapper(const Mesh& mesh, const Geometry& geometry, QuadMesh& quads, const SnapToCurvesOptions& options)
+      : mesh_(mesh), geometry_(geometry), q_(quads), options_(options), adj_(quads), pinned_(quads.positions.size(), 0) {}
+
+  SnapToCurvesResult result;
+
+  // One round over the gaps; true when one was closed.
+  bool round(const CurveCoverage& coverage) {
+    onCurve_ = coverage.quadVertexOnCurve;
+    bool any = false;
+    for (const CurveGapStretch& s : coverage.stretches) {
+      if (geometry_.curves[s.curve].boundary) continue;
+      if (snap(s)) any = true;
+    }
+    return any;
+  }
+
+ private:
+  bool movable(int v) const { return !onCurve_[v] && !adj_.boundary[v] && !pinned_[v] && !adj_.quadsAt[v].empty(); }
+
+  // The movable quad vertex nearest p (-1: none).
+  int nearestMovable(const Vec3& p) const {
+    int best = -1;
+    double bestD = std::numeric_limits<double>::infinity();
+    for (int v = 0; v < static_cast<int>(q_.positions.size()); ++v) {
+      if (!movable(v)) continue;
+      const double d = (q_.positions[v] - p).squaredNorm();
+      if (d < bestD) bestD = d, best = v;
+    }
+    return best;
+  }
+
+  // The input face a point on this curve halfedge is given: the vertex's own source face when it is
+  // one of the edge's two faces, else the halfedge's face.
+  int faceBeside(Mesh::HalfedgeHandle h, int current) const {
+    const auto f0 = mesh_.face_handle(h), f1 = mesh_.face_handle(mesh_.opposite_halfedge_handle(h));
+    if (f1.is_valid() && f1.idx() == current) return current;
+    return f0.is_valid() ? f0.idx() : f1.idx();
+  }
+
+  // Whether a→v→b runs along two edges of one quad (a and b are v's two neighbours in it): a path
+  // turning there would flatten that quad onto the curve.
+  bool turns(int a, int v, int b) const {
+    for (int quad : adj_.quadsAt[v]) {
+      const auto& f = q_.quads[quad];
+      const int k = static_cast<int>(std::find(f.begin(), f.end(), v) - f.begin());
+      const int next = f[(k + 1) % 4], before = f[(k + 3) % 4];
+      if ((next == a && before == b) || (next == b && before == a)) return true;
+    }
+    return false;
+  }
+
+  bool snap(const CurveGapStretch& gs) {
+    const FeatureCurve& curve = geometry_.curves[gs.curve];
+    const Stretch line(mesh_, curve, gs.fromArc, gs.toArc);
+    if (line.length.back() <= 0) return false;
+    // 1. The ends: on the curve already (a quad vertex the coverage found there, or one an earlier
+    // stretch of this round moved onto this curve end), or moved onto it.
+    int from = gs.quadFrom, to = gs.quadTo;
+    bool fromFixed = from >= 0, toFixed = to >= 0;
+    double cell = 0;
+    int cells = 0;
+    for (int v : {from, to})
+      if (v >= 0) cell += meanEdgeLength(q_, adj_, v), ++cells;
+    auto endVertex = [&](const Vec3& p, bool& fixed) {
+      for (int v : pinnedList_)
+        if ((q_.positions[v] - p).norm() <= 1e-9 * geometry_.bboxDiagonal) return fixed = true, v;
+      const int v = nearestMovable(p);
+      if (v < 0) return -1;
+      const double c = cells ? cell / cells : meanEdgeLength(q_, adj_, v);
+      return (q_.positions[v] - p).norm() <= options_.end_cells * c ? v : -1;
+    };
+    if (from < 0) from = gs.anchoredFrom ? endVertex(line.points.front(), fromFixed) : -1;
+    if (to < 0) to = gs.anchoredTo ? endVertex(line.points.back(), toFixed) : -1;
+    if (from < 0 || to < 0 || from == to) return false;
+    if (!cells) cell = meanEdgeLength(q_, adj_, from) + meanEdgeLength(q_, adj_, to), cells = 2;
+    cell /= cells;
+    if (!(cell > 0)) return false;
+
+    // 2. The path: Dijkstra from `from` to `to` inside the corridor, over directed quad edges (a
+    // state is the edge the path came in by), never turning inside a quad.
+    const double corridor = options_.corridor_cells * cell;
+    std::unordered_map<int, double> dist;
+    auto distanceOf = [&](int v) {
+      auto it = dist.find(v);
+      return it != dist.end() ? it->second : dist[v] = line.distance(q_.positions[v]);
+    };
+    auto state = [](int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); };
+    auto headOf = [](std::uint64_t s) { return static_cast<int>(s & 0xffffffffu); };
+    auto tailOf = [](std::uint64_t s) { return static_cast<int>(s >> 32); };
+    std::unordered_map<std::uint64_t, double> cost;
+    std::unordered_map<std::uint64_t, std::uint64_t> prev;
+    using Item = std::pair<double, std::uint64_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+    const std::uint64_t start = state(from, from);
+    cost[start] = 0;
+    open.push({0, start});
+    std::uint64_t reached = 0;
+    bool found = false;
+    while (!open.empty()) {
+      const auto [c, here] = open.top();
+      open.pop();
+      if (c > cost[here]) continue;
+      const int before = tailOf(here), v = headOf(here);
+      if (v == to) {
+        reached = here, found = true;
+        break;
+      }
+      for (int u : adj_.neighbours[v]) {
+        if (u != to && (!movable(u) || distanceOf(u) > corridor)) continue;
+        if (v == from && u == to && fromFixed && toFixed) continue;  // that edge is the gap itself
+        if (here != start && (u == before || turns(before, v, u))) continue;
+        const double len = (q_.positions[u] - q_.positions[v]).norm();
+        const double w = c + len * (1 + 0.5 * (distanceOf(u) + distanceOf(v)) / cell);
+        const std::uint64_t next = state(v, u);
+        auto it = cost.find(next);
+        if (it == cost.end() || w < it->second) {
+          cost[next] = w;
+          prev[next] = here;
+          open.push({w, next});
+        }
+      }
+    }
+    if (!found) return false;
+    std::vector<int> path;
+    for (std::uint64_t s = reached;; s = prev[s]) {
+      path.push_back(headOf(s));
+      if (s == start) break;
+    }
+    std::reverse(path.begin(), path.end());
+    {  // a path through a vertex twice (by two directions) has no place for it on the curve
+      std::vector<int> sortedPath = path;
+      std::sort(sortedPath.begin(), sortedPath.end());
+      if (std::adjacent_find(sortedPath.begin(), sortedPath.end()) != sortedPath.end()) return false;
+    }
+
+    // 3. The move, remembering the old places. Each inner vertex goes to its closest point on the
+    // stretch (the grid line moves sideways onto the curve) when those points follow each other
+    // along it in the path's order; else to the same fraction of the stretch's length as of the path's.
+    std::vector<double> arc(path.size());
+    arc.front() = line.arcs.front();
+    arc.back() = line.arcs.back();
+    bool ordered = true;
+    for (std::size_t i = 1; i + 1 < path.size(); ++i) {
+      arc[i] = line.closestArc(q_.positions[path[i]]);
+      ordered = ordered && arc[i] > arc[i - 1];
+    }
+    ordered = ordered && arc.back() > arc[arc.size() - 2];
+    if (!ordered) {
+      std::vector<double> along(path.size(), 0.0);
+      for (std::size_t i = 1; i < path.size(); ++i)
+        along[i] = along[i - 1] + (q_.positions[path[i]] - q_.positions[path[i - 1]]).norm();
+      for (std::size_t i = 1; i + 1 < path.size(); ++i) arc[i] = line.arcAtLength(line.length.back() * along[i] / along.back());
+    }
+    // The lowest Jacobian around the path before: the bound for after.
+    double lowestBefore = 1;
+    for (int v : path)
+      for (int quad : adj_.quadsAt[v]) lowestBefore = std::min(lowestBefore, quadScaledJacobian(geometry_, q_, quad));
+    std::vector<int> moved;
+    std::vector<std::pair<Vec3, int>> old;
+    double maxMove = 0;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const int v = path[i];
+      if ((v == from && fromFixed) || (v == to && toFixed)) continue;  // already on the curve
+      moved.push_back(v);
+      old.push_back({q_.positions[v], q_.sourceFace[v]});
+      const Vec3 p = line.point(arc[i]);
+      maxMove = std::max(maxMove, (p - q_.positions[v]).norm());
+      q_.positions[v] = p;
+      q_.sourceFace[v] = faceBeside(line.at(arc[i]).first, q_.sourceFace[v]);
+    }
+
+    // 4. The check, on every quad with a moved vertex.
+    bool ok = !moved.empty();
+    for (int v : moved)
+      for (int quad : adj_.quadsAt[v])
+        ok = ok && quadScaledJacobian(geometry_, q_, quad) >= std::min(options_.min_scaled_jacobian, lowestBefore);
+    if (!ok) {
+      for (std::size_t i = 0; i < moved.size(); ++i) q_.positions[moved[i]] = old[i].first, q_.sourceFace[moved[i]] = old[i].second;
+      return false;
+    }
+    for (int v : path)
+      if (!pinned_[v]) pinned_[v] = 1, pinnedList_.push_back(v);
+    ++result.stretches;
+    result.vertices += moved.size();
+    result.maxMoveCells = std::max(result.maxMoveCells, maxMove / cell);
+    return true;
+  }
+
+  const Mesh& mesh_;
+  const Geometry& geometry_;
+  QuadMesh& q_;
+  const SnapToCurvesOptions& options_;
+  QuadAdjacency adj_;
+  std::vector<char> pinned_, onCurve_;
+  std::vector<int> pinnedList_;  // the pinned vertices, in the order pinned
+};
+
+}  // namespace
+
+SnapToCurvesResult snapQuadsToCurves(const Mesh& mesh, const Geometry& geometry, QuadMesh& quads,
+                                     const std::vector<char>& curveEdgeState, const SnapToCurvesOptions& options) {
+  if (geometry.curves.empty() || quads.quads.empty() ||
+      quads.sourceFace.size() != quads.positions.size())
+    return {};
+  Snapper snapper(mesh, geometry, quads, options);
+  for (int r = 0; r < options.rounds; ++r) {
+    const CurveCoverage coverage = measureCurveCoverage(mesh, geometry, quads, curveEdgeState);
+    if (coverage.stretches.empty() || !snapper.round(coverage)) break;
+  }
+  return snapper.result;
+}
+
+}  // namespace mf

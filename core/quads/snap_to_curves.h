@@ -1,0 +1,63 @@
+// snapQuadsToCurves: after extraction and repair, bring the quads back onto the feature curves
+// they left (issue 6: "features preserved"). Where the parameterization freed or dropped a curve's
+// iso-line (pinning it folded the map) or a repair patch borders it, the quads still run beside
+// the curve, within a fraction of a cell: a line of quad edges follows it, off to one side. This
+// stage moves that line onto the curve.
+//
+// For each gap of measureCurveCoverage (a stretch of a feature curve between two quad vertices on
+// it, or up to a curve end that must be a quad vertex, a corner or junction):
+//   1. the ends: the quad vertices on the curve there, or at a curve end the nearest quad vertex not
+//      on a curve, within end_cells cells of it, moved onto the end;
+//   2. the path: the cheapest chain of quad edges between the two ends through quad vertices within
+//      corridor_cells cells of the stretch and on no curve, never turning inside a quad (two
+//      consecutive edges of one quad would flatten it onto the curve: where the curve runs across
+//      the grid, a staircase, there is no such path and the gap stays); each edge costs its length
+//      times 1 + its ends' mean distance to the stretch in cells;
+//   3. the move: each inner vertex of the path to its closest point on the stretch (the grid line
+//      moves sideways onto the curve), or, where those points would not follow each other along the
+//      stretch, to the same fraction of its length as along the path;
+//   4. the check: every quad with a moved vertex keeps a scaled Jacobian of at least
+//      min_scaled_jacobian, or of the lowest among the quads at the path's vertices before the move
+//      if that was lower (the mesh's minimum never drops below min(min_scaled_jacobian, its own));
+//      else the stretch is left as it was.
+// A cell is the mean length of the quad edges at the path's ends. The gaps are measured again after
+// each round, up to `rounds` (a stretch closed in one round can give another its end). Boundary
+// curves are not snapped: their quad vertices are the quad mesh's boundary, which the extraction
+// already places on them. A moved vertex's source face becomes one beside the curve edge it now lies
+// on; the report's coverage, quality and Hausdorff distance are measured on the snapped mesh.
+//
+// Measured (CLI, --auto curvature,features,boundary, default density; curve gap edges before →
+// after): plate_holes 217 → 113 (11 stretches: hole rims the quads cut across at a corner now an
+// octagon of quad edges), cat_head 15 → 9, dragon 13 → 10, fandisk 53 → 48, bob_small 20 → 19; the
+// other shared meshes have no stretch it can close; quad counts, irregular vertices and minimum
+// scaled Jacobians unchanged. Most of what is left (fandisk's freed creases) drifts across the grid
+// by a row or more along the stretch: a staircase. Straightening a path's turns by collapsing the
+// quad it turns in closed one more stretch on fandisk only (each collapse folds the next quad along
+// a diagonal run onto the curve), so it was not kept.
+#pragma once
+#include <cstddef>
+#include <vector>
+
+#include "core/geometry/geometry.h"
+#include "core/mesh/mesh.h"
+#include "core/quads/extract_quads.h"
+
+namespace mf {
+
+struct SnapToCurvesOptions {
+  double corridor_cells = 0.75;
+  double end_cells = 0.71;      // √2/2: every point of a square cell is that close to one of its corners
+  double min_scaled_jacobian = 0.3;
+  int rounds = 3;
+};
+
+struct SnapToCurvesResult {
+  std::size_t stretches = 0;       // gaps closed by moving quad vertices
+  std::size_t vertices = 0;        // quad vertices moved
+  double maxMoveCells = 0;         // the largest move, in cells
+};
+
+SnapToCurvesResult snapQuadsToCurves(const Mesh& mesh, const Geometry& geometry, QuadMesh& quads,
+                                     const std::vector<char>& curveEdgeState, const SnapToCurvesOptions& options = {});
+
+}  // namespace mf

@@ -1,0 +1,196 @@
+// snapQuadsToCurves on hand-made quad meshes. A unit cube's own n×n grid per side (quads on the
+// input's vertices) with every vertex of its 12 feature edges moved 0.3 cells off the edge onto one
+// of its two sides, and each corner 0.3 cells along two sides (0.42 cells from it): every edge is
+// then a whole-curve gap, and the grid line beside it is a path along it without a turn, so the
+// snap must bring the grid back. A roof whose ridge runs along the diagonal of an axis-aligned grid
+// of quads: the quad vertices on the ridge are joined only by two edges of one quad (a staircase),
+// so nothing may move.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <map>
+#include <vector>
+
+#include "core/geometry/geometry.h"
+#include "core/quads/curve_coverage.h"
+#include "core/quads/snap_to_curves.h"
+#include "mesh_builders.h"
+
+namespace mf {
+namespace {
+
+constexpr double kOff = 0.3;  // cells
+
+// The input face holding p (a point on the surface), found among all faces.
+int faceHolding(const Mesh& mesh, const Vec3& p) {
+  int best = -1;
+  double bestD = 1e300;
+  for (auto f : mesh.faces()) {
+    std::array<Vec3, 3> t;
+    int i = 0;
+    for (auto v : mesh.fv_range(f)) t[i++] = vertexPosition(mesh, v);
+    const Vec3 n = (t[1] - t[0]).cross(t[2] - t[0]);
+    double outside = std::abs((p - t[0]).dot(n.normalized()));  // off the plane
+    for (int k = 0; k < 3; ++k) outside = std::max(outside, -(t[(k + 1) % 3] - t[k]).cross(p - t[k]).dot(n.normalized()));
+    if (outside < bestD) bestD = outside, best = f.idx();
+  }
+  return best;
+}
+
+struct CubeGrid {
+  Mesh mesh;
+  QuadMesh quads;                           // the grid on the mesh's vertices
+  std::vector<std::array<int, 3>> lattice;  // per vertex its integer coordinates, 0..n
+};
+
+// The cube [0, 1]³, n cells a side, each cell a quad of the grid and two triangles of the mesh.
+CubeGrid cubeGrid(int n) {
+  CubeGrid c;
+  std::map<std::array<int, 3>, int> index;
+  std::vector<Vec3> points;
+  auto vertex = [&](const std::array<int, 3>& x) {
+    auto [it, added] = index.try_emplace(x, static_cast<int>(points.size()));
+    if (added) points.push_back(Vec3(x[0], x[1], x[2]) / n), c.lattice.push_back(x);
+    return it->second;
+  };
+  std::vector<std::array<int, 3>> triangles;
+  for (int a = 0; a < 3; ++a)
+    for (int side : {0, n}) {
+      const int b = (a + 1) % 3, d = (a + 2) % 3;  // e_b × e_d = e_a
+      for (int u = 0; u < n; ++u)
+        for (int v = 0; v < n; ++v) {
+          auto at = [&](int du, int dv) {
+            std::array<int, 3> x{};
+            x[a] = side, x[b] = u + du, x[d] = v + dv;
+            return vertex(x);
+          };
+          std::array<int, 4> q{at(0, 0), at(1, 0), at(1, 1), at(0, 1)};
+          if (side == 0) std::swap(q[1], q[3]);  // counter-clockwise seen from outside
+          c.quads.quads.push_back(q);
+          triangles.push_back({q[0], q[1], q[2]});
+          triangles.push_back({q[0], q[2], q[3]});
+        }
+    }
+  c.mesh = test::makeMesh(points, triangles);
+  c.quads.positions = points;
+  for (auto v : c.mesh.vertices()) c.quads.sourceFace.push_back(c.mesh.cvf_begin(v)->idx());
+  return c;
+}
+
+// The cube's grid with its edges' vertices moved off them (see the file comment).
+QuadMesh movedOffTheEdges(const CubeGrid& c, int n) {
+  QuadMesh q = c.quads;
+  for (std::size_t v = 0; v < c.lattice.size(); ++v) {
+    std::vector<int> onSide;  // the axes on which the vertex is at 0 or n
+    for (int a = 0; a < 3; ++a)
+      if (c.lattice[v][a] == 0 || c.lattice[v][a] == n) onSide.push_back(a);
+    if (onSide.size() < 2) continue;
+    for (std::size_t k = 0; k + 1 < onSide.size(); ++k) {
+      const int a = onSide[k];
+      q.positions[v][a] += (c.lattice[v][a] == 0 ? kOff : -kOff) / n;
+    }
+    q.sourceFace[v] = faceHolding(c.mesh, q.positions[v]);
+  }
+  return q;
+}
+
+double quadJacobian(const Geometry& g, const QuadMesh& q, int quad) {
+  const auto& f = q.quads[quad];
+  const Vec3 n = (q.positions[f[2]] - q.positions[f[0]]).cross(q.positions[f[3]] - q.positions[f[1]]).normalized();
+  double j = 1;
+  for (int k = 0; k < 4; ++k) {
+    const Vec3 p = q.positions[f[k]], a = q.positions[f[(k + 1) % 4]] - p, b = q.positions[f[(k + 3) % 4]] - p;
+    j = std::min(j, a.cross(b).dot(n) / (a.norm() * b.norm()));
+  }
+  return j;
+}
+
+TEST(SnapToCurves, BringsTheGridBackOntoTheCubesEdges) {
+  const int n = 4;
+  CubeGrid c = cubeGrid(n);
+  auto g = computeGeometry(c.mesh);
+  ASSERT_TRUE(g.status.ok());
+  ASSERT_EQ(g.geometry.curves.size(), 12u);
+  ASSERT_EQ(measureCurveCoverage(c.mesh, g.geometry, c.quads).gaps, 0u);
+
+  QuadMesh q = movedOffTheEdges(c, n);
+  const CurveCoverage before = measureCurveCoverage(c.mesh, g.geometry, q);
+  EXPECT_EQ(before.gaps, 12u);  // no quad vertex on any edge: each a whole-curve gap
+  std::vector<double> jacobianBefore;
+  for (int i = 0; i < static_cast<int>(q.quads.size()); ++i) jacobianBefore.push_back(quadJacobian(g.geometry, q, i));
+
+  const SnapToCurvesResult r = snapQuadsToCurves(c.mesh, g.geometry, q, {});
+  EXPECT_EQ(r.stretches, 12u);
+  EXPECT_EQ(r.vertices, 8u + 12u * (n - 1));  // the corners and every edge's inner vertices
+  EXPECT_LE(r.maxMoveCells, SnapToCurvesOptions{}.end_cells);  // the corners move farthest (cells: the
+                                                                 // mean quad edge at a path's ends)
+  const CurveCoverage after = measureCurveCoverage(c.mesh, g.geometry, q);
+  EXPECT_EQ(after.gaps, 0u);
+  EXPECT_EQ(after.gapEdges, 0u);
+  // The corners onto the corners; each grid line moved sideways onto its edge: every vertex back on
+  // its lattice point, every quad a square again.
+  for (std::size_t v = 0; v < q.positions.size(); ++v)
+    EXPECT_LT((q.positions[v] - c.quads.positions[v]).norm(), 1e-12) << "vertex " << v;
+  for (int i = 0; i < static_cast<int>(q.quads.size()); ++i) {
+    EXPECT_GE(quadJacobian(g.geometry, q, i), jacobianBefore[i]) << "quad " << i;
+    EXPECT_GT(quadJacobian(g.geometry, q, i), 1 - 1e-12) << "quad " << i;
+  }
+  // Every moved vertex's source face holds it.
+  for (std::size_t v = 0; v < q.positions.size(); ++v) {
+    int i = 0;
+    std::array<Vec3, 3> t;
+    for (auto fv : c.mesh.fv_range(Mesh::FaceHandle(q.sourceFace[v]))) t[i++] = vertexPosition(c.mesh, fv);
+    EXPECT_LT(std::abs((q.positions[v] - t[0]).dot((t[1] - t[0]).cross(t[2] - t[0]).normalized())), 1e-12);
+  }
+}
+
+TEST(SnapToCurves, WithoutCurvesItMovesNothing) {
+  const int n = 4;
+  CubeGrid c = cubeGrid(n);
+  auto g = computeGeometry(c.mesh);
+  ASSERT_TRUE(g.status.ok());
+  QuadMesh q = movedOffTheEdges(c, n);
+  const std::vector<Vec3> given = q.positions;
+  Geometry noCurves = g.geometry;
+  noCurves.curves.clear();
+  EXPECT_EQ(snapQuadsToCurves(c.mesh, noCurves, q, {}).vertices, 0u);
+  EXPECT_EQ(q.positions, given);
+}
+
+// z = |x − y| over [0, 1]², n cells a side, each cell split along its (i, j)–(i+1, j+1) diagonal:
+// the ridge x = y is a feature from corner to corner (the two planes meet at 109.5°).
+TEST(SnapToCurves, LeavesARidgeAcrossTheGridAlone) {
+  const int n = 6;
+  std::vector<Vec3> points;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) points.push_back(Vec3(double(i) / n, double(j) / n, std::abs(double(i - j)) / n));
+  std::vector<std::array<int, 3>> triangles;
+  QuadMesh q;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, cc = a + n + 2, d = a + n + 1;
+      triangles.push_back({a, b, cc});
+      triangles.push_back({a, cc, d});
+      q.quads.push_back({a, b, cc, d});
+    }
+  Mesh mesh = test::makeMesh(points, triangles);
+  auto g = computeGeometry(mesh);
+  ASSERT_TRUE(g.status.ok());
+  int ridges = 0;
+  for (const FeatureCurve& curve : g.geometry.curves) ridges += !curve.boundary;
+  ASSERT_EQ(ridges, 1);
+  q.positions = points;
+  for (auto v : mesh.vertices()) q.sourceFace.push_back(mesh.cvf_begin(v)->idx());
+  const CurveCoverage before = measureCurveCoverage(mesh, g.geometry, q);
+  EXPECT_EQ(before.gaps, static_cast<std::size_t>(n));  // each ridge edge: a diagonal of a quad
+
+  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {});
+  EXPECT_EQ(r.stretches, 0u);
+  EXPECT_EQ(r.vertices, 0u);
+  EXPECT_EQ(q.positions, points);
+  EXPECT_EQ(measureCurveCoverage(mesh, g.geometry, q).gaps, before.gaps);
+}
+
+}  // namespace
+}  // namespace mf
