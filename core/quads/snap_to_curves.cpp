@@ -197,8 +197,11 @@ class Snapper {
       const double c = cells ? cell / cells : meanEdgeLength(q_, adj_, v);
       return (q_.positions[v] - p).norm() <= options_.end_cells * c ? v : -1;
     };
-    if (from < 0) from = gs.anchoredFrom ? endVertex(line.points.front(), fromFixed) : -1;
-    if (to < 0) to = gs.anchoredTo ? endVertex(line.points.back(), toFixed) : -1;
+    // A dangling end (a crease fading out, no grid point needed there) takes the nearest vertex too,
+    // placed where it is closest to the curve rather than on the end.
+    const bool fromDangling = from < 0 && !gs.anchoredFrom, toDangling = to < 0 && !gs.anchoredTo;
+    if (from < 0) from = endVertex(line.points.front(), fromFixed);
+    if (to < 0) to = endVertex(line.points.back(), toFixed);
     if (from < 0 || to < 0 || from == to) return false;
     if (!cells) cell = meanEdgeLength(q_, adj_, from) + meanEdgeLength(q_, adj_, to), cells = 2;
     cell /= cells;
@@ -265,14 +268,15 @@ class Snapper {
     // stretch (the grid line moves sideways onto the curve) when those points follow each other
     // along it in the path's order; else to the same fraction of the stretch's length as of the path's.
     std::vector<double> arc(path.size());
-    arc.front() = line.arcs.front();
-    arc.back() = line.arcs.back();
+    arc.front() = fromDangling && !fromFixed ? line.closestArc(q_.positions[path.front()]) : line.arcs.front();
+    arc.back() = toDangling && !toFixed ? line.closestArc(q_.positions[path.back()]) : line.arcs.back();
     bool ordered = true;
     for (std::size_t i = 1; i + 1 < path.size(); ++i) {
       arc[i] = line.closestArc(q_.positions[path[i]]);
       ordered = ordered && arc[i] > arc[i - 1];
     }
     ordered = ordered && arc.back() > arc[arc.size() - 2];
+    if (!ordered) arc.front() = line.arcs.front(), arc.back() = line.arcs.back();
     if (!ordered) {
       std::vector<double> along(path.size(), 0.0);
       for (std::size_t i = 1; i < path.size(); ++i)

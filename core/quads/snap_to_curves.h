@@ -5,9 +5,11 @@
 // stage moves that line onto the curve.
 //
 // For each gap of measureCurveCoverage (a stretch of a feature curve between two quad vertices on
-// it, or up to a curve end that must be a quad vertex, a corner or junction):
-//   1. the ends: the quad vertices on the curve there, or at a curve end the nearest quad vertex not
-//      on a curve, within end_cells cells of it, moved onto the end;
+// it, or up to a curve end: a corner or junction, which must be a quad vertex, or a dangling end of a
+// crease fading out, which need not):
+//   1. the ends: the quad vertices on the curve there, or else the nearest quad vertex not on a
+//      curve, within end_cells cells of the curve's end, moved onto that end (at a dangling end, to
+//      its closest point on the curve);
 //   2. the path: the cheapest chain of quad edges between the two ends through quad vertices within
 //      corridor_cells cells of the stretch and on no curve, never turning inside a quad (two
 //      consecutive edges of one quad would flatten it onto the curve: where the curve runs across
@@ -27,13 +29,14 @@
 // on; the report's coverage, quality and Hausdorff distance are measured on the snapped mesh.
 //
 // Measured (CLI, --auto curvature,features,boundary, default density; curve gap edges before →
-// after): plate_holes 217 → 113 (11 stretches: hole rims the quads cut across at a corner now an
-// octagon of quad edges), cat_head 15 → 9, dragon 13 → 10, fandisk 53 → 48, bob_small 20 → 19; the
-// other shared meshes have no stretch it can close; quad counts, irregular vertices and minimum
-// scaled Jacobians unchanged. Most of what is left (fandisk's freed creases) drifts across the grid
-// by a row or more along the stretch: a staircase. Straightening a path's turns by collapsing the
-// quad it turns in closed one more stretch on fandisk only (each collapse folds the next quad along
-// a diagonal run onto the curve), so it was not kept.
+// after): bob_small 20 → 6 (its 1–3-edge creases, most with dangling ends), spot 6 → 0, bunny 13 → 5,
+// cat_head 15 → 9, dragon 13 → 10, fandisk 53 → 48, plate_holes 217 → 113 (hole rims the quads cut
+// across at a corner now an octagon of quad edges); camelhead's (the mouth's sawtooth creases: curves
+// of one or two edges between corners closer than a cell) and hele_shaw's (on the boundary) stay. Quad counts and irregular vertices are the same,
+// minimum scaled Jacobians the same or higher (bob_small 0.26 → 0.40). Most of what is left (fandisk's
+// freed creases) drifts across the grid by a row or more along the stretch: a staircase.
+// Straightening a path's turns by collapsing the quad it turns in closed one more stretch on fandisk
+// only (each collapse folds the next quad along a diagonal run onto the curve), so it was not kept.
 #pragma once
 #include <cstddef>
 #include <vector>

@@ -2,11 +2,14 @@
 // input's vertices) with every vertex of its 12 feature edges moved 0.3 cells off the edge onto one
 // of its two sides, and each corner 0.3 cells along two sides (0.42 cells from it): every edge is
 // then a whole-curve gap, and the grid line beside it is a path along it without a turn, so the
-// snap must bring the grid back. A roof whose ridge runs along the diagonal of an axis-aligned grid
+// snap must bring the grid back. A flat square with a crease of its own (a curve given by hand)
+// that fades out at both ends, 0.3 cells beside a grid line: its dangling ends need no grid point,
+// so the line's vertices go to their closest points on it. A roof whose ridge runs along the diagonal of an axis-aligned grid
 // of quads: the quad vertices on the ridge are joined only by two edges of one quad (a staircase),
 // so nothing may move.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -16,6 +19,7 @@
 #include "core/quads/curve_coverage.h"
 #include "core/quads/snap_to_curves.h"
 #include "mesh_builders.h"
+#include "quad_test_fields.h"
 
 namespace mf {
 namespace {
@@ -156,6 +160,41 @@ TEST(SnapToCurves, WithoutCurvesItMovesNothing) {
   noCurves.curves.clear();
   EXPECT_EQ(snapQuadsToCurves(c.mesh, noCurves, q, {}).vertices, 0u);
   EXPECT_EQ(q.positions, given);
+}
+
+TEST(SnapToCurves, ACurveWithDanglingEndsTakesTheGridLineBesideIt) {
+  Mesh mesh = test::flatGrid(8, 4.0);  // spacing 0.5
+  auto g = computeGeometry(mesh);
+  ASSERT_TRUE(g.status.ok());
+  ASSERT_TRUE(std::all_of(g.geometry.curves.begin(), g.geometry.curves.end(), [](const FeatureCurve& c) { return c.boundary; }));
+  auto vertexAt = [&](double x, double y) {
+    Mesh::VertexHandle at;
+    for (auto v : mesh.vertices())
+      if ((vertexPosition(mesh, v) - Vec3(x, y, 0)).norm() < 1e-12) at = v;
+    return at;
+  };
+  FeatureCurve crease;  // y = 2 from x = 1 to x = 3: four mesh edges
+  for (double x = 1; x < 3; x += 0.5) {
+    const auto h = mesh.find_halfedge(vertexAt(x, 2), vertexAt(x + 0.5, 2));
+    ASSERT_TRUE(h.is_valid());
+    crease.halfedges.push_back(h.idx());
+  }
+  g.geometry.curves.push_back(crease);
+  // The 4×4 grid of unit quads over the square, its row y = 2 at y = 2.3.
+  QuadMesh q;
+  for (int j = 0; j <= 4; ++j)
+    for (int i = 0; i <= 4; ++i) q.positions.push_back(Vec3(i, j == 2 ? 2 + kOff : j, 0));
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) q.quads.push_back({5 * j + i, 5 * j + i + 1, 5 * j + i + 6, 5 * j + i + 5});
+  for (const Vec3& p : q.positions) q.sourceFace.push_back(faceHolding(mesh, p));
+  EXPECT_EQ(measureCurveCoverage(mesh, g.geometry, q).gaps, 1u);  // no quad vertex on it
+
+  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {});
+  EXPECT_EQ(r.stretches, 1u);
+  EXPECT_EQ(r.vertices, 3u);  // (1, 2.3), (2, 2.3), (3, 2.3)
+  EXPECT_EQ(measureCurveCoverage(mesh, g.geometry, q).gaps, 0u);
+  for (int i = 0; i <= 4; ++i)  // the crease's part of the row on it, the rest where it was
+    EXPECT_LT((q.positions[10 + i] - Vec3(i, i >= 1 && i <= 3 ? 2 : 2 + kOff, 0)).norm(), 1e-12) << i;
 }
 
 // z = |x − y| over [0, 1]², n cells a side, each cell split along its (i, j)–(i+1, j+1) diagonal:
