@@ -187,6 +187,27 @@ double angleBetween(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b)
 
 }  // namespace
 
+Vec3 quadNormal(const Geometry& geometry, const QuadMesh& q, int quad) {
+  const auto& f = q.quads[quad];
+  Vec3 surface = Vec3::Zero();
+  for (int v : f) surface += geometry.normal[q.sourceFace[v]];
+  Vec3 n = (q.positions[f[2]] - q.positions[f[0]]).cross(q.positions[f[3]] - q.positions[f[1]]);
+  n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(geometry.normal[q.sourceFace[f[0]]]);
+  return n.dot(surface) < 0 ? Vec3(-n) : n;
+}
+
+double quadMinScaledJacobian(const Geometry& geometry, const QuadMesh& q, int quad) {
+  const auto& f = q.quads[quad];
+  const Vec3 n = quadNormal(geometry, q, quad);
+  double j = 1;
+  for (int k = 0; k < 4; ++k) {
+    const Vec3 p = q.positions[f[k]], a = q.positions[f[(k + 1) % 4]] - p, b = q.positions[f[(k + 3) % 4]] - p;
+    const double an = a.norm(), bn = b.norm();
+    j = std::min(j, an > 0 && bn > 0 ? a.cross(b).dot(n) / (an * bn) : 0.0);
+  }
+  return j;
+}
+
 QuadQuality measureQuadQuality(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut, const QuadMesh& q,
                                double gridSpacing, bool extractionClean) {
   QuadQuality r;
@@ -225,15 +246,10 @@ QuadQuality measureQuadQuality(const Mesh& mesh, const Geometry& geometry, const
   // Corner angles against the frame's own angle; scaled Jacobians against the input normal.
   double devSum = 0, minJ = 1e300, sizeDev = 0;
   std::size_t corners = 0, edges = 0;
-  for (const auto& f : q.quads) {
+  for (int quad = 0; quad < static_cast<int>(q.quads.size()); ++quad) {
+    const auto& f = q.quads[quad];
     int src = q.sourceFace[f[0]];
-    // The quad's own normal (from its diagonals), flipped when it disagrees with the surface under it:
-    // a quad folded against the input gets negative Jacobians.
-    Vec3 surface = Vec3::Zero();
-    for (int v : f) surface += geometry.normal[q.sourceFace[v]];
-    Vec3 n = (q.positions[f[2]] - q.positions[f[0]]).cross(q.positions[f[3]] - q.positions[f[1]]);
-    n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(geometry.normal[src]);
-    if (n.dot(surface) < 0) n = -n;
+    const Vec3 n = quadNormal(geometry, q, quad);
     const Mat2& F = cut.frame[src];
     Vec3 v0 = F(0, 0) * geometry.e1[src] + F(1, 0) * geometry.e2[src];
     Vec3 v1 = F(0, 1) * geometry.e1[src] + F(1, 1) * geometry.e2[src];

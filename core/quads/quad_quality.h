@@ -27,4 +27,12 @@ struct QuadQuality {
 QuadQuality measureQuadQuality(const Mesh& mesh, const Geometry& geometry, const CutGraph& cut, const QuadMesh& quads,
                                double gridSpacing, bool extractionClean);
 
+// A quad's unit normal from its diagonals, flipped when it disagrees with the input normals under its
+// corners (a quad folded against the input then has negative Jacobians); the input normal under its
+// first corner when the diagonals are parallel.
+Vec3 quadNormal(const Geometry& geometry, const QuadMesh& quads, int quad);
+
+// The minimum over a quad's corners of its scaled Jacobian against quadNormal (a zero-length edge: 0).
+double quadMinScaledJacobian(const Geometry& geometry, const QuadMesh& quads, int quad);
+
 }  // namespace mf

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "core/quads/curve_coverage.h"
+#include "core/quads/quad_quality.h"
 
 namespace mf {
 
@@ -41,24 +42,6 @@ struct QuadAdjacency {
       if (n == 1) boundary[key >> 32] = boundary[key & 0xffffffffu] = 1;
   }
 };
-
-// The quad's minimum corner scaled Jacobian, as measureQuadQuality computes it: against the normal
-// of its diagonals, oriented by the input normals under its corners; a zero-length edge gives 0.
-double quadScaledJacobian(const Geometry& geometry, const QuadMesh& q, int quad) {
-  const auto& f = q.quads[quad];
-  Vec3 surface = Vec3::Zero();
-  for (int v : f) surface += geometry.normal[q.sourceFace[v]];
-  Vec3 n = (q.positions[f[2]] - q.positions[f[0]]).cross(q.positions[f[3]] - q.positions[f[1]]);
-  n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(geometry.normal[q.sourceFace[f[0]]]);
-  if (n.dot(surface) < 0) n = -n;
-  double j = 1;
-  for (int k = 0; k < 4; ++k) {
-    const Vec3 p = q.positions[f[k]], a = q.positions[f[(k + 1) % 4]] - p, b = q.positions[f[(k + 3) % 4]] - p;
-    const double an = a.norm(), bn = b.norm();
-    j = std::min(j, an > 0 && bn > 0 ? a.cross(b).dot(n) / (an * bn) : 0.0);
-  }
-  return j;
-}
 
 double meanEdgeLength(const QuadMesh& q, const QuadAdjacency& adj, int v) {
   double sum = 0;
@@ -286,7 +269,7 @@ class Snapper {
     // The lowest Jacobian around the path before: the bound for after.
     double lowestBefore = 1;
     for (int v : path)
-      for (int quad : adj_.quadsAt[v]) lowestBefore = std::min(lowestBefore, quadScaledJacobian(geometry_, q_, quad));
+      for (int quad : adj_.quadsAt[v]) lowestBefore = std::min(lowestBefore, quadMinScaledJacobian(geometry_, q_, quad));
     std::vector<int> moved;
     std::vector<std::pair<Vec3, int>> old;
     double maxMove = 0;
@@ -305,7 +288,7 @@ class Snapper {
     bool ok = !moved.empty();
     for (int v : moved)
       for (int quad : adj_.quadsAt[v])
-        ok = ok && quadScaledJacobian(geometry_, q_, quad) >= std::min(options_.min_scaled_jacobian, lowestBefore);
+        ok = ok && quadMinScaledJacobian(geometry_, q_, quad) >= std::min(options_.min_scaled_jacobian, lowestBefore);
     if (!ok) {
       for (std::size_t i = 0; i < moved.size(); ++i) q_.positions[moved[i]] = old[i].first, q_.sourceFace[moved[i]] = old[i].second;
       return false;

@@ -17,6 +17,7 @@
 
 #include "core/geometry/geometry.h"
 #include "core/quads/curve_coverage.h"
+#include "core/quads/quad_quality.h"
 #include "core/quads/snap_to_curves.h"
 #include "mesh_builders.h"
 #include "quad_test_fields.h"
@@ -99,17 +100,6 @@ QuadMesh movedOffTheEdges(const CubeGrid& c, int n) {
   return q;
 }
 
-double quadJacobian(const Geometry& g, const QuadMesh& q, int quad) {
-  const auto& f = q.quads[quad];
-  const Vec3 n = (q.positions[f[2]] - q.positions[f[0]]).cross(q.positions[f[3]] - q.positions[f[1]]).normalized();
-  double j = 1;
-  for (int k = 0; k < 4; ++k) {
-    const Vec3 p = q.positions[f[k]], a = q.positions[f[(k + 1) % 4]] - p, b = q.positions[f[(k + 3) % 4]] - p;
-    j = std::min(j, a.cross(b).dot(n) / (a.norm() * b.norm()));
-  }
-  return j;
-}
-
 TEST(SnapToCurves, BringsTheGridBackOntoTheCubesEdges) {
   const int n = 4;
   CubeGrid c = cubeGrid(n);
@@ -122,7 +112,7 @@ TEST(SnapToCurves, BringsTheGridBackOntoTheCubesEdges) {
   const CurveCoverage before = measureCurveCoverage(c.mesh, g.geometry, q);
   EXPECT_EQ(before.gaps, 12u);  // no quad vertex on any edge: each a whole-curve gap
   std::vector<double> jacobianBefore;
-  for (int i = 0; i < static_cast<int>(q.quads.size()); ++i) jacobianBefore.push_back(quadJacobian(g.geometry, q, i));
+  for (int i = 0; i < static_cast<int>(q.quads.size()); ++i) jacobianBefore.push_back(quadMinScaledJacobian(g.geometry, q, i));
 
   const SnapToCurvesResult r = snapQuadsToCurves(c.mesh, g.geometry, q, {});
   EXPECT_EQ(r.stretches, 12u);
@@ -137,8 +127,8 @@ TEST(SnapToCurves, BringsTheGridBackOntoTheCubesEdges) {
   for (std::size_t v = 0; v < q.positions.size(); ++v)
     EXPECT_LT((q.positions[v] - c.quads.positions[v]).norm(), 1e-12) << "vertex " << v;
   for (int i = 0; i < static_cast<int>(q.quads.size()); ++i) {
-    EXPECT_GE(quadJacobian(g.geometry, q, i), jacobianBefore[i]) << "quad " << i;
-    EXPECT_GT(quadJacobian(g.geometry, q, i), 1 - 1e-12) << "quad " << i;
+    EXPECT_GE(quadMinScaledJacobian(g.geometry, q, i), jacobianBefore[i]) << "quad " << i;
+    EXPECT_GT(quadMinScaledJacobian(g.geometry, q, i), 1 - 1e-12) << "quad " << i;
   }
   // Every moved vertex's source face holds it.
   for (std::size_t v = 0; v < q.positions.size(); ++v) {
