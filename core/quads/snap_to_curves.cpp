@@ -264,6 +264,7 @@ class Snapper {
       std::vector<double> along(path.size(), 0.0);
       for (std::size_t i = 1; i < path.size(); ++i)
         along[i] = along[i - 1] + (q_.positions[path[i]] - q_.positions[path[i - 1]]).norm();
+      if (!(along.back() > 0)) return false;
       for (std::size_t i = 1; i + 1 < path.size(); ++i) arc[i] = line.arcAtLength(line.length.back() * along[i] / along.back());
     }
     // The lowest Jacobian around the path before: the bound for after.

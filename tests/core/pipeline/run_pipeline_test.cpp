@@ -174,11 +174,12 @@ TEST(RunPipeline, BobSmallKeepsEveryCreaseAtAThousandQuads) {
 }
 
 // Snapping the quads back onto the feature curves (snap_to_curves.h), on the automatic design at
-// the default density: bob_small (shipped; one crease stretch snapped) and, in the extended suite,
-// cat_head (two). The same quads (only vertices move), fewer curve gap edges, and no quad below the
-// snap's Jacobian bound that was not there before.
+// the default density: bob_small and spot (shipped: 11 and 2 stretches snapped, spot's two creases
+// then wholly on quad edges) and, in the extended suite, cat_head (two). The same quads (only
+// vertices move), fewer curve gap edges, and no quad below the snap's Jacobian bound that was not
+// there before.
 TEST(RunPipeline, SnappingBringsQuadsBackOntoCurvesAndKeepsTheMeshValid) {
-  std::vector<std::pair<std::string, Mesh>> meshes{{"bob_small", loadExample("bob_small.obj")}};
+  std::vector<std::pair<std::string, Mesh>> meshes{{"bob_small", loadExample("bob_small.obj")}, {"spot", loadExample("spot.obj")}};
   if (test::hasSharedMeshes()) {
     auto loaded = loadMeshFromFile(test::sharedMeshesDir() + "/cat_head.obj");
     ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
@@ -203,6 +204,7 @@ TEST(RunPipeline, SnappingBringsQuadsBackOntoCurvesAndKeepsTheMeshValid) {
     EXPECT_TRUE(qs["pure_quad"].get<bool>() && qs["manifold"].get<bool>());
     EXPECT_GE(qs["min_scaled_jacobian"].get<double>(),
               std::min(SnapToCurvesOptions{}.min_scaled_jacobian, qr["min_scaled_jacobian"].get<double>()));
+    if (name == "spot") EXPECT_EQ(qs["curve_gaps"].get<std::size_t>(), 0u);
   }
 }
 
