@@ -1,6 +1,6 @@
 // `metricframe solve MESH [--design D.json] [--auto curvature,features,boundary] [--symmetry N]
 //  [--out-field F.json] [--report R.json] [--quads] [--target-quads N] [--quad-size H]
-//  [--out-quads Q.obj] [--out-uv UV.obj] [--progress | --quiet]`:
+//  [--out-quads Q.obj] [--out-uv UV.obj] [--no-snap-curves] [--progress | --quiet]`:
 // load MESH, read the design, run the pipeline (core/pipeline/run_pipeline.h), write the field
 // (docs/field-format.md) and the report (docs/report-format.md), print a one-line summary.
 // Exit 0 ok; 2 bad input with one line on stderr ("metricframe: <file>: <reason>"); 3 internal.
@@ -41,6 +41,8 @@ void printSolveUsage(std::FILE* out) {
                "  --quad-size H         or: grid spacing in world units for a unit frame\n"
                "  --out-quads Q.obj     write the quad mesh (implies --quads)\n"
                "  --out-uv UV.obj       write the mesh with per-corner UVs: the input, or its refinement when quads.refined_faces > 0 (implies --quads)\n"
+               "  --no-snap-curves      keep the quads where the map put them: no quad vertex moved back onto a\n"
+               "                        feature curve after extraction (the quads then follow --out-uv's iso-lines exactly)\n"
                "  --progress            print each stage's progress on stderr, a line per update (default:\n"
                "                        only when stderr is a terminal, rewritten in place)\n"
                "  --quiet               no progress, even on a terminal\n"
@@ -108,7 +110,7 @@ int runSolveCommand(int argc, char** argv) {
   std::string meshPath, designPath, autoList, outField, outReport, symmetryText, outQuads, outUv, targetText, sizeText;
   bool quads = false;
   bool haveSymmetry = false;
-  bool progressLines = false, quiet = false;
+  bool progressLines = false, quiet = false, snapCurves = true;
   auto value = [&](int& i, std::string& into) {
     if (i + 1 >= argc) return false;
     into = argv[++i];
@@ -136,6 +138,8 @@ int runSolveCommand(int argc, char** argv) {
       progressLines = true;
     } else if (a == "--quiet") {
       quiet = true;
+    } else if (a == "--no-snap-curves") {
+      snapCurves = false;
     } else if (a == "--out-quads") {
       if (!value(i, outQuads)) return bad("--out-quads", "needs a file name");
       quads = true;
@@ -211,6 +215,7 @@ int runSolveCommand(int argc, char** argv) {
   mf::PipelineOptions options;
   options.quads = quads;
   options.metric = true;
+  options.extraction.snap_to_curves = snapCurves;
   const bool terminal = isatty(fileno(stderr)) != 0;
   ProgressPrinter printer(/*inPlace=*/terminal && !progressLines);
   mf::ProgressCallback progress;
