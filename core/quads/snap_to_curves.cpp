@@ -94,6 +94,16 @@ struct Stretch {
     return s;
   }
   double distance(const Vec3& p) const { return (point(closestArc(p)) - p).norm(); }
+  // The length along the polyline at an arc parameter within it.
+  double lengthAtArc(double s) const {
+    for (std::size_t i = 0; i + 1 < points.size(); ++i)
+      if (s <= arcs[i + 1] || i + 2 == points.size()) {
+        const double span = arcs[i + 1] - arcs[i];
+        const double t = span > 0 ? std::clamp((s - arcs[i]) / span, 0.0, 1.0) : 0.0;
+        return length[i] + t * (length[i + 1] - length[i]);
+      }
+    return length.back();
+  }
   // The arc parameter at this length along the polyline (each of its segments lies on one curve edge,
   // where the arc parameter grows linearly with length).
   double arcAtLength(double l) const {
@@ -190,82 +200,116 @@ class Snapper {
     cell /= cells;
     if (!(cell > 0)) return false;
 
-    // 2. The path: Dijkstra from `from` to `to` inside the corridor, over directed quad edges (a
-    // state is the edge the path came in by), never turning inside a quad.
+    // 2. The path: Dijkstra inside the corridor, over directed quad edges (a state is the edge the
+    // path came in by), never turning inside a quad. Where the goal is out of reach (the curve
+    // drifts off the grid line: a staircase), the vertex reached farthest along the stretch.
     const double corridor = options_.corridor_cells * cell;
-    std::unordered_map<int, double> dist;
+    std::unordered_map<int, double> dist, arcOf;
     auto distanceOf = [&](int v) {
       auto it = dist.find(v);
       return it != dist.end() ? it->second : dist[v] = line.distance(q_.positions[v]);
     };
-    auto state = [](int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); };
-    auto headOf = [](std::uint64_t s) { return static_cast<int>(s & 0xffffffffu); };
-    auto tailOf = [](std::uint64_t s) { return static_cast<int>(s >> 32); };
-    std::unordered_map<std::uint64_t, double> cost;
-    std::unordered_map<std::uint64_t, std::uint64_t> prev;
-    using Item = std::pair<double, std::uint64_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-    const std::uint64_t start = state(from, from);
-    cost[start] = 0;
-    open.push({0, start});
-    std::uint64_t reached = 0;
-    bool found = false;
-    while (!open.empty()) {
-      const auto [c, here] = open.top();
-      open.pop();
-      if (c > cost[here]) continue;
-      const int before = tailOf(here), v = headOf(here);
-      if (v == to) {
-        reached = here, found = true;
-        break;
-      }
-      for (int u : adj_.neighbours[v]) {
-        if (u != to && (!movable(u) || distanceOf(u) > corridor)) continue;
-        if (v == from && u == to && fromFixed && toFixed) continue;  // that edge is the gap itself
-        if (here != start && (u == before || turns(before, v, u))) continue;
-        const double len = (q_.positions[u] - q_.positions[v]).norm();
-        const double w = c + len * (1 + 0.5 * (distanceOf(u) + distanceOf(v)) / cell);
-        const std::uint64_t next = state(v, u);
-        auto it = cost.find(next);
-        if (it == cost.end() || w < it->second) {
-          cost[next] = w;
-          prev[next] = here;
-          open.push({w, next});
+    auto closestArc = [&](int v) {
+      auto it = arcOf.find(v);
+      return it != arcOf.end() ? it->second : arcOf[v] = line.closestArc(q_.positions[v]);
+    };
+    // The farthest vertex stays half a cell short of `limit` (an arc): a vertex placed where another
+    // on the curve is would flatten the quad between them.
+    auto search = [&](int start, int goal, double towards, double limit, bool& reached) {
+      auto state = [](int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); };
+      auto headOf = [](std::uint64_t st) { return static_cast<int>(st & 0xffffffffu); };
+      std::unordered_map<std::uint64_t, double> cost;
+      std::unordered_map<std::uint64_t, std::uint64_t> prev;
+      using Item = std::pair<double, std::uint64_t>;
+      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+      const std::uint64_t first = state(start, start);
+      cost[first] = 0;
+      open.push({0, first});
+      std::uint64_t end = first;
+      double farthest = towards * closestArc(start);
+      reached = false;
+      while (!open.empty()) {
+        const auto [c, here] = open.top();
+        open.pop();
+        if (c > cost[here]) continue;
+        const int before = static_cast<int>(here >> 32), v = headOf(here);
+        if (v == goal) {
+          end = here, reached = true;
+          break;
+        }
+        if (v != start && towards * closestArc(v) > farthest &&
+            towards * (line.lengthAtArc(limit) - line.lengthAtArc(closestArc(v))) >= 0.5 * cell)
+          farthest = towards * closestArc(v), end = here;
+        for (int u : adj_.neighbours[v]) {
+          if (u != goal && (!movable(u) || distanceOf(u) > corridor)) continue;
+          if (v == from && u == to && fromFixed && toFixed) continue;  // that edge is the gap itself
+          if (here != first && (u == before || turns(before, v, u))) continue;
+          const double len = (q_.positions[u] - q_.positions[v]).norm();
+          const double w = c + len * (1 + 0.5 * (distanceOf(u) + distanceOf(v)) / cell);
+          const std::uint64_t next = state(v, u);
+          auto it = cost.find(next);
+          if (it == cost.end() || w < it->second) {
+            cost[next] = w;
+            prev[next] = here;
+            open.push({w, next});
+          }
         }
       }
-    }
-    if (!found) return false;
-    std::vector<int> path;
-    for (std::uint64_t s = reached;; s = prev[s]) {
-      path.push_back(headOf(s));
-      if (s == start) break;
-    }
+      std::vector<int> path;
+      for (std::uint64_t st = end;; st = prev[st]) {
+        path.push_back(headOf(st));
+        if (st == first) break;
+      }
+      std::reverse(path.begin(), path.end());
+      return path;
+    };
+    constexpr double kFree = std::numeric_limits<double>::quiet_NaN();  // an end placed where it is closest
+    const double fromEnd = fromDangling && !fromFixed ? kFree : line.arcs.front();
+    const double toEnd = toDangling && !toFixed ? kFree : line.arcs.back();
+    bool reached = false;
+    std::vector<int> path = search(from, to, 1, line.arcs.back(), reached);
+    if (reached) return place(line, path, fromFixed, toFixed, fromEnd, toEnd, cell);
+    // 3'. Part of it from each end (a staircase: the grid line along the curve up to the step, the
+    // step left as a short gap), when the line reaches at least a cell along the stretch.
+    auto farEnough = [&](const std::vector<int>& p) {
+      return p.size() >= 2 && std::abs(line.lengthAtArc(closestArc(p.back())) - line.lengthAtArc(closestArc(p.front()))) >= cell;
+    };
+    const bool forward = farEnough(path) && place(line, path, fromFixed, false, fromEnd, kFree, cell);
+    path = search(to, from, -1, forward ? line.closestArc(q_.positions[path.back()]) : line.arcs.front(), reached);
     std::reverse(path.begin(), path.end());
+    const bool backward = !reached && farEnough(path) && place(line, path, false, toFixed, kFree, toEnd, cell);
+    return forward || backward;
+  }
+
+  // 3. The move of a path (from the stretch's start side to its end side), remembering the old places.
+  // Each inner vertex goes to its closest point on the stretch (the grid line moves sideways onto the
+  // curve) when those points follow each other along it in the path's order; else, when both ends
+  // have their place on the curve, to the same fraction of the stretch's length as of the path's.
+  // An end on the curve already stays; an end at kFree (NaN) goes to its closest point too.
+  // 4. The check, on every quad with a moved vertex; false, moving nothing, when it fails.
+  bool place(const Stretch& line, const std::vector<int>& path, bool firstOnCurve, bool lastOnCurve, double firstArc,
+             double lastArc, double cell) {
+    if (path.size() < 2) return false;
     {  // a path through a vertex twice (by two directions) has no place for it on the curve
       std::vector<int> sortedPath = path;
       std::sort(sortedPath.begin(), sortedPath.end());
       if (std::adjacent_find(sortedPath.begin(), sortedPath.end()) != sortedPath.end()) return false;
     }
-
-    // 3. The move, remembering the old places. Each inner vertex goes to its closest point on the
-    // stretch (the grid line moves sideways onto the curve) when those points follow each other
-    // along it in the path's order; else to the same fraction of the stretch's length as of the path's.
+    const bool endsFixed = !std::isnan(firstArc) && !std::isnan(lastArc);
     std::vector<double> arc(path.size());
-    arc.front() = fromDangling && !fromFixed ? line.closestArc(q_.positions[path.front()]) : line.arcs.front();
-    arc.back() = toDangling && !toFixed ? line.closestArc(q_.positions[path.back()]) : line.arcs.back();
+    for (std::size_t i = 0; i < path.size(); ++i) arc[i] = line.closestArc(q_.positions[path[i]]);
+    if (!std::isnan(firstArc)) arc.front() = firstArc;
+    if (!std::isnan(lastArc)) arc.back() = lastArc;
     bool ordered = true;
-    for (std::size_t i = 1; i + 1 < path.size(); ++i) {
-      arc[i] = line.closestArc(q_.positions[path[i]]);
-      ordered = ordered && arc[i] > arc[i - 1];
-    }
-    ordered = ordered && arc.back() > arc[arc.size() - 2];
-    if (!ordered) arc.front() = line.arcs.front(), arc.back() = line.arcs.back();
+    for (std::size_t i = 1; i < path.size(); ++i) ordered = ordered && arc[i] > arc[i - 1];
     if (!ordered) {
+      if (!endsFixed) return false;
       std::vector<double> along(path.size(), 0.0);
       for (std::size_t i = 1; i < path.size(); ++i)
         along[i] = along[i - 1] + (q_.positions[path[i]] - q_.positions[path[i - 1]]).norm();
       if (!(along.back() > 0)) return false;
-      for (std::size_t i = 1; i + 1 < path.size(); ++i) arc[i] = line.arcAtLength(line.length.back() * along[i] / along.back());
+      const double l0 = line.lengthAtArc(arc.front()), l1 = line.lengthAtArc(arc.back());
+      for (std::size_t i = 1; i + 1 < path.size(); ++i) arc[i] = line.arcAtLength(l0 + (l1 - l0) * along[i] / along.back());
     }
     // The lowest Jacobian around the path before: the bound for after.
     double lowestBefore = 1;
@@ -276,7 +320,7 @@ class Snapper {
     double maxMove = 0;
     for (std::size_t i = 0; i < path.size(); ++i) {
       const int v = path[i];
-      if ((v == from && fromFixed) || (v == to && toFixed)) continue;  // already on the curve
+      if ((i == 0 && firstOnCurve) || (i + 1 == path.size() && lastOnCurve)) continue;  // already on the curve
       moved.push_back(v);
       old.push_back({q_.positions[v], q_.sourceFace[v]});
       const Vec3 p = line.point(arc[i]);
@@ -284,8 +328,6 @@ class Snapper {
       q_.positions[v] = p;
       q_.sourceFace[v] = faceBeside(line.at(arc[i]).first, q_.sourceFace[v]);
     }
-
-    // 4. The check, on every quad with a moved vertex.
     bool ok = !moved.empty();
     for (int v : moved)
       for (int quad : adj_.quadsAt[v])

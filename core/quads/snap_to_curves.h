@@ -12,9 +12,12 @@
 //      its closest point on the curve);
 //   2. the path: the cheapest chain of quad edges between the two ends through quad vertices within
 //      corridor_cells cells of the stretch and on no curve, never turning inside a quad (two
-//      consecutive edges of one quad would flatten it onto the curve: where the curve runs across
-//      the grid, a staircase, there is no such path and the gap stays); each edge costs its length
-//      times 1 + its ends' mean distance to the stretch in cells;
+//      consecutive edges of one quad would flatten it onto the curve); each edge costs its length
+//      times 1 + its ends' mean distance to the stretch in cells. Where the curve runs across the
+//      grid (a staircase: the grid line beside it drifts out of the corridor) there is no such path;
+//      then from each end the path to the vertex it reaches farthest along the stretch, at least a
+//      cell along and half a cell short of the other end (or of the first such path's end), so only
+//      the step is left a gap;
 //   3. the move: each inner vertex of the path to its closest point on the stretch (the grid line
 //      moves sideways onto the curve), or, where those points would not follow each other along the
 //      stretch, to the same fraction of its length as along the path;
@@ -29,14 +32,15 @@
 // on; the report's coverage, quality and Hausdorff distance are measured on the snapped mesh.
 //
 // Measured (CLI, --auto curvature,features,boundary, default density; curve gap edges before →
-// after): bob_small 20 → 6 (its 1–3-edge creases, most with dangling ends), spot 6 → 0, bunny 13 → 5,
-// cat_head 15 → 9, dragon 13 → 10, fandisk 53 → 48, plate_holes 217 → 113 (hole rims the quads cut
-// across at a corner now an octagon of quad edges); camelhead's (the mouth's sawtooth creases: curves
-// of one or two edges between corners closer than a cell) and hele_shaw's (on the boundary) stay. Quad counts and irregular vertices are the same,
-// minimum scaled Jacobians the same or higher (bob_small 0.26 → 0.40). Most of what is left (fandisk's
-// freed creases) drifts across the grid by a row or more along the stretch: a staircase.
-// Straightening a path's turns by collapsing the quad it turns in closed one more stretch on fandisk
-// only (each collapse folds the next quad along a diagonal run onto the curve), so it was not kept.
+// after): bob_small 20 → 6 (its 1–3-edge creases, most with dangling ends), spot 6 → 0, bunny 13 → 0,
+// fandisk 53 → 35 (7.7 → 5.1 % of the curves' length; 13 of the 18 from staircases cut down to
+// their step), cat_head 15 → 9, dragon 13 → 10, plate_holes 217 → 113 (hole rims the quads cut
+// across at a corner now an octagon of quad edges); camelhead's (the mouth's sawtooth creases: curves of one or
+// two edges between corners closer than a cell) and hele_shaw's (on the boundary) stay. Quad counts
+// and irregular vertices are the same, minimum scaled Jacobians the same or higher (bob_small 0.26 →
+// 0.40). Straightening a path's turns instead, by collapsing the quad it turns in, closed one more
+// stretch on fandisk only (each collapse folds the next quad along a diagonal run onto the curve) and
+// adds irregular vertices, so it was not kept.
 #pragma once
 #include <cstddef>
 #include <vector>
@@ -55,7 +59,7 @@ struct SnapToCurvesOptions {
 };
 
 struct SnapToCurvesResult {
-  std::size_t stretches = 0;       // gaps closed by moving quad vertices
+  std::size_t stretches = 0;       // paths moved onto a curve: each closes a gap, or one end of a staircase
   std::size_t vertices = 0;        // quad vertices moved
   double maxMoveCells = 0;         // the largest move, in cells
 };

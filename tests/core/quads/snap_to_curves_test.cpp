@@ -187,6 +187,49 @@ TEST(SnapToCurves, ACurveWithDanglingEndsTakesTheGridLineBesideIt) {
     EXPECT_LT((q.positions[10 + i] - Vec3(i, i >= 1 && i <= 3 ? 2 : 2 + kOff, 0)).norm(), 1e-12) << i;
 }
 
+// The crease y = 3 from x = 0.5 to 5.5 on a 6 × 6 square, the grid's rows y = j + 1.8 − 0.3·i
+// (columns x = i): row 2 falls from 3.5 at x = 1 to 2.3 at x = 5, row 3 from 4.5 to 3.3. Their
+// vertices at x = 1 (row 2) and x = 5 (row 3) are put on the crease: a gap of 8 mesh edges between
+// them, which no grid line follows without a turn. Row 2 follows it from x = 1 up to x = 4, half a
+// cell short of x = 5 at the least; from x = 5 row 3 would have to pass x = 4.5 to reach a cell
+// along, so it stays: 2 mesh edges are left, from x = 4 to 5.
+TEST(SnapToCurves, AStaircaseKeepsTheGridLineAlongTheCurveUpToItsStep) {
+  Mesh mesh = test::flatGrid(12, 6.0);  // spacing 0.5
+  auto g = computeGeometry(mesh);
+  ASSERT_TRUE(g.status.ok());
+  auto vertexAt = [&](double x, double y) {
+    Mesh::VertexHandle at;
+    for (auto v : mesh.vertices())
+      if ((vertexPosition(mesh, v) - Vec3(x, y, 0)).norm() < 1e-12) at = v;
+    return at;
+  };
+  FeatureCurve crease;
+  for (double x = 0.5; x < 5.5; x += 0.5) crease.halfedges.push_back(mesh.find_halfedge(vertexAt(x, 3), vertexAt(x + 0.5, 3)).idx());
+  g.geometry.curves = {crease};  // the grid does not reach the square's top side: its boundary curves are left out
+  QuadMesh q;
+  auto index = [](int i, int j) { return 7 * j + i; };
+  for (int j = 0; j <= 4; ++j)
+    for (int i = 0; i <= 6; ++i) q.positions.push_back(Vec3(i, j + 1.8 - 0.3 * i, 0));
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 6; ++i) q.quads.push_back({index(i, j), index(i + 1, j), index(i + 1, j + 1), index(i, j + 1)});
+  q.positions[index(1, 2)].y() = 3;
+  q.positions[index(5, 3)].y() = 3;
+  for (const Vec3& p : q.positions) q.sourceFace.push_back(faceHolding(mesh, p));
+  const CurveCoverage before = measureCurveCoverage(mesh, g.geometry, q);
+  ASSERT_EQ(before.gaps, 1u);
+  EXPECT_EQ(before.gapEdges, 8u);
+
+  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {});
+  EXPECT_EQ(r.stretches, 1u);
+  EXPECT_EQ(r.vertices, 3u);
+  for (int i = 2; i <= 4; ++i) EXPECT_LT((q.positions[index(i, 2)] - Vec3(i, 3, 0)).norm(), 1e-12) << i;
+  EXPECT_LT((q.positions[index(4, 3)] - Vec3(4, 3.6, 0)).norm(), 1e-12);  // row 3 where it was
+  const CurveCoverage after = measureCurveCoverage(mesh, g.geometry, q);
+  EXPECT_EQ(after.gaps, 1u);
+  EXPECT_EQ(after.gapEdges, 2u);
+  for (int i = 0; i < static_cast<int>(q.quads.size()); ++i) EXPECT_GT(quadMinScaledJacobian(g.geometry, q, i), 0.3) << i;
+}
+
 // z = |x − y| over [0, 1]², n cells a side, each cell split along its (i, j)–(i+1, j+1) diagonal:
 // the ridge x = y is a feature from corner to corner (the two planes meet at 109.5°).
 TEST(SnapToCurves, LeavesARidgeAcrossTheGridAlone) {
