@@ -270,8 +270,9 @@ int runSolveCommand(int argc, char** argv) {
     }
     const auto& snap = result.quads.snapped;
     if (snap.stretches > 0)
-      std::printf("%s: %zu curve stretches brought onto quad edges after extraction, %zu quad vertices moved onto them\n",
-                  meshPath.c_str(), snap.stretches, snap.vertices);
+      std::printf("%s: %zu curve stretch%s brought onto quad edges after extraction, %zu quad vert%s moved onto %s\n",
+                  meshPath.c_str(), snap.stretches, snap.stretches > 1 ? "es" : "", snap.vertices,
+                  snap.vertices > 1 ? "ices" : "ex", snap.stretches > 1 ? "them" : "it");
   }
   const nlohmann::json& f = report["field"];
   std::printf("%s: %ld faces, N=%d, %zu singularities (%d on the boundary), index sum %g, %.3f s\n",

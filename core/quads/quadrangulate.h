@@ -43,7 +43,7 @@ struct QuadrangulateResult {
   QuadQuality quality;
   CurveCoverage curves;                  // the input's feature and boundary curves on quad edges (curve_coverage.h),
                                          // after snapping
-  SnapToCurvesResult snapped;            // the gaps the quads were moved back onto (snap_to_curves.h)
+  SnapToCurvesResult snapped;            // the curve stretches the quads were moved back onto (snap_to_curves.h)
   std::vector<QuadProblem> problems;     // what is still wrong with the output, where and why (empty: valid mesh)
   std::vector<QuadProblem> repairs;      // regions closed by a quad patch (valid, but not the field-aligned grid)
   std::vector<QuadProblem> mapProblems;  // the integer-grid map's own problems the repair worked around

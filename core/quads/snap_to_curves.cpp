@@ -124,7 +124,7 @@ class Snapper {
 
   SnapToCurvesResult result;
 
-  // One round over the gaps; true when one was closed.
+  // One round over the gaps; true when a path was moved onto a curve.
   bool round(const CurveCoverage& coverage) {
     onCurve_ = coverage.quadVertexOnCurve;
     bool any = false;

@@ -36,7 +36,7 @@ test('solve --no-snap-curves leaves the quads where the map put them', async () 
     assert.equal(qr.curve_snapped_vertices, 0);
     assert.equal(qr.count, qs.count);
     assert.ok(qr.curve_gap_edges > qs.curve_gap_edges, `${qr.curve_gap_edges} > ${qs.curve_gap_edges}`);
-    assert.match(snapped.stdout, /curve stretches brought onto quad edges after extraction/);
+    assert.match(snapped.stdout, /curve stretch(es)? brought onto quad edges after extraction, [0-9]+ quad vert(ex|ices) moved onto/);
     assert.doesNotMatch(raw.stdout, /brought onto quad edges/);
   } finally {
     await fs.rm(dir, { recursive: true, force: true });
