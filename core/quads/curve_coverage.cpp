@@ -8,15 +8,6 @@
 
 namespace mf {
 
-namespace {
-
-std::uint64_t edgeKey(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
-
-}  // namespace
-
 CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, const QuadMesh& quads,
                                    const std::vector<char>& curveEdgeState) {
   CurveCoverage c;
@@ -43,7 +34,7 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
   for (std::size_t i = 0; i < quads.quads.size(); ++i)
     for (int k = 0; k < 4; ++k) {
       const auto& q = quads.quads[i];
-      quadEdges.insert(edgeKey(q[k], q[(k + 1) % 4]));
+      quadEdges.insert(quadEdgeKey(q[k], q[(k + 1) % 4]));
       used[q[k]] = 1;
       if (patches && quads.patch[i] >= 0) inPatch[q[k]] = 1;
     }
@@ -194,7 +185,7 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
         const auto& [sa, a] = seq[i];
         const auto& [sb0, b] = seq[(i + 1) % seq.size()];
         const double sb = i + 1 < seq.size() ? sb0 : sb0 + n;  // the closing pair wraps past the curve's start
-        if (quadEdges.count(edgeKey(a, b)) && !cutsAcross(curve, sa, sb, quads.positions[a], quads.positions[b])) continue;
+        if (quadEdges.count(quadEdgeKey(a, b)) && !cutsAcross(curve, sa, sb, quads.positions[a], quads.positions[b])) continue;
         ++gapsHere;
         noteEdges(curve, static_cast<int>(std::floor(sa)), std::max(static_cast<int>(std::ceil(sb)), static_cast<int>(std::floor(sa)) + 1), a, b,
                   -1);

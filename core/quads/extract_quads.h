@@ -22,7 +22,9 @@
 // valid pure-quad mesh). Without `repair` the grid quads are returned as found, with the problems.
 #pragma once
 #include <array>
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/common/status.h"
@@ -40,6 +42,12 @@ struct QuadMesh {
   std::vector<int> patch;                  // #Q: the repair (index into the extraction's `repairs`) whose patch the
                                            // quad belongs to, -1 for the field's own grid
 };
+
+// A key for the quad mesh's edge between vertices a and b, the same both ways round.
+inline std::uint64_t quadEdgeKey(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
 
 struct QuadProblem {
   std::string kind;       // "fold_over", "trace_left_surface" (through the boundary), "trace_non_integer_end",

@@ -214,11 +214,14 @@ QuadrangulateResult quadrangulate(const Mesh& mesh, const Geometry& geometry, co
   r.extractionSeconds = extractSeconds;
   r.parameterizationSeconds = paramSeconds;
   for (int s : cut.cut.singularity) r.singularities += s != 0;
-  if (extraction.snap_to_curves) r.snapped = snapQuadsToCurves(mesh, geometry, r.quads, r.parameterization.curveEdgeState);
+  // The coverage is measured on the quads as returned: by the snap, or here when it is off.
+  if (extraction.snap_to_curves)
+    r.snapped = snapQuadsToCurves(mesh, geometry, r.quads, r.parameterization.curveEdgeState, r.curves);
+  else
+    r.curves = measureCurveCoverage(mesh, geometry, r.quads, r.parameterization.curveEdgeState);
   r.quality = measureQuadQuality(mesh, geometry, cut.cut, r.quads, r.gridSpacing, r.problems.empty());
   r.quality.repairedRegions = r.repairs.size();
   for (const auto& p : r.repairs) r.quality.repairedQuads += p.quadsFilled;
-  r.curves = measureCurveCoverage(mesh, geometry, r.quads, r.parameterization.curveEdgeState);
   reportProgress(progress, "quads", 1.0, std::to_string(r.quality.count) + " quads");
   return r;
 }

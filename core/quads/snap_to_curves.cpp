@@ -15,11 +15,6 @@ namespace mf {
 
 namespace {
 
-std::uint64_t edgeKey(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
-
 // The quad mesh's adjacency: per vertex its quads and its neighbours along quad edges, and whether
 // it is on the quad mesh's boundary (an edge of one quad).
 struct QuadAdjacency {
@@ -33,7 +28,7 @@ struct QuadAdjacency {
       for (int k = 0; k < 4; ++k) {
         const int a = q.quads[i][k], b = q.quads[i][(k + 1) % 4];
         quadsAt[a].push_back(i);
-        if (uses[edgeKey(a, b)]++ == 0) {
+        if (uses[quadEdgeKey(a, b)]++ == 0) {
           neighbours[a].push_back(b);
           neighbours[b].push_back(a);
         }
@@ -94,26 +89,21 @@ struct Stretch {
     return s;
   }
   double distance(const Vec3& p) const { return (point(closestArc(p)) - p).norm(); }
-  // The length along the polyline at an arc parameter within it.
-  double lengthAtArc(double s) const {
-    for (std::size_t i = 0; i + 1 < points.size(); ++i)
-      if (s <= arcs[i + 1] || i + 2 == points.size()) {
-        const double span = arcs[i + 1] - arcs[i];
-        const double t = span > 0 ? std::clamp((s - arcs[i]) / span, 0.0, 1.0) : 0.0;
-        return length[i] + t * (length[i + 1] - length[i]);
+  // Length and arc parameter along the polyline, one from the other (each of its segments lies on
+  // one curve edge, where the arc parameter grows linearly with length).
+  double lengthAtArc(double s) const { return piecewiseLinear(arcs, length, s); }
+  double arcAtLength(double l) const { return piecewiseLinear(length, arcs, l); }
+
+ private:
+  // y at x on the polyline through (xs[i], ys[i]), xs increasing; clamped at both ends.
+  static double piecewiseLinear(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+    for (std::size_t i = 0; i + 1 < xs.size(); ++i)
+      if (x <= xs[i + 1] || i + 2 == xs.size()) {
+        const double span = xs[i + 1] - xs[i];
+        const double t = span > 0 ? std::clamp((x - xs[i]) / span, 0.0, 1.0) : 0.0;
+        return ys[i] + t * (ys[i + 1] - ys[i]);
       }
-    return length.back();
-  }
-  // The arc parameter at this length along the polyline (each of its segments lies on one curve edge,
-  // where the arc parameter grows linearly with length).
-  double arcAtLength(double l) const {
-    for (std::size_t i = 0; i + 1 < points.size(); ++i)
-      if (l <= length[i + 1] || i + 2 == points.size()) {
-        const double seg = length[i + 1] - length[i];
-        const double t = seg > 0 ? std::clamp((l - length[i]) / seg, 0.0, 1.0) : 0.0;
-        return arcs[i] + t * (arcs[i + 1] - arcs[i]);
-      }
-    return arcs.back();
+    return ys.back();
   }
 };
 
@@ -356,14 +346,14 @@ class Snapper {
 }  // namespace
 
 SnapToCurvesResult snapQuadsToCurves(const Mesh& mesh, const Geometry& geometry, QuadMesh& quads,
-                                     const std::vector<char>& curveEdgeState, const SnapToCurvesOptions& options) {
-  if (geometry.curves.empty() || quads.quads.empty() ||
-      quads.sourceFace.size() != quads.positions.size())
-    return {};
+                                     const std::vector<char>& curveEdgeState, CurveCoverage& coverage,
+                                     const SnapToCurvesOptions& options) {
+  coverage = measureCurveCoverage(mesh, geometry, quads, curveEdgeState);
+  if (coverage.stretches.empty() || quads.sourceFace.size() != quads.positions.size()) return {};
   Snapper snapper(mesh, geometry, quads, options);
-  for (int r = 0; r < options.rounds; ++r) {
-    const CurveCoverage coverage = measureCurveCoverage(mesh, geometry, quads, curveEdgeState);
-    if (coverage.stretches.empty() || !snapper.round(coverage)) break;
+  for (int r = 0; r < options.rounds && !coverage.stretches.empty(); ++r) {
+    if (!snapper.round(coverage)) break;
+    coverage = measureCurveCoverage(mesh, geometry, quads, curveEdgeState);
   }
   return snapper.result;
 }

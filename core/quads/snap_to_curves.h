@@ -47,6 +47,7 @@
 
 #include "core/geometry/geometry.h"
 #include "core/mesh/mesh.h"
+#include "core/quads/curve_coverage.h"
 #include "core/quads/extract_quads.h"
 
 namespace mf {
@@ -64,7 +65,9 @@ struct SnapToCurvesResult {
   double maxMoveCells = 0;         // the largest move, in cells
 };
 
+// `coverage`: measureCurveCoverage of the quads as they are returned (curveEdgeState gives its causes).
 SnapToCurvesResult snapQuadsToCurves(const Mesh& mesh, const Geometry& geometry, QuadMesh& quads,
-                                     const std::vector<char>& curveEdgeState, const SnapToCurvesOptions& options = {});
+                                     const std::vector<char>& curveEdgeState, CurveCoverage& coverage,
+                                     const SnapToCurvesOptions& options = {});
 
 }  // namespace mf

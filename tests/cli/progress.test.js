@@ -2,22 +2,9 @@
 // order; stdout is the same as without it; and with stderr not a terminal and no --progress,
 // stderr stays empty (scripts and the bad-input catalogue read one line there).
 import assert from 'node:assert/strict';
-import { execFile } from 'node:child_process';
-import path from 'node:path';
 import { test } from 'node:test';
-import { fileURLToPath } from 'node:url';
 
-const repoDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
-const buildDir = path.resolve(process.env.MF_NATIVE_BUILD ?? path.join(repoDir, 'build', 'native'));
-const cli = path.join(buildDir, 'metricframe');
-const mesh = path.join(repoDir, 'examples', 'meshes', 'bob_small.obj');
-
-function run(args) {
-  return new Promise((resolve) => {
-    execFile(cli, args, { encoding: 'utf8', timeout: 60000 }, (error, stdout, stderr) =>
-      resolve({ code: error ? (error.code ?? error.signal) : 0, stdout, stderr }));
-  });
-}
+import { bobSmall as mesh, runCli as run } from './cli_run.js';
 
 // The summary lines end with the wall time, which differs between two runs.
 const withoutTimes = (text) => text.replace(/, [0-9.]+ s$/gm, '');

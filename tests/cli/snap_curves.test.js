@@ -2,24 +2,12 @@
 // design the snap (core/quads/snap_to_curves.h) closes crease stretches; without it the same quads
 // have more curve gaps, the report says no stretch was snapped and stdout has no line about it.
 import assert from 'node:assert/strict';
-import { execFile } from 'node:child_process';
 import fs from 'node:fs/promises';
 import os from 'node:os';
 import path from 'node:path';
 import { test } from 'node:test';
-import { fileURLToPath } from 'node:url';
 
-const repoDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
-const buildDir = path.resolve(process.env.MF_NATIVE_BUILD ?? path.join(repoDir, 'build', 'native'));
-const cli = path.join(buildDir, 'metricframe');
-const mesh = path.join(repoDir, 'examples', 'meshes', 'bob_small.obj');
-
-function run(args) {
-  return new Promise((resolve) => {
-    execFile(cli, args, { encoding: 'utf8', timeout: 60000 }, (error, stdout, stderr) =>
-      resolve({ code: error ? (error.code ?? error.signal) : 0, stdout, stderr }));
-  });
-}
+import { bobSmall as mesh, runCli as run } from './cli_run.js';
 
 test('solve --no-snap-curves leaves the quads where the map put them', async () => {
   const dir = await fs.mkdtemp(path.join(os.tmpdir(), 'mf-snap-'));

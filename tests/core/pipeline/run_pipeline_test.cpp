@@ -136,13 +136,15 @@ TEST(RunPipeline, CubeQuadsHaveEveryFeatureOnQuadEdges) {
   EXPECT_EQ(q["curves"].get<std::size_t>(), r.quads.curves.curves);
 }
 
-// Quads of --auto curvature,features,boundary at about targetQuads quads.
-PipelineResult quadsOfTheAutomaticDesign(const Mesh& mesh, long targetQuads) {
+// Quads of --auto curvature,features,boundary at about targetQuads quads (0: the default density),
+// snapped onto the curves or not (snap_to_curves.h).
+PipelineResult quadsOfTheAutomaticDesign(const Mesh& mesh, long targetQuads = 0, bool snapToCurves = true) {
   Design d;
   d.autos.curvature = d.autos.features = d.autos.boundary = true;
-  d.params.target_quads = targetQuads;
+  if (targetQuads > 0) d.params.target_quads = targetQuads;
   PipelineOptions o;
   o.quads = true;
+  o.extraction.snap_to_curves = snapToCurves;
   return runPipeline(mesh, d, o);
 }
 
@@ -187,13 +189,8 @@ TEST(RunPipeline, SnappingBringsQuadsBackOntoCurvesAndKeepsTheMeshValid) {
   }
   for (const auto& [name, mesh] : meshes) {
     SCOPED_TRACE(name);
-    Design d;
-    d.autos.curvature = d.autos.features = d.autos.boundary = true;
-    PipelineOptions o;
-    o.quads = true;
-    PipelineResult snapped = runPipeline(mesh, d, o);
-    o.extraction.snap_to_curves = false;
-    PipelineResult raw = runPipeline(mesh, d, o);
+    PipelineResult snapped = quadsOfTheAutomaticDesign(mesh);
+    PipelineResult raw = quadsOfTheAutomaticDesign(mesh, 0, /*snapToCurves=*/false);
     ASSERT_TRUE(snapped.status.ok() && raw.status.ok());
     const auto &qs = snapped.report["quads"], &qr = raw.report["quads"];
     EXPECT_GT(qs["curve_snapped_stretches"].get<std::size_t>(), 0u);
@@ -239,11 +236,7 @@ TEST(RunPipeline, NarrowFingersGiveTheGridWithLocalRepairs) {
     mesh = test::flatSquare(10);
   }
   SCOPED_TRACE(name);
-  Design d;
-  d.autos.curvature = d.autos.features = d.autos.boundary = true;
-  PipelineOptions o;
-  o.quads = true;
-  PipelineResult r = runPipeline(mesh, d, o);
+  PipelineResult r = quadsOfTheAutomaticDesign(mesh);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   const auto& q = r.report["quads"];
   EXPECT_TRUE(q["pure_quad"].get<bool>());
@@ -264,11 +257,7 @@ TEST(RunPipeline, NarrowFingersGiveTheGridWithLocalRepairs) {
 // 500 faces (Hausdorff 0.13 of the diagonal); the retry at 200 quads has none over 50.
 TEST(RunPipeline, ACoarseRepairPatchIsRetriedOnAFinerGrid) {
   Mesh mesh = loadExample("bob_small.obj");
-  Design d;
-  d.autos.curvature = d.autos.features = d.autos.boundary = true;
-  PipelineOptions o;
-  o.quads = true;
-  PipelineResult r = runPipeline(mesh, d, o);
+  PipelineResult r = quadsOfTheAutomaticDesign(mesh);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   const auto& q = r.report["quads"];
   EXPECT_TRUE(q["pure_quad"].get<bool>() && q["manifold"].get<bool>() && q["closed"].get<bool>());

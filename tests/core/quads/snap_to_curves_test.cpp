@@ -114,7 +114,8 @@ TEST(SnapToCurves, BringsTheGridBackOntoTheCubesEdges) {
   std::vector<double> jacobianBefore;
   for (int i = 0; i < static_cast<int>(q.quads.size()); ++i) jacobianBefore.push_back(quadMinScaledJacobian(g.geometry, q, i));
 
-  const SnapToCurvesResult r = snapQuadsToCurves(c.mesh, g.geometry, q, {});
+  CurveCoverage coverage;
+  const SnapToCurvesResult r = snapQuadsToCurves(c.mesh, g.geometry, q, {}, coverage);
   EXPECT_EQ(r.stretches, 12u);
   EXPECT_EQ(r.vertices, 8u + 12u * (n - 1));  // the corners and every edge's inner vertices
   EXPECT_LE(r.maxMoveCells, SnapToCurvesOptions{}.end_cells);  // the corners move farthest (cells: the
@@ -122,6 +123,8 @@ TEST(SnapToCurves, BringsTheGridBackOntoTheCubesEdges) {
   const CurveCoverage after = measureCurveCoverage(c.mesh, g.geometry, q);
   EXPECT_EQ(after.gaps, 0u);
   EXPECT_EQ(after.gapEdges, 0u);
+  EXPECT_EQ(coverage.gaps, after.gaps);  // the coverage it returns is the snapped quads'
+  EXPECT_EQ(coverage.curves, after.curves);
   // The corners onto the corners; each grid line moved sideways onto its edge: every vertex back on
   // its lattice point, every quad a square again.
   for (std::size_t v = 0; v < q.positions.size(); ++v)
@@ -148,7 +151,8 @@ TEST(SnapToCurves, WithoutCurvesItMovesNothing) {
   const std::vector<Vec3> given = q.positions;
   Geometry noCurves = g.geometry;
   noCurves.curves.clear();
-  EXPECT_EQ(snapQuadsToCurves(c.mesh, noCurves, q, {}).vertices, 0u);
+  CurveCoverage coverage;
+  EXPECT_EQ(snapQuadsToCurves(c.mesh, noCurves, q, {}, coverage).vertices, 0u);
   EXPECT_EQ(q.positions, given);
 }
 
@@ -179,7 +183,8 @@ TEST(SnapToCurves, ACurveWithDanglingEndsTakesTheGridLineBesideIt) {
   for (const Vec3& p : q.positions) q.sourceFace.push_back(faceHolding(mesh, p));
   EXPECT_EQ(measureCurveCoverage(mesh, g.geometry, q).gaps, 1u);  // no quad vertex on it
 
-  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {});
+  CurveCoverage coverage;
+  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {}, coverage);
   EXPECT_EQ(r.stretches, 1u);
   EXPECT_EQ(r.vertices, 3u);  // (1, 2.3), (2, 2.3), (3, 2.3)
   EXPECT_EQ(measureCurveCoverage(mesh, g.geometry, q).gaps, 0u);
@@ -219,7 +224,8 @@ TEST(SnapToCurves, AStaircaseKeepsTheGridLineAlongTheCurveUpToItsStep) {
   ASSERT_EQ(before.gaps, 1u);
   EXPECT_EQ(before.gapEdges, 8u);
 
-  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {});
+  CurveCoverage coverage;
+  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {}, coverage);
   EXPECT_EQ(r.stretches, 1u);
   EXPECT_EQ(r.vertices, 3u);
   for (int i = 2; i <= 4; ++i) EXPECT_LT((q.positions[index(i, 2)] - Vec3(i, 3, 0)).norm(), 1e-12) << i;
@@ -227,6 +233,7 @@ TEST(SnapToCurves, AStaircaseKeepsTheGridLineAlongTheCurveUpToItsStep) {
   const CurveCoverage after = measureCurveCoverage(mesh, g.geometry, q);
   EXPECT_EQ(after.gaps, 1u);
   EXPECT_EQ(after.gapEdges, 2u);
+  EXPECT_EQ(coverage.gapEdges, after.gapEdges);
   for (int i = 0; i < static_cast<int>(q.quads.size()); ++i) EXPECT_GT(quadMinScaledJacobian(g.geometry, q, i), 0.3) << i;
 }
 
@@ -257,7 +264,8 @@ TEST(SnapToCurves, LeavesARidgeAcrossTheGridAlone) {
   const CurveCoverage before = measureCurveCoverage(mesh, g.geometry, q);
   EXPECT_EQ(before.gaps, static_cast<std::size_t>(n));  // each ridge edge: a diagonal of a quad
 
-  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {});
+  CurveCoverage coverage;
+  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {}, coverage);
   EXPECT_EQ(r.stretches, 0u);
   EXPECT_EQ(r.vertices, 0u);
   EXPECT_EQ(q.positions, points);
