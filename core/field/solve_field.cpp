@@ -80,7 +80,7 @@ FieldSystemResult assembleFieldSystem(const Mesh& mesh, const Geometry& geometry
         column.emplace_back(o, v);
       }
       column.emplace_back(t, Complex(diag, 0));
-      std::sort(column.begin(), column.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      std::stable_sort(column.begin(), column.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
       for (std::size_t k = 0; k < column.size(); ++k) {
         if (k > 0 && column[k].first == column[k - 1].first) {  // two faces sharing two edges
           P.coeffRef(column[k].first, t) += column[k].second;

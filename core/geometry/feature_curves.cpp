@@ -137,7 +137,7 @@ EdgeData<bool> keepLongCreases(const Mesh& mesh, const Geometry& geometry, doubl
     for (int c = 0; c < nC; ++c)
       for (int k = 0; k < 2; ++k)
         if (chains[c].endVertex[k] >= 0) ends.push_back({chains[c].endVertex[k], c, k});
-    std::sort(ends.begin(), ends.end(), [](const End& a, const End& b) { return a.vertex < b.vertex; });
+    std::sort(ends.begin(), ends.end(), [](const End& a, const End& b) { return std::tie(a.vertex, a.chain, a.k) < std::tie(b.vertex, b.chain, b.k); });
     std::vector<std::tuple<double, int, int>> pairs;
     std::vector<bool> paired;
     for (std::size_t i = 0; i < ends.size();) {
@@ -196,6 +196,107 @@ EdgeData<bool> keepLongCreases(const Mesh& mesh, const Geometry& geometry, doubl
   return feature;
 }
 
+// The twin rule of feature_curves.h: `feature` without the chains that lie along another chain
+// sharing a corner with them, every vertex within kTwinWidth of their length of it (a slit filled
+// with sliver triangles, whose every edge is sharp: camelhead's mouth). Chains are split at
+// corners as in keepLongCreases; chains that are loops or return to their start take no part.
+constexpr double kTwinWidth = 0.05;
+
+EdgeData<bool> dropTwinChains(const Mesh& mesh, const Geometry& geometry, double cornerAngle, EdgeData<bool> feature) {
+  const std::size_t nE = mesh.n_edges(), nV = mesh.n_vertices();
+  std::vector<int> degree(nV, 0);
+  for (auto e : mesh.edges())
+    if (feature[e.idx()]) {
+      const auto h = mesh.halfedge_handle(e, 0);
+      ++degree[mesh.from_vertex_handle(h).idx()];
+      ++degree[mesh.to_vertex_handle(h).idx()];
+    }
+  std::vector<bool> corner(nV, false);
+  for (auto v : mesh.vertices()) {
+    const int i = v.idx();
+    if (degree[i] == 0) continue;
+    corner[i] = degree[i] != 2;
+    if (corner[i]) continue;
+    std::array<Vec3, 2> u;
+    int k = 0;
+    for (auto h : mesh.voh_range(v))
+      if (feature[mesh.edge_handle(h).idx()] && k < 2)
+        u[k++] = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, v);
+    corner[i] = pathTurn(u[0], u[1]) > cornerAngle;
+  }
+  struct Chain {
+    std::vector<int> edges;
+    std::vector<Vec3> points;
+    int from = -1, to = -1;
+    double length = 0;
+  };
+  std::vector<Chain> chains;
+  std::vector<bool> visited(nE, false);
+  for (auto v : mesh.vertices()) {
+    if (!corner[v.idx()]) continue;
+    for (auto start : mesh.voh_range(v)) {
+      if (!feature[mesh.edge_handle(start).idx()] || visited[mesh.edge_handle(start).idx()]) continue;
+      Chain c;
+      c.from = v.idx();
+      c.points.push_back(vertexPosition(mesh, v));
+      Mesh::HalfedgeHandle h = start;
+      for (std::size_t guard = 0; guard <= nE; ++guard) {
+        const int e = mesh.edge_handle(h).idx();
+        visited[e] = true;
+        c.edges.push_back(e);
+        c.length += geometry.length[e];
+        const auto w = mesh.to_vertex_handle(h);
+        c.points.push_back(vertexPosition(mesh, w));
+        if (corner[w.idx()]) {
+          c.to = w.idx();
+          break;
+        }
+        Mesh::HalfedgeHandle next;
+        for (auto o : mesh.voh_range(w))
+          if (mesh.edge_handle(o).idx() != e && feature[mesh.edge_handle(o).idx()]) next = o;
+        if (!next.is_valid() || visited[mesh.edge_handle(next).idx()]) break;
+        h = next;
+      }
+      if (c.to >= 0 && c.to != c.from) chains.push_back(std::move(c));
+    }
+  }
+  auto distanceToPolyline = [](const Vec3& p, const std::vector<Vec3>& line) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+      const Vec3 d = line[i + 1] - line[i];
+      const double t = d.squaredNorm() > 0 ? std::clamp((p - line[i]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+      best = std::min(best, (line[i] + t * d - p).norm());
+    }
+    return best;
+  };
+  auto oneSided = [&](const Chain& a, const Chain& b) {
+    double w = 0;
+    for (const Vec3& p : a.points) w = std::max(w, distanceToPolyline(p, b.points));
+    return w;
+  };
+  // Longest first: a chain that lies along another sharing a corner with it goes; of two that lie
+  // along each other (the same two corners) the longer goes and the shorter stays.
+  std::vector<int> order(chains.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return std::tie(chains[b].length, b) < std::tie(chains[a].length, a);
+  });
+  std::vector<bool> dropped(chains.size(), false);
+  auto shareCorner = [](const Chain& a, const Chain& b) {
+    return a.from == b.from || a.from == b.to || a.to == b.from || a.to == b.to;
+  };
+  for (int b : order)
+    for (int a = 0; a < static_cast<int>(chains.size()); ++a) {
+      if (a == b || dropped[a] || !shareCorner(chains[a], chains[b])) continue;
+      if (oneSided(chains[b], chains[a]) <= kTwinWidth * chains[b].length) {
+        dropped[b] = true;
+        for (int e : chains[b].edges) feature[e] = false;
+        break;
+      }
+    }
+  return feature;
+}
+
 }  // namespace
 
 FeatureCurvesResult computeFeatureCurves(const Mesh& mesh, const Geometry& geometry, const GeometryOptions& options) {
@@ -228,6 +329,9 @@ FeatureCurvesResult computeFeatureCurves(const Mesh& mesh, const Geometry& geome
     if (options.feature_min_length_rel > 0)
       r.feature = keepLongCreases(mesh, geometry, options.feature_min_length_rel * geometry.bboxDiagonal, cornerAngle,
                                   std::move(r.feature));
+    // Twin chains of a sliver slit: see dropTwinChains.
+    if (options.feature_min_length_rel > 0)
+      r.feature = dropTwinChains(mesh, geometry, cornerAngle, std::move(r.feature));
     for (auto e : mesh.edges()) {
       const int i = e.idx();
       onCurve[i] = geometry.boundary[i] || r.feature[i];

@@ -33,6 +33,17 @@
 //    14 bridges there, and a hysteresis (weak edges joined to sharp ones) at 25° gave rockerarm
 //    145 edges but bunny 503 and dragon 2,194, so neither is applied. Lower the feature angle or
 //    the option for such a part.
+//    Then the twin rule (also only when feature_min_length_rel > 0): a chain between corners that
+//    lies along another sharing a corner with it, every vertex within 5 % of its own length of
+//    that chain, is dropped; of two that lie along each other (the same two corners) the shorter
+//    stays. Why: a slit filled with sliver triangles makes every edge of the slivers sharp, so one
+//    crease comes out as two or three chains a hair apart, split into pieces of 1–2 edges at every
+//    vertex where they touch (camelhead's mouth: 14 curves, twins 0.02–0.04 % of the diagonal
+//    apart, 1–2 % of their length). No quad mesh holds both twins (the strip between them is far
+//    narrower than a cell), and their pieces are shorter than a cell: the parameterization had to
+//    drop them all. With the rule the mouth is one curve of 8 edges and two 1-edge spurs are gone.
+//    Only camelhead's curves change among the shared meshes; a strip as wide as a third of its
+//    length keeps both its creases.
 //  * Corners: vertices where a number ≠ 2 of curve edges meet, or where the two curve edges turn
 //    by more than corner_angle_deg in space (turn = π − angle between the two edges at the vertex).
 //  * Curves: maximal chains of curve edges between corners; a chain without corner is a closed loop

@@ -59,8 +59,13 @@ CurveCoverage measureCurveCoverage(const Mesh& mesh, const Geometry& geometry, c
       auto h = mesh.halfedge_handle(Mesh::EdgeHandle(e), 0);
       const Vec3 a = vertexPosition(mesh, mesh.from_vertex_handle(h)), b = vertexPosition(mesh, mesh.to_vertex_handle(h));
       const double len2 = (b - a).squaredNorm();
-      const double t = len2 > 0 ? std::clamp((p - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+      double t = len2 > 0 ? std::clamp((p - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
       if (!((a + t * (b - a) - p).norm() < tol)) continue;
+      // At a curve vertex (within the same tolerance): exactly there, so that its arc parameter is
+      // the same integer from both edges and on every platform (round-off would put it a hair
+      // inside one edge, and count that edge into a gap or not by the last bit).
+      if ((p - a).norm() < tol) t = 0;
+      else if ((p - b).norm() < tol) t = 1;
       const Place& pl = place[e];
       onCurve[pl.curve].push_back({pl.index + (pl.forward ? t : 1 - t), v});
       c.quadVertexOnCurve[v] = 1;

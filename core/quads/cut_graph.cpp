@@ -5,6 +5,7 @@
 #include <deque>
 #include <limits>
 #include <queue>
+#include <tuple>
 
 #include "core/quads/seamless_map.h"
 
@@ -130,7 +131,8 @@ CutGraphResult cancelSingularityPairs(const Mesh& mesh, const Geometry& geometry
     }
     for (int v : touched) dist[v] = std::numeric_limits<double>::infinity(), via[v] = -1;
   }
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) { return x.length < y.length; });
+  // Ties by the vertices: std::sort orders equal keys differently in libstdc++ and libc++ (native, wasm).
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) { return std::tie(x.length, x.a, x.b) < std::tie(y.length, y.a, y.b); });
   std::vector<char> used(nV, 0);
   for (const Pair& p : pairs) {
     if (used[p.a] || used[p.b]) continue;

@@ -382,7 +382,7 @@ class Extractor {
         halfedges_.push_back(h);
       }
     auto& out = points_[p].out;
-    std::sort(out.begin(), out.end(), [&](int a, int b) { return halfedges_[a].angle < halfedges_[b].angle; });
+    std::sort(out.begin(), out.end(), [&](int a, int b) { return std::tie(halfedges_[a].angle, a) < std::tie(halfedges_[b].angle, b); });
   }
 
   // Find the face around vertex v (reached in face f's chart) whose corner sector holds direction d;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 #include <queue>
+#include <tuple>
 #include <unordered_map>
 #include <utility>
 
@@ -118,6 +119,16 @@ class Snapper {
   bool round(const CurveCoverage& coverage) {
     onCurve_ = coverage.quadVertexOnCurve;
     bool any = false;
+    // Boundary corners first, the nearest quad vertex first: of the two beside a corner, the nearer
+    // slides onto it and the farther then finds it taken.
+    std::vector<std::pair<double, const CurveGapStretch*>> corners;
+    for (const CurveGapStretch& s : coverage.stretches)
+      if (geometry_.curves[s.curve].boundary)
+        corners.push_back({Stretch(mesh_, geometry_.curves[s.curve], s.fromArc, s.toArc).length.back(), &s});
+    std::sort(corners.begin(), corners.end(),
+              [](const auto& a, const auto& b) { return std::tie(a.first, a.second->curve) < std::tie(b.first, b.second->curve); });
+    for (const auto& [length, s] : corners)
+      if (slideOntoCorner(*s)) any = true;
     for (const CurveGapStretch& s : coverage.stretches) {
       if (geometry_.curves[s.curve].boundary) continue;
       if (snap(s)) any = true;
@@ -158,6 +169,45 @@ class Snapper {
       if ((next == a && before == b) || (next == b && before == a)) return true;
     }
     return false;
+  }
+
+  // A boundary stretch from a quad vertex to a corner with none (the quads cut across the corner):
+  // that quad vertex, when it is within end_cells cells of the corner along the boundary and at no
+  // other corner, slides along the boundary onto it, if the check of step 4 allows.
+  bool slideOntoCorner(const CurveGapStretch& gs) {
+    const FeatureCurve& curve = geometry_.curves[gs.curve];
+    const bool toCorner = gs.anchoredTo && gs.quadTo < 0 && gs.quadFrom >= 0;
+    const bool fromCorner = gs.anchoredFrom && gs.quadFrom < 0 && gs.quadTo >= 0;
+    if (toCorner == fromCorner) return false;
+    const Stretch line(mesh_, curve, gs.fromArc, gs.toArc);
+    const int v = toCorner ? gs.quadFrom : gs.quadTo;
+    const Vec3 corner = toCorner ? line.points.back() : line.points.front();
+    const double tiny = 1e-9 * geometry_.bboxDiagonal;
+    for (int w : pinnedList_)
+      if ((q_.positions[w] - corner).norm() <= tiny) return false;  // taken by the vertex on its other side
+    if (pinned_[v] || !adj_.boundary[v]) return false;
+    for (double end : {0.0, static_cast<double>(curve.halfedges.size())})
+      if ((q_.positions[v] - line.point(end)).norm() <= tiny) return false;  // at a corner of its own
+    const double cell = meanEdgeLength(q_, adj_, v);
+    if (!(cell > 0) || line.length.back() > options_.end_cells * cell) return false;
+    double lowestBefore = 1;
+    for (int quad : adj_.quadsAt[v]) lowestBefore = std::min(lowestBefore, quadMinScaledJacobian(geometry_, q_, quad));
+    const Vec3 oldPosition = q_.positions[v];
+    const int oldFace = q_.sourceFace[v];
+    q_.positions[v] = corner;
+    q_.sourceFace[v] = faceBeside(line.at(toCorner ? line.arcs.back() : line.arcs.front()).first, oldFace);
+    bool ok = true;
+    for (int quad : adj_.quadsAt[v])
+      ok = ok && quadMinScaledJacobian(geometry_, q_, quad) >= std::min(options_.min_scaled_jacobian, lowestBefore);
+    if (!ok) {
+      q_.positions[v] = oldPosition, q_.sourceFace[v] = oldFace;
+      return false;
+    }
+    pinned_[v] = 1, pinnedList_.push_back(v);
+    ++result.stretches;
+    ++result.vertices;
+    result.maxMoveCells = std::max(result.maxMoveCells, (corner - oldPosition).norm() / cell);
+    return true;
   }
 
   bool snap(const CurveGapStretch& gs) {

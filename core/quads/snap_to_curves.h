@@ -27,20 +27,23 @@
 //      else the stretch is left as it was.
 // A cell is the mean length of the quad edges at the path's ends. The gaps are measured again after
 // each round, up to `rounds` (a stretch closed in one round can give another its end). Boundary
-// curves are not snapped: their quad vertices are the quad mesh's boundary, which the extraction
-// already places on them. A moved vertex's source face becomes one beside the curve edge it now lies
-// on; the report's coverage, quality and Hausdorff distance are measured on the snapped mesh.
+// curves: their quad vertices are the quad mesh's boundary, which the extraction already places on
+// them, so only their corners are left to the snap: a corner the quads cut across (no quad vertex
+// there) takes the quad vertex beside it on the boundary, the nearer of the two, when it is within
+// end_cells cells along the boundary and at no corner of its own; it slides along the boundary onto
+// the corner, under the check of step 4 (hele_shaw's finger tips, camelhead's neck). A moved vertex's
+// source face becomes one beside the curve edge it now lies on; the report's coverage, quality and
+// Hausdorff distance are measured on the snapped mesh.
 //
 // Measured (CLI, --auto curvature,features,boundary, default density; curve gap edges before →
 // after): bob_small 20 → 6 (its 1–3-edge creases, most with dangling ends), spot 6 → 0, bunny 13 → 0,
 // fandisk 53 → 35 (7.7 → 5.1 % of the curves' length; 13 of the 18 from staircases cut down to
-// their step), cat_head 15 → 9, dragon 13 → 10, plate_holes 217 → 113 (hole rims the quads cut
-// across at a corner now an octagon of quad edges); camelhead's (the mouth's sawtooth creases: curves of one or
-// two edges between corners closer than a cell) and hele_shaw's (on the boundary) stay. Quad counts
-// and irregular vertices are the same, minimum scaled Jacobians the same or higher (bob_small 0.26 →
-// 0.40). Straightening a path's turns instead, by collapsing the quad it turns in, closed one more
-// stretch on fandisk only (each collapse folds the next quad along a diagonal run onto the curve) and
-// adds irregular vertices, so it was not kept.
+// their step), cat_head 15 → 7, dragon 13 → 10, plate_holes 217 → 113 (hole rims the quads cut
+// across at a corner now an octagon of quad edges), camelhead 3 → 0 and hele_shaw 4 → 0 (boundary
+// corners). Quad counts and irregular vertices are the same, minimum scaled Jacobians the same or
+// higher (bob_small 0.26 → 0.40). Straightening a path's turns instead, by collapsing the quad it
+// turns in, closed one more stretch on fandisk only (each collapse folds the next quad along a
+// diagonal run onto the curve) and adds irregular vertices, so it was not kept.
 #pragma once
 #include <cstddef>
 #include <vector>

@@ -1,8 +1,8 @@
 // Feature detection on noisy input (GeometryOptions::feature_min_length_rel, the crease rule of
 // feature_curves.h): a scanned-looking cube keeps its 12 creases and loses the noise fragments,
 // also those touching a crease; a long connected network of short pieces is dropped; short
-// edges between two long creases stay; the option's default is the design's; out-of-range
-// values are refused.
+// edges between two long creases stay; of two creases along a slit of sliver triangles one stays
+// (the twin rule); the option's default is the design's; out-of-range values are refused.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -282,6 +282,76 @@ TEST(FeatureNoise, ThresholdDropsExactlyTheChainsShorterThanItsLength) {
     for (bool x : g.geometry.feature) f += x;
     test::checkCurveStructure(rod, g.geometry);
     EXPECT_EQ(f, rel < ratio ? 2 * 24 : 0) << "threshold " << rel;
+  }
+}
+
+// A roof z = −2|y| over x ∈ [0, n] whose ridge is a slit: the ridge vertices r_i = (i, 0, 0), and
+// between each two a vertex m_i = (i + ½, width, 0) beside it, each a flat triangle (r_i, m_i,
+// r_i+1) between the left slope (on the ridge edges) and the right one (on r_i m_i r_i+1). Both
+// folds turn by 63.4° (> 45°), so the ridge and the path through the m_i are two sharp chains
+// between each pair of ridge vertices: the left slope is −2|y|, the right one −2(y − width) from
+// the m_i outward (its far row at y = 1).
+Mesh slitRoof(int n, double width) {
+  std::vector<Vec3> positions;
+  std::vector<std::array<int, 3>> faces;
+  std::vector<int> left, ridge, mid, right;
+  for (int i = 0; i <= n; ++i) {
+    left.push_back(static_cast<int>(positions.size())), positions.push_back(Vec3(i, -1, -2));
+    ridge.push_back(static_cast<int>(positions.size())), positions.push_back(Vec3(i, 0, 0));
+    right.push_back(static_cast<int>(positions.size())), positions.push_back(Vec3(i, 1, -2 * (1 - width)));
+  }
+  for (int i = 0; i < n; ++i) mid.push_back(static_cast<int>(positions.size())), positions.push_back(Vec3(i + 0.5, width, 0));
+  for (int i = 0; i < n; ++i) {
+    faces.push_back({left[i], left[i + 1], ridge[i + 1]});  // the left slope, up to the ridge
+    faces.push_back({left[i], ridge[i + 1], ridge[i]});
+    faces.push_back({ridge[i], ridge[i + 1], mid[i]});  // the slit's triangle
+    faces.push_back({ridge[i], mid[i], right[i]});      // the right slope, from r_i m_i r_i+1 down
+    faces.push_back({mid[i], right[i + 1], right[i]});
+    faces.push_back({mid[i], ridge[i + 1], right[i + 1]});
+  }
+  return test::makeMesh(positions, faces);
+}
+
+TEST(FeatureNoise, ASlitOfTwinCreasesKeepsOneOfThem) {
+  // The slit 1 % of its chains' length wide (camelhead's mouth: sliver triangles between creases
+  // 0.02–0.04 % of the diagonal apart, 1–2 % of their length): one crease of n ridge edges is
+  // left, one curve from end to end. 30 % wide (a strip a quad mesh can hold): both stay, split
+  // at every ridge vertex where they meet.
+  const int n = 4;
+  for (double width : {0.01, 0.3}) {
+    Mesh roof = slitRoof(n, width);
+    GeometryOptions all;
+    all.feature_min_length_rel = 0;  // every sharp edge, no rule
+    GeometryResult every = computeGeometry(roof, all);
+    ASSERT_TRUE(every.status.ok()) << every.status.message;
+    auto onSlit = [&](const Geometry& g) {  // sharp edges of the ridge and of the path through the m_i
+      int count = 0;
+      for (auto e : roof.edges()) {
+        const auto h = roof.halfedge_handle(e, 0);
+        const auto a = roof.point(roof.from_vertex_handle(h)), b = roof.point(roof.to_vertex_handle(h));
+        count += g.feature[e.idx()] && a[2] == 0 && b[2] == 0;  // the slit's vertices are the ones at z = 0
+      }
+      return count;
+    };
+    EXPECT_EQ(onSlit(every.geometry), 3 * n) << width;  // both chains are sharp
+
+    GeometryResult r = computeGeometry(roof);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    test::checkCurveStructure(roof, r.geometry);
+    std::vector<const FeatureCurve*> creases;
+    for (const FeatureCurve& c : r.geometry.curves)
+      if (!c.boundary) creases.push_back(&c);
+    if (width < 0.05) {
+      EXPECT_EQ(featureCount(r.geometry), n);
+      EXPECT_EQ(featureCount(every.geometry), 3 * n);
+      ASSERT_EQ(creases.size(), 1u);
+      EXPECT_EQ(creases[0]->halfedges.size(), static_cast<std::size_t>(n));
+      for (int h : creases[0]->halfedges)  // the ridge itself: the shorter of each pair
+        EXPECT_LT(std::abs(roof.point(roof.to_vertex_handle(roof.halfedge_handle(h)))[1]), 1e-12);
+    } else {
+      EXPECT_EQ(onSlit(r.geometry), 3 * n);  // (the wide slit also kinks the right slope at the r_i)
+      EXPECT_EQ(featureCount(r.geometry), featureCount(every.geometry));
+    }
   }
 }
 

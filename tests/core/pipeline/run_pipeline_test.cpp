@@ -182,11 +182,12 @@ TEST(RunPipeline, BobSmallKeepsEveryCreaseAtAThousandQuads) {
 // there before.
 TEST(RunPipeline, SnappingBringsQuadsBackOntoCurvesAndKeepsTheMeshValid) {
   std::vector<std::pair<std::string, Mesh>> meshes{{"bob_small", loadExample("bob_small.obj")}, {"spot", loadExample("spot.obj")}};
-  if (test::hasSharedMeshes()) {
-    auto loaded = loadMeshFromFile(test::sharedMeshesDir() + "/cat_head.obj");
-    ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
-    meshes.emplace_back("cat_head", loaded.mesh);
-  }
+  if (test::hasSharedMeshes())
+    for (const std::string file : {"cat_head.obj", "camelhead.off"}) {
+      auto loaded = loadMeshFromFile(test::sharedMeshesDir() + "/" + file);
+      ASSERT_TRUE(loaded.status.ok()) << loaded.status.message;
+      meshes.emplace_back(file.substr(0, file.find('.')), loaded.mesh);
+    }
   for (const auto& [name, mesh] : meshes) {
     SCOPED_TRACE(name);
     PipelineResult snapped = quadsOfTheAutomaticDesign(mesh);
@@ -201,7 +202,9 @@ TEST(RunPipeline, SnappingBringsQuadsBackOntoCurvesAndKeepsTheMeshValid) {
     EXPECT_TRUE(qs["pure_quad"].get<bool>() && qs["manifold"].get<bool>());
     EXPECT_GE(qs["min_scaled_jacobian"].get<double>(),
               std::min(SnapToCurvesOptions{}.min_scaled_jacobian, qr["min_scaled_jacobian"].get<double>()));
-    if (name == "spot") EXPECT_EQ(qs["curve_gaps"].get<std::size_t>(), 0u);
+    // Every curve on quad edges: spot's, and camelhead's (its mouth one crease of the twin rule,
+    // feature_curves.h; a neck corner the quads cut across slid onto).
+    if (name == "spot" || name == "camelhead") EXPECT_EQ(qs["curve_gaps"].get<std::size_t>(), 0u);
   }
 }
 
@@ -249,6 +252,8 @@ TEST(RunPipeline, NarrowFingersGiveTheGridWithLocalRepairs) {
   }
   // The grid's quads outnumber the patches' by far.
   EXPECT_LT(q["repaired_quads"].get<double>(), 0.25 * q["count"].get<double>());
+  // The boundary on quad edges, the fingers' tips too (their corners, a cell or less apart, slid onto).
+  EXPECT_EQ(q["curve_gaps"].get<std::size_t>(), 0u) << q["curve_gap_polylines"].dump();
 }
 
 // A repair patch over more than 10 % of the faces (web/src/quad_status.js calls it 'coarse') is

@@ -126,6 +126,25 @@ TEST(CurveCoverage, AMissingCornerIsAGapOnBothItsSides) {
   EXPECT_EQ(freed.gapEdgesOther, 0u);
 }
 
+// The same gaps with the quad vertices at the sides' middle vertices a round-off off them, along the
+// side either way (as interpolation leaves them, differently on each platform): each is at that
+// curve vertex, so each gap is still the one edge from it to the corner.
+TEST(CurveCoverage, AQuadVertexARoundOffFromACurveVertexIsAtIt) {
+  Mesh m = square(false);
+  auto g = computeGeometry(m);
+  ASSERT_TRUE(g.status.ok());
+  for (double shift : {1e-13, -1e-13}) {
+    QuadMesh q = gridQuads(m);
+    q.positions[0] = Vec3(0.2, 0.2, 0);
+    q.positions[1] += Vec3(shift, 0, 0);  // (1, 0) on the bottom side
+    q.positions[3] += Vec3(0, shift, 0);  // (0, 1) on the left side
+    CurveCoverage c = measureCurveCoverage(m, g.geometry, q);
+    EXPECT_EQ(c.gaps, 2u) << shift;
+    EXPECT_EQ(c.gapEdges, 2u) << shift;
+    EXPECT_NEAR(c.gapLength, 2.0, 1e-12) << shift;
+  }
+}
+
 TEST(CurveCoverage, AFeatureLeftByItsMiddleVertexIsAGap) {
   Mesh m = square(true);
   auto g = computeGeometry(m);

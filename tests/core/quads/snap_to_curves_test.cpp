@@ -6,7 +6,8 @@
 // that fades out at both ends, 0.3 cells beside a grid line: its dangling ends need no grid point,
 // so the line's vertices go to their closest points on it. A roof whose ridge runs along the diagonal of an axis-aligned grid
 // of quads: the quad vertices on the ridge are joined only by two edges of one quad (a staircase),
-// so nothing may move.
+// so nothing may move. A square's corner the quads cut across (its quad vertex slid along one side):
+// the vertex slides back onto it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -190,6 +191,38 @@ TEST(SnapToCurves, ACurveWithDanglingEndsTakesTheGridLineBesideIt) {
   EXPECT_EQ(measureCurveCoverage(mesh, g.geometry, q).gaps, 0u);
   for (int i = 0; i <= 4; ++i)  // the crease's part of the row on it, the rest where it was
     EXPECT_LT((q.positions[10 + i] - Vec3(i, i >= 1 && i <= 3 ? 2 : 2 + kOff, 0)).norm(), 1e-12) << i;
+}
+
+// A square's boundary corner the quads cut across: the 4×4 grid of unit quads over [0, 4]², its
+// corner vertex slid along the bottom side to (0.3, 0). The bottom curve's stretch from the corner
+// (0.3 long) and the left curve's (1 long) are gaps; the nearer vertex, the one 0.3 away, slides
+// back onto the corner, and the left curve's stretch then finds the corner taken.
+TEST(SnapToCurves, ABoundaryCornerTakesTheQuadVertexNearestItAlongTheBoundary) {
+  Mesh mesh = test::flatGrid(8, 4.0);  // spacing 0.5
+  auto g = computeGeometry(mesh);
+  ASSERT_TRUE(g.status.ok());
+  ASSERT_EQ(g.geometry.curves.size(), 4u);
+  QuadMesh q;
+  for (int j = 0; j <= 4; ++j)
+    for (int i = 0; i <= 4; ++i) q.positions.push_back(Vec3(i, j, 0));
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) q.quads.push_back({5 * j + i, 5 * j + i + 1, 5 * j + i + 6, 5 * j + i + 5});
+  const std::vector<Vec3> grid = q.positions;
+  q.positions[0] = Vec3(kOff, 0, 0);
+  for (const Vec3& p : q.positions) q.sourceFace.push_back(faceHolding(mesh, p));
+  const CurveCoverage before = measureCurveCoverage(mesh, g.geometry, q);
+  EXPECT_EQ(before.gaps, 2u);
+  EXPECT_EQ(before.curvesWithGaps, 2u);
+
+  CurveCoverage coverage;
+  const SnapToCurvesResult r = snapQuadsToCurves(mesh, g.geometry, q, {}, coverage);
+  EXPECT_EQ(r.stretches, 1u);
+  EXPECT_EQ(r.vertices, 1u);
+  EXPECT_NEAR(r.maxMoveCells, kOff / ((1 - kOff) + std::hypot(kOff, 1)) * 2, 1e-12);  // cell: its two edges' mean
+  EXPECT_EQ(coverage.gaps, 0u);
+  EXPECT_EQ(measureCurveCoverage(mesh, g.geometry, q).gaps, 0u);
+  for (std::size_t v = 0; v < q.positions.size(); ++v) EXPECT_LT((q.positions[v] - grid[v]).norm(), 1e-12) << v;
+  for (int i = 0; i < static_cast<int>(q.quads.size()); ++i) EXPECT_GT(quadMinScaledJacobian(g.geometry, q, i), 1 - 1e-12) << i;
 }
 
 // The crease y = 3 from x = 0.5 to 5.5 on a 6 × 6 square, the grid's rows y = j + 1.8 − 0.3·i
