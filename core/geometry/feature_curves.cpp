@@ -36,6 +36,31 @@ double leftTurning(const Mesh& mesh, const Geometry& geometry, Mesh::HalfedgeHan
 // v + ub: π − (angle between ua and ub); 0 when it goes straight on.
 double pathTurn(const Vec3& ua, const Vec3& ub) { return kPi - std::atan2(ua.cross(ub).norm(), ua.dot(ub)); }
 
+// The corners of the sharp edges alone (boundary edges take no part): per vertex its number of
+// `feature` edges, and whether that is not 2 or the two turn by more than cornerAngle.
+void featureCorners(const Mesh& mesh, const EdgeData<bool>& feature, double cornerAngle, std::vector<int>& degree,
+                    std::vector<bool>& corner) {
+  degree.assign(mesh.n_vertices(), 0);
+  corner.assign(mesh.n_vertices(), false);
+  for (auto e : mesh.edges())
+    if (feature[e.idx()]) {
+      const auto h = mesh.halfedge_handle(e, 0);
+      ++degree[mesh.from_vertex_handle(h).idx()];
+      ++degree[mesh.to_vertex_handle(h).idx()];
+    }
+  for (auto v : mesh.vertices()) {
+    const int i = v.idx();
+    corner[i] = degree[i] != 2;
+    if (degree[i] != 2) continue;
+    std::array<Vec3, 2> u;
+    int k = 0;
+    for (auto h : mesh.voh_range(v))
+      if (feature[mesh.edge_handle(h).idx()] && k < 2)
+        u[k++] = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, v);
+    corner[i] = pathTurn(u[0], u[1]) > cornerAngle;
+  }
+}
+
 // The crease rule of feature_curves.h: `feature` without the chains it drops. Split the feature
 // edges into chains at corners (a feature degree ≠ 2 or a turn above cornerAngle); join chains
 // through corners where two of them continue each other (turn ≤ cornerAngle, same dihedral sign;
@@ -79,24 +104,7 @@ EdgeData<bool> keepLongCreases(const Mesh& mesh, const Geometry& geometry, doubl
   };
   // One pass at threshold tau; returns the number of chains dropped.
   auto pass = [&](double tau) {
-    std::fill(degree.begin(), degree.end(), 0);
-    for (auto e : mesh.edges())
-      if (feature[e.idx()]) {
-        const auto h = mesh.halfedge_handle(e, 0);
-        ++degree[mesh.from_vertex_handle(h).idx()];
-        ++degree[mesh.to_vertex_handle(h).idx()];
-      }
-    for (auto v : mesh.vertices()) {
-      const int i = v.idx();
-      corner[i] = degree[i] != 2;
-      if (degree[i] != 2) continue;
-      std::array<Vec3, 2> u;
-      int k = 0;
-      for (auto h : mesh.voh_range(v))
-        if (feature[mesh.edge_handle(h).idx()] && k < 2)
-          u[k++] = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, v);
-      corner[i] = pathTurn(u[0], u[1]) > cornerAngle;
-    }
+    featureCorners(mesh, feature, cornerAngle, degree, corner);
     chains.clear();
     std::fill(chainOf.begin(), chainOf.end(), -1);
     auto walk = [&](Mesh::HalfedgeHandle start, bool fromCorner) {
@@ -203,27 +211,10 @@ EdgeData<bool> keepLongCreases(const Mesh& mesh, const Geometry& geometry, doubl
 constexpr double kTwinWidth = 0.05;
 
 EdgeData<bool> dropTwinChains(const Mesh& mesh, const Geometry& geometry, double cornerAngle, EdgeData<bool> feature) {
-  const std::size_t nE = mesh.n_edges(), nV = mesh.n_vertices();
-  std::vector<int> degree(nV, 0);
-  for (auto e : mesh.edges())
-    if (feature[e.idx()]) {
-      const auto h = mesh.halfedge_handle(e, 0);
-      ++degree[mesh.from_vertex_handle(h).idx()];
-      ++degree[mesh.to_vertex_handle(h).idx()];
-    }
-  std::vector<bool> corner(nV, false);
-  for (auto v : mesh.vertices()) {
-    const int i = v.idx();
-    if (degree[i] == 0) continue;
-    corner[i] = degree[i] != 2;
-    if (corner[i]) continue;
-    std::array<Vec3, 2> u;
-    int k = 0;
-    for (auto h : mesh.voh_range(v))
-      if (feature[mesh.edge_handle(h).idx()] && k < 2)
-        u[k++] = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, v);
-    corner[i] = pathTurn(u[0], u[1]) > cornerAngle;
-  }
+  const std::size_t nE = mesh.n_edges();
+  std::vector<int> degree;
+  std::vector<bool> corner;
+  featureCorners(mesh, feature, cornerAngle, degree, corner);
   struct Chain {
     std::vector<int> edges;
     std::vector<Vec3> points;

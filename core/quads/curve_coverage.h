@@ -6,9 +6,10 @@
 // Quad vertices lying on a curve edge (within 1e-7 of the bbox diagonal: vertices are interpolated
 // from barycentric coordinates, so their distance to an edge they lie on is round-off, far below
 // that, and any quad edge is far longer) are ordered along the curve; one within that distance of a
-// curve vertex is at it, so that the builds' different round-off counts the same edges into a gap. Each pair that follows each
-// other along the curve must be joined by a quad edge that follows it (the curve's vertices
-// between them within a quarter of its length of the segment); a pair that is not is a gap. A
+// curve vertex is at it, so that the builds' different round-off counts the same edges into a
+// gap. Each pair that follows each other along the curve must be joined by a quad edge that
+// follows it (the curve's vertices between them within a quarter of its length of the segment); a
+// pair that is not is a gap. A
 // closed curve needs 3 quad vertices on it, an open one 2; with fewer the whole curve is a gap. An
 // open curve's end where another curve ends too (a corner, a junction) or on the boundary is an
 // integer point of the grid, so a quad vertex must be there; the stretch up to the first on-curve

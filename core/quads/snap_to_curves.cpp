@@ -121,13 +121,13 @@ class Snapper {
     bool any = false;
     // Boundary corners first, the nearest quad vertex first: of the two beside a corner, the nearer
     // slides onto it and the farther then finds it taken.
-    std::vector<std::pair<double, const CurveGapStretch*>> corners;
+    std::vector<std::pair<double, const CurveGapStretch*>> onBoundary;  // (length, stretch)
     for (const CurveGapStretch& s : coverage.stretches)
       if (geometry_.curves[s.curve].boundary)
-        corners.push_back({Stretch(mesh_, geometry_.curves[s.curve], s.fromArc, s.toArc).length.back(), &s});
-    std::sort(corners.begin(), corners.end(),
+        onBoundary.push_back({Stretch(mesh_, geometry_.curves[s.curve], s.fromArc, s.toArc).length.back(), &s});
+    std::sort(onBoundary.begin(), onBoundary.end(),
               [](const auto& a, const auto& b) { return std::tie(a.first, a.second->curve) < std::tie(b.first, b.second->curve); });
-    for (const auto& [length, s] : corners)
+    for (const auto& [length, s] : onBoundary)
       if (slideOntoCorner(*s)) any = true;
     for (const CurveGapStretch& s : coverage.stretches) {
       if (geometry_.curves[s.curve].boundary) continue;
