@@ -182,8 +182,9 @@ if (have('fandisk.off')) {
     const status = await page.locator('#quad-status').innerText();
     report('fandisk Fig. 8', `${seconds.toFixed(1)} s solve (page); ${s.result.quad_count} quads; ` +
       `timings ${JSON.stringify(s.result.timings)}; quad status: ${status.replace(/\s*\n\s*/g, ' | ')}; quality shown: ${shown.replace(/\s*\n\s*/g, ' | ')}`);
-    // The page says what the quads are; when they are the fallback (or holes remain) it offers a finer
-    // density beyond the ones the solver tried (quad_status.js), as a button.
+    // The page says what the quads are; when they are the fallback (or holes remain), or curves are
+    // off the quad edges, it offers a finer density beyond the ones the solver tried (quad_status.js),
+    // as a button.
     const remeshed = q.repairs.some((x) => x.kind === 'remeshed_component');
     const level = q.problems.length || !q.pure_quad ? 'holes' : remeshed ? 'fallback' : q.repairs.length ? 'repaired' : 'ok';
     await expect(page.locator('#quad-status')).toHaveAttribute('data-level', level);
@@ -193,7 +194,8 @@ if (have('fandisk.off')) {
       const suggest = Number((await page.locator('#quad-suggest').innerText()).match(/≈ (\d+)/)[1]);
       expect(suggest).toBeGreaterThan(tried);
     } else {
-      await expect(page.locator('#quad-suggest')).toHaveCount(0);
+      // A clean or repaired grid offers one only when curves are off the quad edges.
+      await expect(page.locator('#quad-suggest')).toHaveCount(q.curve_gaps > 0 ? 1 : 0);
     }
     // The design made by hand and the report, for reproducing the run with the CLI (metricframe solve
     // fandisk.off --design fandisk-fig8-design.json --quads).

@@ -109,3 +109,25 @@ test('curves off the quad edges are said, on any level; a clean grid is then not
   assert.equal(none.title, quadStatus(base, 1000, 100).title);
   assert.doesNotMatch(none.detail, /not on quad edges/);
 });
+
+test('curves off the quad edges suggest a finer grid; a grid with every curve on quad edges does not', () => {
+  // bob_small at its default (500 faces: 100 quads asked, one retry at 200): 6 edges off.
+  const bob = { ...base, density_retries: 1, curves: 16, curve_gaps: 3, curves_with_gaps: 3, curve_gap_edges: 6, curve_gap_length_pct: 29.5,
+    curve_gap_edges_by_cause: { freed: 6, dropped: 0, repair: 0, grid: 0 } };
+  const s = quadStatus(bob, 500, null);
+  assert.equal(s.level, 'ok');
+  assert.equal(s.suggestQuads, 400);  // 100 × 2², one step past the retry
+  assert.match(s.detail, /A finer grid may put more of them on quad edges\.$/);
+  assert.equal(quadStatus(bob, 500, 400).suggestQuads, 1600);  // asked 400 (its retry made it 800): the next step
+  const repaired = quadStatus({ ...bob, repairs: [{ kind: 'repaired_region', count: 3 }], repaired_regions: 1, repaired_quads: 2 }, 500, null);
+  assert.equal(repaired.level, 'repaired');
+  assert.equal(repaired.suggestQuads, 400);
+  const clean = quadStatus({ ...bob, curve_gaps: 0, curves_with_gaps: 0, curve_gap_edges: 0 }, 500, null);
+  assert.equal(clean.suggestQuads, null);
+  assert.doesNotMatch(clean.detail, /finer grid/);
+  // The fallback's own suggestion, and its own words, stand.
+  const fallback = quadStatus({ ...bob, repairs: [{ kind: 'remeshed_component', count: 500 }] }, 500, null);
+  assert.equal(fallback.suggestQuads, 400);
+  assert.doesNotMatch(fallback.detail, /may put more of them/);
+  assert.equal('finer' in s, false);  // gridStatus's own field stays inside
+});

@@ -2,7 +2,7 @@
 // section, DESIGN.md): a clean field-aligned grid, a grid with small repair patches, one whose patches
 // replace a large part of the surface, the fallback remesh
 // (triangles split into quads: valid, but not the field's grid), or holes / problems left — and for
-// the last three a finer density to try.
+// the last three, or where curves are off the quad edges, a finer density to try.
 
 const kAutoQuadsFacesPerQuad = 5;   // the solver's default density: #quads ≈ #faces / 5, at least 100
 const kAutoQuadsMin = 100;          //   (ParameterizeOptions default_faces_per_quad, default_min_quads)
@@ -19,13 +19,22 @@ const kSmallRepairShare = 0.1;
 // The quad mesh's state for the result panel: {level 'ok' | 'repaired' | 'coarse' | 'fallback' | 'holes', title,
 // detail, suggestQuads (a finer density to try, or null)}. The solver already retried finer grids
 // (×2 each, density_retries times) before it fell back; the suggestion goes one step past those.
+// A clean or repaired grid with curves off the quad edges gets the suggestion too: a finer grid has
+// the room for curves shorter or narrower than a cell, and for corners it missed (bob_small, its
+// creases 1–3 edges long: 181 quads leave 6 edges off, 363 leave 1, 741 none). It does not always
+// help where the field turns against a curve (fandisk: 3.5 % of the length off at 5k quads, 4.6 % at 20k).
 export function quadStatus(q, faceCount, targetQuads) {
-  const st = gridStatus(q, faceCount, targetQuads);
+  const { finer, ...st } = gridStatus(q, faceCount, targetQuads);
   const note = curveNote(q);
   const snapped = snapNote(q);
   const detail = [st.detail, snapped, note].filter(Boolean).join(' ');
   if (!note) return { ...st, detail };
-  return { ...st, title: st.level === 'ok' ? 'field-aligned grid, curves left in places' : st.title, detail };
+  return {
+    ...st,
+    title: st.level === 'ok' ? 'field-aligned grid, curves left in places' : st.title,
+    detail: st.suggestQuads ? detail : `${detail} A finer grid may put more of them on quad edges.`,
+    suggestQuads: st.suggestQuads ?? finer,
+  };
 }
 
 // Curve stretches the solver moved quad vertices onto after extraction (quads.curve_snapped_*,
@@ -57,6 +66,7 @@ function curveNote(q) {
     (causes.length ? ` (edges ${causes.join('; ')}).` : '.');
 }
 
+// The grid's level, and as `finer` the density one step past those tried (for quadStatus).
 function gridStatus(q, faceCount, targetQuads) {
   const repairs = Array.isArray(q.repairs) ? q.repairs : [];
   const problems = Array.isArray(q.problems) ? q.problems : [];
@@ -70,13 +80,13 @@ function gridStatus(q, faceCount, targetQuads) {
   const countedFaces = Number.isInteger(q.map_faces) && q.map_faces > 0 ? q.map_faces : faceCount;
   const flags = `${q.pure_quad ? 'pure' : 'not pure'}, ${q.manifold ? 'manifold' : 'not manifold'}${q.closed ? ', closed' : ''}`;
   if (problems.length || !q.pure_quad || !q.manifold) {
-    return { level: 'holes', title: 'not clean — holes or problems remain (charcoal)', suggestQuads: suggest,
+    return { finer: suggest, level: 'holes', title: 'not clean — holes or problems remain (charcoal)', suggestQuads: suggest,
       detail: `${q.count} quads, ${flags}. ${problems.map((p) => sentence(p.message)).join(' ')} Try another density (the solver tried up to ${tried} quads), or move constraints off the feature curves.`.trim() };
   }
   if (remeshed.length) {
     const faces = remeshed.reduce((t, r) => t + (r.count || 0), 0);
     const all = faces >= countedFaces;
-    return { level: 'fallback', title: `fallback — ${all ? 'the whole mesh' : `${faces} of ${countedFaces} faces`} remeshed, not field-aligned`, suggestQuads: suggest,
+    return { finer: suggest, level: 'fallback', title: `fallback — ${all ? 'the whole mesh' : `${faces} of ${countedFaces} faces`} remeshed, not field-aligned`, suggestQuads: suggest,
       detail: `The map had no valid grid quad left${all ? '' : ' there'}, so each triangle was split into 3 quads (${q.count} quads, ${flags}); ` +
         `it does not follow the field. The solver tried up to ${tried} quads${retries ? ` (${retries} finer grid${retries > 1 ? 's' : ''})` : ''}: ` +
         'try a finer density, or fewer or gentler constraints near the feature curves.' };
@@ -88,15 +98,15 @@ function gridStatus(q, faceCount, targetQuads) {
     const far = Number.isFinite(q.hausdorff_rel) ? ` The quads are up to ${(100 * q.hausdorff_rel).toFixed(1)} % of the diagonal away from the input.` : '';
     const which = patchSizes.length > 1 ? `${patchSizes.length} repair patches replace ${patchFaces} of ${countedFaces} faces, the largest ${largestPatch}`
       : `a repair patch replaces ${patchFaces} of ${countedFaces} faces`;
-    return { level: 'coarse', title: `field-aligned in part — ${which} (lime)`, suggestQuads: suggest,
+    return { finer: suggest, level: 'coarse', title: `field-aligned in part — ${which} (lime)`, suggestQuads: suggest,
       detail: `${q.count} quads, ${flags}; the ${q.repaired_quads} quads of the patches are coarser than the grid there.${far} ` +
         `The solver tried up to ${tried} quads: a finer density usually shrinks the patches.` };
   }
   if (repairs.length) {
-    return { level: 'repaired', title: `field-aligned, ${q.repaired_regions || repairs.length} small repair${(q.repaired_regions || repairs.length) > 1 ? 's' : ''} (lime)`, suggestQuads: null,
+    return { finer: suggest, level: 'repaired', title: `field-aligned, ${q.repaired_regions || repairs.length} small repair${(q.repaired_regions || repairs.length) > 1 ? 's' : ''} (lime)`, suggestQuads: null,
       detail: `${q.count} quads, ${flags}; ${q.repaired_quads} quads in repair patches, the rest is the field's grid.` };
   }
-  return { level: 'ok', title: 'field-aligned grid, clean', suggestQuads: null, detail: `${q.count} quads, ${flags}.` };
+  return { finer: suggest, level: 'ok', title: 'field-aligned grid, clean', suggestQuads: null, detail: `${q.count} quads, ${flags}.` };
 }
 // Two significant digits.
 function roundNice(x) { const p = 10 ** Math.max(0, Math.floor(Math.log10(x)) - 1); return Math.round(x / p) * p; }
