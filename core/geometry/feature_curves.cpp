@@ -36,22 +36,34 @@ double leftTurning(const Mesh& mesh, const Geometry& geometry, Mesh::HalfedgeHan
 // v + ub: π − (angle between ua and ub); 0 when it goes straight on.
 double pathTurn(const Vec3& ua, const Vec3& ub) { return kPi - std::atan2(ua.cross(ub).norm(), ua.dot(ub)); }
 
-// The corners of the sharp edges alone (boundary edges take no part): per vertex its number of
-// `feature` edges, and whether that is not 2 or the two turn by more than cornerAngle.
-void featureCorners(const Mesh& mesh, const EdgeData<bool>& feature, double cornerAngle, std::vector<int>& degree,
-                    std::vector<bool>& corner) {
-  degree.assign(mesh.n_vertices(), 0);
-  corner.assign(mesh.n_vertices(), false);
+// The sharp edges alone (boundary edges take no part) split into chains at their corners: a vertex
+// with a number ≠ 2 of `feature` edges, or whose two turn by more than cornerAngle. A chain runs
+// from a corner to a corner (possibly the same); one without corner is a loop (from = to = -1).
+// chainOf: per edge its chain (-1 off the sharp edges).
+struct SharpChain {
+  std::vector<Mesh::HalfedgeHandle> halfedges;
+  int from = -1, to = -1;
+};
+struct SharpChains {
+  std::vector<SharpChain> chains;
+  std::vector<int> chainOf;
+};
+
+SharpChains featureChains(const Mesh& mesh, const EdgeData<bool>& feature, double cornerAngle) {
+  const std::size_t nE = mesh.n_edges();
+  std::vector<int> degree(mesh.n_vertices(), 0);
   for (auto e : mesh.edges())
     if (feature[e.idx()]) {
       const auto h = mesh.halfedge_handle(e, 0);
       ++degree[mesh.from_vertex_handle(h).idx()];
       ++degree[mesh.to_vertex_handle(h).idx()];
     }
+  std::vector<bool> corner(mesh.n_vertices(), false);
   for (auto v : mesh.vertices()) {
     const int i = v.idx();
+    if (degree[i] == 0) continue;
     corner[i] = degree[i] != 2;
-    if (degree[i] != 2) continue;
+    if (corner[i]) continue;
     std::array<Vec3, 2> u;
     int k = 0;
     for (auto h : mesh.voh_range(v))
@@ -59,6 +71,35 @@ void featureCorners(const Mesh& mesh, const EdgeData<bool>& feature, double corn
         u[k++] = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, v);
     corner[i] = pathTurn(u[0], u[1]) > cornerAngle;
   }
+  SharpChains r;
+  r.chainOf.assign(nE, -1);
+  auto walk = [&](Mesh::HalfedgeHandle start, bool fromCorner) {
+    SharpChain c;
+    const int id = static_cast<int>(r.chains.size());
+    const auto startVertex = mesh.from_vertex_handle(start);
+    auto h = start;
+    for (std::size_t guard = 0; guard <= nE; ++guard) {
+      const int e = mesh.edge_handle(h).idx();
+      r.chainOf[e] = id;
+      c.halfedges.push_back(h);
+      const auto w = mesh.to_vertex_handle(h);
+      if (corner[w.idx()] || w == startVertex) break;
+      Mesh::HalfedgeHandle next;  // the other sharp edge at w (it has two)
+      for (auto o : mesh.voh_range(w))
+        if (mesh.edge_handle(o).idx() != e && feature[mesh.edge_handle(o).idx()]) next = o;
+      if (!next.is_valid() || r.chainOf[mesh.edge_handle(next).idx()] >= 0) break;
+      h = next;
+    }
+    if (fromCorner) c.from = startVertex.idx(), c.to = mesh.to_vertex_handle(c.halfedges.back()).idx();
+    r.chains.push_back(std::move(c));
+  };
+  for (auto v : mesh.vertices())
+    if (corner[v.idx()])
+      for (auto h : mesh.voh_range(v))
+        if (feature[mesh.edge_handle(h).idx()] && r.chainOf[mesh.edge_handle(h).idx()] < 0) walk(h, true);
+  for (auto e : mesh.edges())
+    if (feature[e.idx()] && r.chainOf[e.idx()] < 0) walk(mesh.halfedge_handle(e, 0), false);
+  return r;
 }
 
 // The crease rule of feature_curves.h: `feature` without the chains it drops. Split the feature
@@ -84,8 +125,7 @@ EdgeData<bool> keepLongCreases(const Mesh& mesh, const Geometry& geometry, doubl
     const Vec3 d = vertexPosition(mesh, mesh.to_vertex_handle(h)) - vertexPosition(mesh, mesh.from_vertex_handle(h));
     return mesh.from_vertex_handle(h).idx() == fromVertex ? d : Vec3(-d);
   };
-  std::vector<int> degree(nV), chainOf(nE);
-  std::vector<bool> corner(nV);
+  std::vector<int> chainOf;
   std::vector<Chain> chains;
   std::vector<End> ends;
   std::vector<int> parent;
@@ -94,48 +134,20 @@ EdgeData<bool> keepLongCreases(const Mesh& mesh, const Geometry& geometry, doubl
     while (parent[c] != c) c = parent[c] = parent[parent[c]];
     return c;
   };
-  // The other feature halfedge leaving v (v has exactly two feature edges, one of them e).
-  auto continueFrom = [&](Mesh::VertexHandle v, int e) -> Mesh::HalfedgeHandle {
-    for (auto h : mesh.voh_range(v)) {
-      const int f = mesh.edge_handle(h).idx();
-      if (f != e && feature[f]) return h;
-    }
-    return Mesh::HalfedgeHandle();
-  };
   // One pass at threshold tau; returns the number of chains dropped.
   auto pass = [&](double tau) {
-    featureCorners(mesh, feature, cornerAngle, degree, corner);
+    SharpChains sharp = featureChains(mesh, feature, cornerAngle);
+    chainOf = std::move(sharp.chainOf);
     chains.clear();
-    std::fill(chainOf.begin(), chainOf.end(), -1);
-    auto walk = [&](Mesh::HalfedgeHandle start, bool fromCorner) {
+    for (const SharpChain& sc : sharp.chains) {
       Chain c;
-      const int id = static_cast<int>(chains.size());
-      const auto startVertex = mesh.from_vertex_handle(start);
-      auto h = start;
-      int e = mesh.edge_handle(h).idx();
-      for (std::size_t guard = 0; guard <= nE; ++guard) {
-        chainOf[e] = id;
-        c.length += geometry.length[e];
-        const auto w = mesh.to_vertex_handle(h);
-        if (corner[w.idx()] || w == startVertex) break;
-        h = continueFrom(w, e);
-        if (!h.is_valid() || chainOf[mesh.edge_handle(h).idx()] >= 0) break;
-        e = mesh.edge_handle(h).idx();
-      }
-      if (fromCorner) {
-        c.endVertex = {startVertex.idx(), mesh.to_vertex_handle(h).idx()};
-        c.endEdge = {mesh.edge_handle(start).idx(), e};
+      for (auto h : sc.halfedges) c.length += geometry.length[mesh.edge_handle(h).idx()];
+      if (sc.from >= 0) {
+        c.endVertex = {sc.from, sc.to};
+        c.endEdge = {mesh.edge_handle(sc.halfedges.front()).idx(), mesh.edge_handle(sc.halfedges.back()).idx()};
       }
       chains.push_back(c);
-    };
-    for (auto v : mesh.vertices())
-      if (corner[v.idx()] && degree[v.idx()] > 0)
-        for (auto h : mesh.voh_range(v)) {
-          const int e = mesh.edge_handle(h).idx();
-          if (feature[e] && chainOf[e] < 0) walk(h, true);
-        }
-    for (auto e : mesh.edges())
-      if (feature[e.idx()] && chainOf[e.idx()] < 0) walk(mesh.halfedge_handle(e, 0), false);
+    }
 
     // Creases: pair the chain ends meeting at each corner, straightest continuation first.
     const int nC = static_cast<int>(chains.size());
@@ -211,10 +223,6 @@ EdgeData<bool> keepLongCreases(const Mesh& mesh, const Geometry& geometry, doubl
 constexpr double kTwinWidth = 0.05;
 
 EdgeData<bool> dropTwinChains(const Mesh& mesh, const Geometry& geometry, double cornerAngle, EdgeData<bool> feature) {
-  const std::size_t nE = mesh.n_edges();
-  std::vector<int> degree;
-  std::vector<bool> corner;
-  featureCorners(mesh, feature, cornerAngle, degree, corner);
   struct Chain {
     std::vector<int> edges;
     std::vector<Vec3> points;
@@ -222,34 +230,17 @@ EdgeData<bool> dropTwinChains(const Mesh& mesh, const Geometry& geometry, double
     double length = 0;
   };
   std::vector<Chain> chains;
-  std::vector<bool> visited(nE, false);
-  for (auto v : mesh.vertices()) {
-    if (!corner[v.idx()]) continue;
-    for (auto start : mesh.voh_range(v)) {
-      if (!feature[mesh.edge_handle(start).idx()] || visited[mesh.edge_handle(start).idx()]) continue;
-      Chain c;
-      c.from = v.idx();
-      c.points.push_back(vertexPosition(mesh, v));
-      Mesh::HalfedgeHandle h = start;
-      for (std::size_t guard = 0; guard <= nE; ++guard) {
-        const int e = mesh.edge_handle(h).idx();
-        visited[e] = true;
-        c.edges.push_back(e);
-        c.length += geometry.length[e];
-        const auto w = mesh.to_vertex_handle(h);
-        c.points.push_back(vertexPosition(mesh, w));
-        if (corner[w.idx()]) {
-          c.to = w.idx();
-          break;
-        }
-        Mesh::HalfedgeHandle next;
-        for (auto o : mesh.voh_range(w))
-          if (mesh.edge_handle(o).idx() != e && feature[mesh.edge_handle(o).idx()]) next = o;
-        if (!next.is_valid() || visited[mesh.edge_handle(next).idx()]) break;
-        h = next;
-      }
-      if (c.to >= 0 && c.to != c.from) chains.push_back(std::move(c));
+  for (const SharpChain& sc : featureChains(mesh, feature, cornerAngle).chains) {
+    if (sc.from < 0 || sc.to == sc.from) continue;
+    Chain c;
+    c.from = sc.from, c.to = sc.to;
+    c.points.push_back(vertexPosition(mesh, mesh.from_vertex_handle(sc.halfedges.front())));
+    for (auto h : sc.halfedges) {
+      c.edges.push_back(mesh.edge_handle(h).idx());
+      c.length += geometry.length[c.edges.back()];
+      c.points.push_back(vertexPosition(mesh, mesh.to_vertex_handle(h)));
     }
+    chains.push_back(std::move(c));
   }
   auto distanceToPolyline = [](const Vec3& p, const std::vector<Vec3>& line) {
     double best = std::numeric_limits<double>::infinity();

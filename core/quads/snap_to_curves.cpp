@@ -108,6 +108,9 @@ struct Stretch {
   }
 };
 
+// Two points closer than this × the bbox diagonal are one (a vertex moved onto a curve end is exactly there).
+constexpr double kSamePoint = 1e-9;
+
 class Snapper {
  public:
   Snapper(const Mesh& mesh, const Geometry& geometry, QuadMesh& quads, const SnapToCurvesOptions& options)
@@ -182,32 +185,13 @@ class Snapper {
     const Stretch line(mesh_, curve, gs.fromArc, gs.toArc);
     const int v = toCorner ? gs.quadFrom : gs.quadTo;
     const Vec3 corner = toCorner ? line.points.back() : line.points.front();
-    const double tiny = 1e-9 * geometry_.bboxDiagonal;
-    for (int w : pinnedList_)
-      if ((q_.positions[w] - corner).norm() <= tiny) return false;  // taken by the vertex on its other side
-    if (pinned_[v] || !adj_.boundary[v]) return false;
+    if (pinnedAt(corner) >= 0 || pinned_[v] || !adj_.boundary[v]) return false;  // taken by the vertex on its other side
     for (double end : {0.0, static_cast<double>(curve.halfedges.size())})
-      if ((q_.positions[v] - line.point(end)).norm() <= tiny) return false;  // at a corner of its own
+      if ((q_.positions[v] - line.point(end)).norm() <= kSamePoint * geometry_.bboxDiagonal) return false;  // at a corner of its own
     const double cell = meanEdgeLength(q_, adj_, v);
     if (!(cell > 0) || line.length.back() > options_.end_cells * cell) return false;
-    double lowestBefore = 1;
-    for (int quad : adj_.quadsAt[v]) lowestBefore = std::min(lowestBefore, quadMinScaledJacobian(geometry_, q_, quad));
-    const Vec3 oldPosition = q_.positions[v];
-    const int oldFace = q_.sourceFace[v];
-    q_.positions[v] = corner;
-    q_.sourceFace[v] = faceBeside(line.at(toCorner ? line.arcs.back() : line.arcs.front()).first, oldFace);
-    bool ok = true;
-    for (int quad : adj_.quadsAt[v])
-      ok = ok && quadMinScaledJacobian(geometry_, q_, quad) >= std::min(options_.min_scaled_jacobian, lowestBefore);
-    if (!ok) {
-      q_.positions[v] = oldPosition, q_.sourceFace[v] = oldFace;
-      return false;
-    }
-    pinned_[v] = 1, pinnedList_.push_back(v);
-    ++result.stretches;
-    ++result.vertices;
-    result.maxMoveCells = std::max(result.maxMoveCells, (corner - oldPosition).norm() / cell);
-    return true;
+    const int face = faceBeside(line.at(toCorner ? line.arcs.back() : line.arcs.front()).first, q_.sourceFace[v]);
+    return moveChecked({v}, {v}, {corner}, {face}, cell);
   }
 
   bool snap(const CurveGapStretch& gs) {
@@ -223,8 +207,7 @@ class Snapper {
     for (int v : {from, to})
       if (v >= 0) cell += meanEdgeLength(q_, adj_, v), ++cells;
     auto endVertex = [&](const Vec3& p, bool& fixed) {
-      for (int v : pinnedList_)
-        if ((q_.positions[v] - p).norm() <= 1e-9 * geometry_.bboxDiagonal) return fixed = true, v;
+      if (const int w = pinnedAt(p); w >= 0) return fixed = true, w;
       const int v = nearestMovable(p);
       if (v < 0) return -1;
       const double c = cells ? cell / cells : meanEdgeLength(q_, adj_, v);
@@ -321,12 +304,12 @@ class Snapper {
     return forward || backward;
   }
 
-  // 3. The move of a path (from the stretch's start side to its end side), remembering the old places.
-  // Each inner vertex goes to its closest point on the stretch (the grid line moves sideways onto the
-  // curve) when those points follow each other along it in the path's order; else, when both ends
-  // have their place on the curve, to the same fraction of the stretch's length as of the path's.
-  // An end on the curve already stays; an end at kFree (NaN) goes to its closest point too.
-  // 4. The check, on every quad with a moved vertex; false, moving nothing, when it fails.
+  // 3. The move of a path (from the stretch's start side to its end side). Each inner vertex goes to
+  // its closest point on the stretch (the grid line moves sideways onto the curve) when those points
+  // follow each other along it in the path's order; else, when both ends have their place on the
+  // curve, to the same fraction of the stretch's length as of the path's. An end on the curve
+  // already stays; an end at kFree (NaN) goes to its closest point too.
+  // 4. The check (moveChecked); false, moving nothing, when it fails.
   bool place(const Stretch& line, const std::vector<int>& path, bool firstOnCurve, bool lastOnCurve, double firstArc,
              double lastArc, double cell) {
     if (path.size() < 2) return false;
@@ -351,24 +334,37 @@ class Snapper {
       const double l0 = line.lengthAtArc(arc.front()), l1 = line.lengthAtArc(arc.back());
       for (std::size_t i = 1; i + 1 < path.size(); ++i) arc[i] = line.arcAtLength(l0 + (l1 - l0) * along[i] / along.back());
     }
-    // The lowest Jacobian around the path before: the bound for after.
+    std::vector<int> moved, faces;
+    std::vector<Vec3> to;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      if ((i == 0 && firstOnCurve) || (i + 1 == path.size() && lastOnCurve)) continue;  // already on the curve
+      moved.push_back(path[i]);
+      to.push_back(line.point(arc[i]));
+      faces.push_back(faceBeside(line.at(arc[i]).first, q_.sourceFace[path[i]]));
+    }
+    return moveChecked(path, moved, to, faces, cell);
+  }
+
+  // 4. The check, and the move it guards: the vertices `moved` go to `to` (input faces `faces`); kept
+  // when every quad at them keeps a scaled Jacobian of at least min_scaled_jacobian, or of the lowest
+  // among the quads at `around` before if that was lower; else undone. Kept: `around` is pinned and
+  // the stretch counted, with its vertices and its largest move in cells of `cell`.
+  bool moveChecked(const std::vector<int>& around, const std::vector<int>& moved, const std::vector<Vec3>& to,
+                   const std::vector<int>& faces, double cell) {
+    if (moved.empty()) return false;
     double lowestBefore = 1;
-    for (int v : path)
+    for (int v : around)
       for (int quad : adj_.quadsAt[v]) lowestBefore = std::min(lowestBefore, quadMinScaledJacobian(geometry_, q_, quad));
-    std::vector<int> moved;
     std::vector<std::pair<Vec3, int>> old;
     double maxMove = 0;
-    for (std::size_t i = 0; i < path.size(); ++i) {
-      const int v = path[i];
-      if ((i == 0 && firstOnCurve) || (i + 1 == path.size() && lastOnCurve)) continue;  // already on the curve
-      moved.push_back(v);
+    for (std::size_t i = 0; i < moved.size(); ++i) {
+      const int v = moved[i];
       old.push_back({q_.positions[v], q_.sourceFace[v]});
-      const Vec3 p = line.point(arc[i]);
-      maxMove = std::max(maxMove, (p - q_.positions[v]).norm());
-      q_.positions[v] = p;
-      q_.sourceFace[v] = faceBeside(line.at(arc[i]).first, q_.sourceFace[v]);
+      maxMove = std::max(maxMove, (to[i] - q_.positions[v]).norm());
+      q_.positions[v] = to[i];
+      q_.sourceFace[v] = faces[i];
     }
-    bool ok = !moved.empty();
+    bool ok = true;
     for (int v : moved)
       for (int quad : adj_.quadsAt[v])
         ok = ok && quadMinScaledJacobian(geometry_, q_, quad) >= std::min(options_.min_scaled_jacobian, lowestBefore);
@@ -376,12 +372,19 @@ class Snapper {
       for (std::size_t i = 0; i < moved.size(); ++i) q_.positions[moved[i]] = old[i].first, q_.sourceFace[moved[i]] = old[i].second;
       return false;
     }
-    for (int v : path)
+    for (int v : around)
       if (!pinned_[v]) pinned_[v] = 1, pinnedList_.push_back(v);
     ++result.stretches;
     result.vertices += moved.size();
     result.maxMoveCells = std::max(result.maxMoveCells, maxMove / cell);
     return true;
+  }
+
+  // The vertex pinned at p (an earlier move put it there), or -1.
+  int pinnedAt(const Vec3& p) const {
+    for (int v : pinnedList_)
+      if ((q_.positions[v] - p).norm() <= kSamePoint * geometry_.bboxDiagonal) return v;
+    return -1;
   }
 
   const Mesh& mesh_;

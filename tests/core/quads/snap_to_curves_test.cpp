@@ -44,6 +44,19 @@ int faceHolding(const Mesh& mesh, const Vec3& p) {
   return best;
 }
 
+// The quads of a grid of cols × rows cells, vertex (i, j) at at(i, j) with index (cols + 1)·j + i;
+// no source faces (set them once the positions are final).
+template <class At>
+QuadMesh gridOfQuads(int cols, int rows, At at) {
+  QuadMesh q;
+  for (int j = 0; j <= rows; ++j)
+    for (int i = 0; i <= cols; ++i) q.positions.push_back(at(i, j));
+  const int w = cols + 1;
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < cols; ++i) q.quads.push_back({w * j + i, w * j + i + 1, w * (j + 1) + i + 1, w * (j + 1) + i});
+  return q;
+}
+
 struct CubeGrid {
   Mesh mesh;
   QuadMesh quads;                           // the grid on the mesh's vertices
@@ -176,11 +189,7 @@ TEST(SnapToCurves, ACurveWithDanglingEndsTakesTheGridLineBesideIt) {
   }
   g.geometry.curves.push_back(crease);
   // The 4×4 grid of unit quads over the square, its row y = 2 at y = 2.3.
-  QuadMesh q;
-  for (int j = 0; j <= 4; ++j)
-    for (int i = 0; i <= 4; ++i) q.positions.push_back(Vec3(i, j == 2 ? 2 + kOff : j, 0));
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 4; ++i) q.quads.push_back({5 * j + i, 5 * j + i + 1, 5 * j + i + 6, 5 * j + i + 5});
+  QuadMesh q = gridOfQuads(4, 4, [](int i, int j) { return Vec3(i, j == 2 ? 2 + kOff : j, 0); });
   for (const Vec3& p : q.positions) q.sourceFace.push_back(faceHolding(mesh, p));
   EXPECT_EQ(measureCurveCoverage(mesh, g.geometry, q).gaps, 1u);  // no quad vertex on it
 
@@ -202,11 +211,7 @@ TEST(SnapToCurves, ABoundaryCornerTakesTheQuadVertexNearestItAlongTheBoundary) {
   auto g = computeGeometry(mesh);
   ASSERT_TRUE(g.status.ok());
   ASSERT_EQ(g.geometry.curves.size(), 4u);
-  QuadMesh q;
-  for (int j = 0; j <= 4; ++j)
-    for (int i = 0; i <= 4; ++i) q.positions.push_back(Vec3(i, j, 0));
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 4; ++i) q.quads.push_back({5 * j + i, 5 * j + i + 1, 5 * j + i + 6, 5 * j + i + 5});
+  QuadMesh q = gridOfQuads(4, 4, [](int i, int j) { return Vec3(i, j, 0); });
   const std::vector<Vec3> grid = q.positions;
   q.positions[0] = Vec3(kOff, 0, 0);
   for (const Vec3& p : q.positions) q.sourceFace.push_back(faceHolding(mesh, p));
@@ -244,12 +249,8 @@ TEST(SnapToCurves, AStaircaseKeepsTheGridLineAlongTheCurveUpToItsStep) {
   FeatureCurve crease;
   for (double x = 0.5; x < 5.5; x += 0.5) crease.halfedges.push_back(mesh.find_halfedge(vertexAt(x, 3), vertexAt(x + 0.5, 3)).idx());
   g.geometry.curves = {crease};  // the grid does not reach the square's top side: its boundary curves are left out
-  QuadMesh q;
   auto index = [](int i, int j) { return 7 * j + i; };
-  for (int j = 0; j <= 4; ++j)
-    for (int i = 0; i <= 6; ++i) q.positions.push_back(Vec3(i, j + 1.8 - 0.3 * i, 0));
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 6; ++i) q.quads.push_back({index(i, j), index(i + 1, j), index(i + 1, j + 1), index(i, j + 1)});
+  QuadMesh q = gridOfQuads(6, 4, [](int i, int j) { return Vec3(i, j + 1.8 - 0.3 * i, 0); });
   q.positions[index(1, 2)].y() = 3;
   q.positions[index(5, 3)].y() = 3;
   for (const Vec3& p : q.positions) q.sourceFace.push_back(faceHolding(mesh, p));
